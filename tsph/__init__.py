@@ -1,0 +1,14 @@
+"""tsph: weakly compressible SPH for coastal wave run-up with bed friction, on Taichi."""
+__version__ = "0.1.0"
+
+from .case import Case, CaseError, load_case  # noqa: E402
+
+
+def __getattr__(name):  # Simulation imports Taichi: load it on first use only
+    if name == "Simulation":
+        from .simulation import Simulation
+        return Simulation
+    raise AttributeError(name)
+
+
+__all__ = ["Case", "CaseError", "load_case", "Simulation", "__version__"]

@@ -1,0 +1,333 @@
+"""Case files: TOML on disk -> one validated, typed, immutable `Case`.
+
+Every field of a case is declared once, below, as a dataclass field with its default and its
+allowed range.  A generic builder walks a TOML table against those declarations, so unknown
+keys, wrong types and out-of-range values all give the same kind of one-line error naming the
+dotted field path (`numerics.dp = -1: must be > 0`).  Cross-field checks (water inside the
+tank, the machine's memory) live in `tsph.geometry`, which is where they can be answered.
+"""
+from __future__ import annotations
+
+import dataclasses
+import math
+import sys
+import typing
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any, Optional
+
+if sys.version_info >= (3, 11):
+    import tomllib
+else:  # pragma: no cover
+    import tomli as tomllib
+
+
+class CaseError(ValueError):
+    """Bad case input.  `str(err)` is the one line shown to the user."""
+
+
+def _opt(default: Any = dataclasses.MISSING, *, lo=None, hi=None, lo_open=False, hi_open=False,
+         choices=None, doc: str = "", factory=None):
+    """A case field with its allowed range (inclusive unless *_open) or its allowed choices."""
+    meta = dict(lo=lo, hi=hi, lo_open=lo_open, hi_open=hi_open, choices=choices, doc=doc)
+    if factory is not None:
+        return field(default_factory=factory, metadata=meta)
+    return field(default=default, metadata=meta)
+
+
+Point = tuple[float, float]
+
+
+# ----------------------------------------------------------------------------- sections
+@dataclass(frozen=True)
+class Physics:
+    rho0: float = _opt(1000.0, lo=1.0, hi=1e5, doc="reference density [kg/m^3]")
+    gravity: float = _opt(9.81, lo=0.0, hi=100.0, doc="gravitational acceleration [m/s^2], acts along -y")
+    coefsound: float = _opt(10.0, lo=1.0, hi=200.0,
+                            doc="c0 = coefsound * sqrt(g * depth), depth = deepest water (PAPER 1)")
+    c0: Optional[float] = _opt(None, lo=0.0, lo_open=True, hi=1e4,
+                               doc="speed of sound [m/s]; overrides coefsound when given")
+    gamma: float = _opt(7.0, lo=1.0, hi=10.0, doc="Tait exponent")
+    alpha: float = _opt(0.01, lo=0.0, hi=2.0, doc="Monaghan artificial viscosity coefficient")
+    density_diffusion: bool = _opt(True, doc="delta-SPH density diffusion (Fourtakas et al. 2019)")
+    delta: float = _opt(0.1, lo=0.0, hi=1.0, doc="density diffusion coefficient")
+
+
+@dataclass(frozen=True)
+class Numerics:
+    dp: float = _opt(lo=1e-5, hi=10.0, doc="initial particle spacing [m]")
+    h_over_dp: float = _opt(1.2, lo=0.8, hi=2.5, doc="smoothing length h / dp")
+    cfl: float = _opt(0.2, lo=0.0, lo_open=True, hi=1.0, doc="CFL number of the variable time step")
+    integrator: str = _opt("verlet", choices=("verlet", "symplectic"))
+    verlet_euler_every: int = _opt(40, lo=1, hi=10000, doc="Verlet: one Euler step every N steps")
+    precision: str = _opt("f32", choices=("f32", "f64"))
+    density_band: float = _opt(0.2, lo=0.0, lo_open=True, hi=10.0,
+                               doc="blow-up guard: fail when |rho/rho0 - 1| exceeds this")
+
+
+@dataclass(frozen=True)
+class Wall:
+    """A solid boundary along a polyline; the fluid lies to the LEFT of the travel direction."""
+    points: tuple[Point, ...] = _opt(doc="polyline vertices [[x, y], ...], at least two")
+    name: str = _opt("wall")
+    layers: int = _opt(3, lo=1, hi=10, doc="boundary particle layers behind the line")
+
+
+@dataclass(frozen=True)
+class Water:
+    """A rectangular block of still water, filled on the dp lattice, hydrostatic at rest."""
+    box: tuple[float, float, float, float] = _opt(doc="[x0, y0, x1, y1]")
+
+
+@dataclass(frozen=True)
+class Geometry:
+    walls: tuple[Wall, ...] = _opt(factory=tuple)
+    water: tuple[Water, ...] = _opt(factory=tuple)
+
+
+@dataclass(frozen=True)
+class Domain:
+    """Where particles may be; leaving it is a failure.  Default: the walls' bounding box
+    grown by `margin` on every side and by `headroom` (x its height) above."""
+    min: Optional[Point] = _opt(None)
+    max: Optional[Point] = _opt(None)
+    margin: float = _opt(0.05, lo=0.0, hi=10.0, doc="fraction of the box size added on each side")
+    headroom: float = _opt(0.5, lo=0.0, hi=10.0, doc="fraction of the box height added on top")
+
+
+@dataclass(frozen=True)
+class Probe:
+    kind: str = _opt(choices=("surge_front", "water_height"))
+    name: str = _opt("")
+    x: float = _opt(0.0, doc="water_height: station x [m]")
+    bed_y: float = _opt(0.0, doc="surge_front: bed elevation [m]")
+    layer: float = _opt(3.0, lo=0.5, hi=50.0, doc="thickness of the sampled layer [dp]")
+
+
+@dataclass(frozen=True)
+class Output:
+    interval: float = _opt(0.01, lo=0.0, lo_open=True, hi=1e4, doc="probe/guard interval [s]")
+    probes: tuple[Probe, ...] = _opt(factory=tuple)
+
+
+@dataclass(frozen=True)
+class Validation:
+    reference: str = _opt("none", choices=("none", "martin_moyce_1952"))
+    column_width: float = _opt(0.146, lo=0.0, lo_open=True, doc="dam-break column width a [m]")
+    gate_shift: float = _opt(0.175, lo=0.0, hi=2.0, doc="customary time shift of the data, in T")
+
+
+@dataclass(frozen=True)
+class Case:
+    name: str = _opt()
+    end_time: float = _opt(lo=0.0, lo_open=True, hi=1e5, doc="simulated time [s]")
+    numerics: Numerics = _opt()
+    geometry: Geometry = _opt()
+    description: str = _opt("")
+    physics: Physics = _opt(factory=Physics)
+    domain: Domain = _opt(factory=Domain)
+    output: Output = _opt(factory=Output)
+    validation: Validation = _opt(factory=Validation)
+
+    # Derived quantities used by every later stage.
+    @property
+    def h(self) -> float:
+        return self.numerics.h_over_dp * self.numerics.dp
+
+    @property
+    def depth(self) -> float:
+        """Deepest still water: the height of the tallest water block."""
+        return max((w.box[3] - w.box[1] for w in self.geometry.water), default=0.0)
+
+    @property
+    def c0(self) -> float:
+        if self.physics.c0 is not None:
+            return self.physics.c0
+        return self.physics.coefsound * math.sqrt(max(self.physics.gravity * self.depth, 1e-12))
+
+
+# ----------------------------------------------------------------------------- generic builder
+def _describe_range(meta: dict) -> str:
+    lo, hi = meta["lo"], meta["hi"]
+    if lo is not None and hi is not None:
+        return f"must be in {'(' if meta['lo_open'] else '['}{lo:g}, {hi:g}{')' if meta['hi_open'] else ']'}"
+    if lo is not None:
+        return f"must be {'>' if meta['lo_open'] else '>='} {lo:g}"
+    return f"must be {'<' if meta['hi_open'] else '<='} {hi:g}"
+
+
+def _fmt(value: Any) -> str:
+    return repr(value) if isinstance(value, str) else str(value).replace("'", "")
+
+
+def _check_range(path: str, value: float, meta: dict) -> None:
+    lo, hi = meta.get("lo"), meta.get("hi")
+    bad = not math.isfinite(value)
+    if lo is not None:
+        bad |= value <= lo if meta["lo_open"] else value < lo
+    if hi is not None:
+        bad |= value >= hi if meta["hi_open"] else value > hi
+    if bad:
+        raise CaseError(f"{path} = {_fmt(value)}: {_describe_range(meta) if (lo, hi) != (None, None) else 'must be finite'}")
+
+
+def _number(path: str, value: Any, want: type) -> float | int:
+    if isinstance(value, bool) or not isinstance(value, (int, float)) or (want is int and isinstance(value, float)):
+        raise CaseError(f"{path} = {_fmt(value)}: must be {'an integer' if want is int else 'a number'}")
+    return want(value)
+
+
+def _convert(path: str, value: Any, tp: Any, meta: dict) -> Any:
+    origin, args = typing.get_origin(tp), typing.get_args(tp)
+    if origin is typing.Union:  # Optional[X]
+        inner = [a for a in args if a is not type(None)][0]
+        return None if value is None else _convert(path, value, inner, meta)
+    if dataclasses.is_dataclass(tp):
+        if not isinstance(value, dict):
+            raise CaseError(f"{path}: must be a table")
+        return build(tp, value, path)
+    if origin is tuple:
+        if not isinstance(value, list):
+            raise CaseError(f"{path} = {_fmt(value)}: must be an array")
+        if len(args) == 2 and args[1] is Ellipsis:
+            if dataclasses.is_dataclass(args[0]):
+                return tuple(_convert(f"{path}[{i}]", v, args[0], {}) for i, v in enumerate(value))
+            items = tuple(_convert(f"{path}[{i}]", v, args[0], {}) for i, v in enumerate(value))
+            if args[0] == Point and len(items) < 2:
+                raise CaseError(f"{path}: needs at least two points")
+            return items
+        if len(value) != len(args):
+            raise CaseError(f"{path} = {_fmt(value)}: must have {len(args)} entries")
+        return tuple(_convert(f"{path}[{i}]", v, a, {}) for i, (v, a) in enumerate(zip(value, args)))
+    if tp in (float, int):
+        number = _number(path, value, tp)
+        if meta.get("lo") is not None or meta.get("hi") is not None or tp is float:
+            _check_range(path, float(number), {**dict(lo=None, hi=None, lo_open=False, hi_open=False), **meta})
+        return number
+    if tp is bool:
+        if not isinstance(value, bool):
+            raise CaseError(f"{path} = {_fmt(value)}: must be true or false")
+        return value
+    if tp is str:
+        if not isinstance(value, str):
+            raise CaseError(f"{path} = {_fmt(value)}: must be a string")
+        choices = meta.get("choices")
+        if choices and value not in choices:
+            raise CaseError(f"{path} = {value!r}: must be one of {', '.join(map(repr, choices))}")
+        return value
+    raise TypeError(f"unsupported case field type {tp!r}")  # a programming error, not user input
+
+
+def build(cls: type, raw: dict, path: str = ""):
+    """Build dataclass `cls` from TOML table `raw`, validating every field."""
+    hints = typing.get_type_hints(cls)
+    known = {f.name: f for f in dataclasses.fields(cls)}
+    for key in raw:
+        if key not in known:
+            where = f"{path}." if path else ""
+            raise CaseError(f"{where}{key}: unknown key (allowed: {', '.join(known)})")
+    kwargs = {}
+    for name, f in known.items():
+        sub = f"{path}.{name}" if path else name
+        if name in raw:
+            kwargs[name] = _convert(sub, raw[name], hints[name], dict(f.metadata))
+        elif f.default is dataclasses.MISSING and f.default_factory is dataclasses.MISSING:
+            if dataclasses.is_dataclass(hints[name]):
+                kwargs[name] = build(hints[name], {}, sub)
+            else:
+                raise CaseError(f"{sub}: required field is missing")
+    return cls(**kwargs)
+
+
+# ----------------------------------------------------------------------------- overrides
+def parse_override(text: str) -> tuple[list[str | int], Any]:
+    """`numerics.dp=0.005` -> (['numerics', 'dp'], 0.005).  Values are TOML; bare words are strings.
+    Integer path parts index arrays of tables: `geometry.water.0.box=[0,0,1,1]`."""
+    if "=" not in text:
+        raise CaseError(f"--set {text!r}: expected KEY=VALUE, e.g. numerics.dp=0.005")
+    key, value_text = (s.strip() for s in text.split("=", 1))
+    if not key:
+        raise CaseError(f"--set {text!r}: empty key")
+    try:
+        value = tomllib.loads(f"v = {value_text}")["v"]
+    except tomllib.TOMLDecodeError:
+        value = value_text
+    parts: list[str | int] = [int(p) if p.isdigit() else p for p in key.split(".")]
+    return parts, value
+
+
+def apply_override(raw: dict, parts: list[str | int], value: Any) -> None:
+    node: Any = raw
+    for i, part in enumerate(parts[:-1]):
+        where = ".".join(map(str, parts[: i + 1]))
+        if isinstance(part, int):
+            if not isinstance(node, list) or part >= len(node):
+                raise CaseError(f"--set {'.'.join(map(str, parts))}: {where} does not exist")
+            node = node[part]
+        else:
+            if not isinstance(node, dict):
+                raise CaseError(f"--set {'.'.join(map(str, parts))}: {where} is not a table")
+            node = node.setdefault(part, {})
+    last = parts[-1]
+    if isinstance(last, int):
+        if not isinstance(node, list) or last >= len(node):
+            raise CaseError(f"--set {'.'.join(map(str, parts))}: index {last} does not exist")
+    elif not isinstance(node, dict):
+        raise CaseError(f"--set {'.'.join(map(str, parts))}: parent is not a table")
+    node[last] = value
+
+
+# ----------------------------------------------------------------------------- entry points
+CASES_DIR = Path(__file__).resolve().parent.parent / "cases"
+
+
+def bundled_cases() -> dict[str, Path]:
+    """Name -> path of the case files shipped in the repository's cases/ folder."""
+    return {p.stem: p for p in sorted(CASES_DIR.glob("*.toml"))}
+
+
+def resolve_case_path(name_or_path: str | Path) -> Path:
+    p = Path(name_or_path)
+    if p.suffix == ".toml" or p.exists():
+        if not p.exists():
+            raise CaseError(f"case file {str(p)!r} does not exist")
+        return p
+    cases = bundled_cases()
+    if str(name_or_path) in cases:
+        return cases[str(name_or_path)]
+    raise CaseError(f"case {str(name_or_path)!r}: no such file or bundled case (bundled: {', '.join(cases) or 'none'})")
+
+
+def load_case(name_or_path: str | Path, overrides: list[str] | tuple[str, ...] = ()) -> Case:
+    """Load, override and validate a case: a bundled name (`dambreak`) or a TOML path."""
+    path = resolve_case_path(name_or_path)
+    try:
+        raw = tomllib.loads(path.read_text())
+    except tomllib.TOMLDecodeError as err:
+        raise CaseError(f"{path.name}: not valid TOML: {err}") from None
+    return case_from_dict(raw, overrides, default_name=path.stem)
+
+
+def case_from_dict(raw: dict, overrides: list[str] | tuple[str, ...] = (), default_name: str = "case") -> Case:
+    raw = _deepcopy(raw)
+    raw.setdefault("name", default_name)
+    for text in overrides:
+        apply_override(raw, *parse_override(text))
+    case = build(Case, raw)
+    if case.output.interval > case.end_time:
+        raise CaseError(f"output.interval = {case.output.interval:g}: must be <= end_time ({case.end_time:g})")
+    if not case.geometry.water:
+        raise CaseError("geometry.water: a case needs at least one water block")
+    for i, w in enumerate(case.geometry.water):
+        x0, y0, x1, y1 = w.box
+        if not (x1 > x0 and y1 > y0):
+            raise CaseError(f"geometry.water[{i}].box = {list(w.box)}: needs x1 > x0 and y1 > y0")
+    return case
+
+
+def _deepcopy(obj: Any) -> Any:
+    if isinstance(obj, dict):
+        return {k: _deepcopy(v) for k, v in obj.items()}
+    if isinstance(obj, list):
+        return [_deepcopy(v) for v in obj]
+    return obj

@@ -1,0 +1,210 @@
+"""Particles from shapes: a validated `Case` -> the initial particle set (NumPy, host side).
+
+Every particle sits on one lattice of spacing dp with nodes at ((i + 1/2) dp, (j + 1/2) dp), so
+water blocks and walls whose lines lie on multiples of dp fit together without gaps.
+
+* Water blocks are filled on the lattice and start hydrostatic: P = rho0 g (y_surface - y),
+  rho = rho0 (1 + P/B)^(1/gamma) (Tait inverted), so there is no settling transient.
+* A wall is a polyline with the fluid on its LEFT.  Its boundary particles are the lattice
+  nodes on the solid (right) side closer to the line than `layers * dp`; the side of a node
+  nearest a vertex comes from the vertex pseudo-normal, so corners are closed.  Nodes beyond
+  the open ends of the polyline are not used.
+"""
+from __future__ import annotations
+
+import math
+import os
+from dataclasses import dataclass
+
+import numpy as np
+
+from .case import Case, CaseError
+
+FLUID, WALL = 0, 1
+BYTES_PER_PARTICLE = 400  # device fields (~200 B at f32, twice at f64) + host copies; generous
+
+
+@dataclass
+class Particles:
+    pos: np.ndarray  # (n, 2) float64
+    kind: np.ndarray  # (n,) int32: FLUID or WALL
+    drho: np.ndarray  # (n,) float64: rho - rho0
+    mass: float
+    domain_lo: tuple[float, float]
+    domain_hi: tuple[float, float]
+
+    @property
+    def n(self) -> int:
+        return len(self.kind)
+
+    @property
+    def n_fluid(self) -> int:
+        return int(np.count_nonzero(self.kind == FLUID))
+
+    @property
+    def n_boundary(self) -> int:
+        return self.n - self.n_fluid
+
+
+# ----------------------------------------------------------------------------- polylines
+def _segments(points) -> tuple[np.ndarray, np.ndarray]:
+    pts = np.asarray(points, dtype=float)
+    return pts[:-1], pts[1:]
+
+
+def polyline_distance(points, xy: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Distance of each point in xy (N, 2) to the polyline, the signed side (+1 solid = right of
+    travel, -1 fluid = left) and whether the nearest point lies beyond an open end."""
+    a, b = _segments(points)
+    d = b - a
+    length2 = np.einsum("ij,ij->i", d, d)
+    if np.any(length2 == 0.0):
+        raise CaseError("polyline has two equal consecutive points")
+    rel = xy[:, None, :] - a[None, :, :]  # (N, S, 2)
+    t = np.einsum("nsk,sk->ns", rel, d) / length2
+    tc = np.clip(t, 0.0, 1.0)
+    near = a[None] + tc[..., None] * d[None]
+    dist2 = np.sum((xy[:, None, :] - near) ** 2, axis=-1)
+    k = np.argmin(dist2, axis=1)
+    rows = np.arange(len(xy))
+    tk = t[rows, k]
+    normal = np.stack([d[:, 1], -d[:, 0]], axis=1) / np.sqrt(length2)[:, None]  # solid side
+    s = len(a)
+    at_start, at_end = tk <= 0.0, tk >= 1.0
+    # pseudo-normal at interior vertices: the sum of the two adjacent segment normals
+    pn = normal[k].copy()
+    inner_start = at_start & (k > 0)
+    inner_end = at_end & (k < s - 1)
+    pn[inner_start] += normal[k[inner_start] - 1]
+    pn[inner_end] += normal[k[inner_end] + 1]
+    side = np.sign(np.einsum("nk,nk->n", xy - near[rows, k], pn))
+    beyond = (at_start & (k == 0)) | (at_end & (k == s - 1))
+    return np.sqrt(dist2[rows, k]), side, beyond
+
+
+def _lattice(x0: float, y0: float, x1: float, y1: float, dp: float) -> np.ndarray:
+    """Lattice nodes ((i+1/2)dp, (j+1/2)dp) inside [x0, x1] x [y0, y1]."""
+    eps = 1e-9 * dp
+    i = np.arange(math.ceil((x0 - eps) / dp - 0.5), math.floor((x1 + eps) / dp - 0.5) + 1)
+    j = np.arange(math.ceil((y0 - eps) / dp - 0.5), math.floor((y1 + eps) / dp - 0.5) + 1)
+    gx, gy = np.meshgrid((i + 0.5) * dp, (j + 0.5) * dp, indexing="ij")
+    return np.stack([gx.ravel(), gy.ravel()], axis=1)
+
+
+def wall_particles(points, layers: int, dp: float) -> np.ndarray:
+    pts = np.asarray(points, dtype=float)
+    reach = layers * dp
+    lo, hi = pts.min(axis=0) - reach - dp, pts.max(axis=0) + reach + dp
+    cand = _lattice(lo[0], lo[1], hi[0], hi[1], dp)
+    dist, side, beyond = polyline_distance(pts, cand)
+    keep = (side > 0) & (dist < reach - 1e-9 * dp) & ~beyond
+    return cand[keep]
+
+
+# ----------------------------------------------------------------------------- the particle set
+def estimate_particles(case: Case) -> int:
+    dp = case.numerics.dp
+    n = sum((w.box[2] - w.box[0]) * (w.box[3] - w.box[1]) for w in case.geometry.water) / dp**2
+    for wall in case.geometry.walls:
+        pts = np.asarray(wall.points, dtype=float)
+        n += np.sum(np.linalg.norm(np.diff(pts, axis=0), axis=1)) / dp * wall.layers + 4 * wall.layers**2
+    return int(n)
+
+
+def memory_limit_bytes() -> int:
+    """Half the memory available now (Linux /proc/meminfo), else half the physical memory."""
+    try:
+        with open("/proc/meminfo") as fh:
+            for line in fh:
+                if line.startswith("MemAvailable:"):
+                    return int(line.split()[1]) * 1024 // 2
+    except OSError:
+        pass
+    try:
+        return os.sysconf("SC_PAGE_SIZE") * os.sysconf("SC_PHYS_PAGES") // 2
+    except (ValueError, OSError):
+        return 8 << 30
+
+
+def check_capacity(case: Case, limit_bytes: int | None = None) -> int:
+    """Refuse, before allocating anything, a particle count this machine cannot hold."""
+    n = estimate_particles(case)
+    limit = memory_limit_bytes() if limit_bytes is None else limit_bytes
+    per = BYTES_PER_PARTICLE * (2 if case.numerics.precision == "f64" else 1)
+    if n * per > limit:
+        raise CaseError(
+            f"numerics.dp = {case.numerics.dp:g}: the case needs about {n:,} particles "
+            f"(~{n * per / 2**30:.1f} GiB), more than this machine can hold "
+            f"(at most ~{limit // per:,} particles); raise numerics.dp")
+    return n
+
+
+def build_particles(case: Case) -> Particles:
+    check_capacity(case)
+    dp, ph = case.numerics.dp, case.physics
+    b_coef = case.c0**2 * ph.rho0 / ph.gamma
+
+    walls = [wall_particles(w.points, w.layers, dp) for w in case.geometry.walls]
+    wall_xy = np.concatenate(walls) if walls else np.zeros((0, 2))
+    if len(wall_xy):  # a node shared by two walls is one particle
+        wall_xy = np.unique(np.round(wall_xy / dp * 2).astype(np.int64), axis=0) * (dp / 2)
+
+    fluid_blocks, surfaces = [], []
+    for i, w in enumerate(case.geometry.water):
+        xy = _lattice(*w.box, dp)
+        keep = np.ones(len(xy), dtype=bool)
+        for wall in case.geometry.walls:
+            dist, side, beyond = polyline_distance(wall.points, xy)
+            behind = (side > 0) & ~beyond
+            deep = behind & (dist >= wall.layers * dp)
+            if np.any(deep):
+                x, y = xy[np.argmax(deep)]
+                raise CaseError(
+                    f"geometry.water[{i}].box = {list(w.box)}: water lies outside the tank "
+                    f"(point ({x:.4g}, {y:.4g}) is behind wall {wall.name!r})")
+            keep &= ~behind & ~(dist < 0.5 * dp * (1 - 1e-6))
+        xy = xy[keep]
+        fluid_blocks.append(xy)
+        surfaces.append(np.full(len(xy), w.box[3]))
+    fluid_xy = np.concatenate(fluid_blocks)
+    if len(fluid_xy) == 0:
+        raise CaseError("geometry.water: the water blocks hold no particle at this dp")
+    surface = np.concatenate(surfaces)
+
+    def hydrostatic_drho(depth):
+        p = ph.rho0 * ph.gravity * np.clip(depth, 0.0, None)
+        return ph.rho0 * ((1.0 + p / b_coef) ** (1.0 / ph.gamma) - 1.0)
+
+    # boundary particles under water start at the pressure of the water above them
+    wall_surface = np.full(len(wall_xy), -np.inf)
+    for w in case.geometry.water:
+        under = (wall_xy[:, 0] >= w.box[0] - 0.5 * dp) & (wall_xy[:, 0] <= w.box[2] + 0.5 * dp)
+        wall_surface[under] = np.maximum(wall_surface[under], w.box[3])
+    wall_drho = np.where(np.isfinite(wall_surface),
+                         hydrostatic_drho(np.where(np.isfinite(wall_surface), wall_surface, 0.0) - wall_xy[:, 1]), 0.0)
+
+    pos = np.concatenate([fluid_xy, wall_xy])
+    kind = np.concatenate([np.full(len(fluid_xy), FLUID), np.full(len(wall_xy), WALL)]).astype(np.int32)
+    drho = np.concatenate([hydrostatic_drho(surface - fluid_xy[:, 1]), wall_drho])
+    lo, hi = _domain(case, pos)
+    outside = np.any((pos < lo) | (pos > hi), axis=1)
+    if np.any(outside[kind == FLUID]):
+        x, y = pos[np.argmax(outside & (kind == FLUID))]
+        raise CaseError(f"geometry.water: water at ({x:.4g}, {y:.4g}) lies outside domain "
+                        f"[{lo[0]:.4g}, {hi[0]:.4g}] x [{lo[1]:.4g}, {hi[1]:.4g}]")
+    keep = ~outside  # boundary particles outside an explicit domain are simply not needed
+    return Particles(pos[keep], kind[keep], drho[keep], ph.rho0 * dp * dp, lo, hi)
+
+
+def _domain(case: Case, pos: np.ndarray) -> tuple[tuple[float, float], tuple[float, float]]:
+    d = case.domain
+    lo, hi = pos.min(axis=0), pos.max(axis=0)
+    size = hi - lo
+    pad = np.maximum(d.margin * size, 4.0 * case.h)
+    auto_lo = lo - pad
+    auto_hi = hi + pad + np.array([0.0, d.headroom * size[1]])
+    lo = np.array(d.min, dtype=float) if d.min is not None else auto_lo
+    hi = np.array(d.max, dtype=float) if d.max is not None else auto_hi
+    if np.any(hi <= lo):
+        raise CaseError(f"domain: max {hi.tolist()} must exceed min {lo.tolist()} in x and y")
+    return (float(lo[0]), float(lo[1])), (float(hi[0]), float(hi[1]))

@@ -1,0 +1,87 @@
+"""Observers: what a run measures from the particle state at each output interval.
+
+A probe reads a host snapshot (NumPy arrays in particle-id order), appends one row, and writes
+its CSV as it goes (flushed each row), so a run that stops early keeps everything measured.
+"""
+from __future__ import annotations
+
+import csv
+from pathlib import Path
+
+import numpy as np
+
+from .geometry import FLUID
+
+
+def coherent_max(values: np.ndarray, gap: float) -> float:
+    """Largest value still attached to the bulk: scanning from the top, skip values separated
+    from the next lower one by more than `gap` (detached splash particles).  NaN when empty."""
+    if len(values) == 0:
+        return float("nan")
+    v = np.sort(values)[::-1]
+    gaps = v[:-1] - v[1:]
+    attached = np.nonzero(gaps <= gap)[0]
+    return float(v[attached[0]]) if len(attached) else float(v[0])
+
+
+class Probe:
+    columns: tuple[str, ...] = ()
+
+    def __init__(self, spec, dp: float, out_dir: Path | None):
+        self.spec, self.dp = spec, dp
+        self.name = spec.name or spec.kind
+        self.rows: list[tuple[float, ...]] = []
+        self.path = out_dir / f"{self.name}.csv" if out_dir else None
+        self._fh = self._writer = None
+        if self.path:
+            self._fh = open(self.path, "w", newline="")
+            self._writer = csv.writer(self._fh)
+            self._writer.writerow(self.columns)
+
+    def record(self, t: float, snap: dict) -> None:
+        row = (t, *self.measure(snap))
+        self.rows.append(row)
+        if self._writer:
+            self._writer.writerow([f"{x:.7g}" for x in row])
+            self._fh.flush()
+
+    def measure(self, snap: dict) -> tuple[float, ...]:
+        raise NotImplementedError
+
+    def close(self) -> None:
+        if self._fh:
+            self._fh.close()
+            self._fh = None
+
+    def table(self) -> np.ndarray:
+        return np.array(self.rows, dtype=float).reshape(-1, len(self.columns))
+
+
+class SurgeFront(Probe):
+    """Leading edge of the fluid on the bed: the largest x (+ dp/2, the particle's half width) of
+    fluid particles within `layer` dp above `bed_y`, ignoring particles detached from the
+    surge by more than 2 dp."""
+    columns = ("t", "x_front")
+
+    def measure(self, snap):
+        pos = snap["pos"][snap["kind"] == FLUID]
+        near = pos[pos[:, 1] - self.spec.bed_y < self.spec.layer * self.dp, 0]
+        return (coherent_max(near, 2.0 * self.dp) + 0.5 * self.dp,)
+
+
+class WaterHeight(Probe):
+    """Water height at station x: the highest fluid particle (+ dp/2) within a column
+    `layer` dp wide centred on x, ignoring particles detached by more than 2 dp."""
+    columns = ("t", "height")
+
+    def measure(self, snap):
+        pos = snap["pos"][snap["kind"] == FLUID]
+        col = pos[np.abs(pos[:, 0] - self.spec.x) <= 0.5 * self.spec.layer * self.dp, 1]
+        return (coherent_max(col, 2.0 * self.dp) + 0.5 * self.dp,)
+
+
+PROBES = {"surge_front": SurgeFront, "water_height": WaterHeight}
+
+
+def make_probes(case, out_dir: Path | None) -> list[Probe]:
+    return [PROBES[spec.kind](spec, case.numerics.dp, out_dir) for spec in case.output.probes]

@@ -1,0 +1,184 @@
+"""A run: validated case -> particles -> solver step loop -> observers -> outputs.
+
+    sim = Simulation(load_case("dambreak"), arch="cpu")
+    summary = sim.run()            # writes renders/dambreak/<run>/summary.json + probe CSVs
+"""
+from __future__ import annotations
+
+import json
+import time
+from datetime import datetime
+from pathlib import Path
+
+import numpy as np
+
+from . import __version__
+from .arch import cpu_threads, init_taichi
+from .case import Case
+from .geometry import FLUID, build_particles
+from .guard import BlowUp, check_state
+from .probes import make_probes
+from .validation import martin_moyce_front_error
+
+RENDERS = Path("renders")
+
+
+def new_run_dir(case_name: str, root: Path = RENDERS) -> Path:
+    stamp = datetime.now().strftime("%Y%m%d-%H%M%S")
+    base = root / case_name
+    for k in range(1000):
+        path = base / (stamp if k == 0 else f"{stamp}-{k}")
+        try:
+            path.mkdir(parents=True, exist_ok=False)
+            return path
+        except FileExistsError:
+            continue
+    raise RuntimeError(f"cannot create a run folder under {base}")
+
+
+class Simulation:
+    """Owns one run.  `out_dir=None` writes under renders/<case>/<timestamp>/; `out_dir=False`
+    writes nothing (tests, benchmarks)."""
+
+    def __init__(self, case: Case, arch: str = "cpu", threads: int | None = None,
+                 allow_fallback: bool = False, out_dir: Path | None | bool = None):
+        from .sph.solver import Solver  # after the case is valid; imports Taichi kernels
+
+        self.case = case
+        self.arch = init_taichi(arch, threads, case.numerics.precision, allow_fallback)
+        self.threads = cpu_threads() if self.arch in ("x64", "arm64") else None
+        self.particles = build_particles(case)
+        self.solver = Solver(case, self.particles)
+        if out_dir is False:
+            self.out_dir = None
+        else:
+            self.out_dir = Path(out_dir) if out_dir else new_run_dir(case.name)
+            self.out_dir.mkdir(parents=True, exist_ok=True)
+        self.probes = make_probes(case, self.out_dir)
+        self.t = 0.0
+        self.wall_time = 0.0
+        self.status = "not run"
+        self.error: str | None = None
+        self._last_good: dict | None = None
+
+    # ---------------------------------------------------------------- observers
+    def observe(self) -> dict:
+        """Guard + probes at the current time; returns the snapshot (checked good)."""
+        snap = self.solver.snapshot()
+        check_state(snap, self.solver.rho0, self.case.numerics.density_band,
+                    self.particles.domain_lo, self.particles.domain_hi)
+        for probe in self.probes:
+            probe.record(self.t, snap)
+        self._last_good = {**snap, "t": self.t, "step": self.solver.steps}
+        return snap
+
+    # ---------------------------------------------------------------- the loop
+    def run(self, end_time: float | None = None, progress: bool = False) -> dict:
+        end = self.case.end_time if end_time is None else end_time
+        interval = self.case.output.interval
+        next_out = self.t + interval
+        bar = _Progress(end, self.particles.n) if progress else None
+        start = time.perf_counter()
+        try:
+            if self.solver.steps == 0:
+                self.observe()
+            while self.t < end - 1e-12:
+                dt = self.solver.step()
+                self.t += dt
+                if self.t >= next_out - 1e-12 or self.t >= end - 1e-12:
+                    self.observe()
+                    while next_out <= self.t + 1e-12:
+                        next_out += interval
+                    if bar:
+                        bar.update(self.t, self.solver.steps, time.perf_counter() - start)
+            self.status = "ok"
+        except BlowUp as err:
+            self.status = "failed"
+            self.error = f"blow-up at step {self.solver.steps}, t = {self.t:.6g} s: {err}"
+        except KeyboardInterrupt:
+            self.status = "interrupted"
+            self.error = f"interrupted at step {self.solver.steps}, t = {self.t:.6g} s"
+        finally:
+            self.wall_time += time.perf_counter() - start
+            if bar:
+                bar.close()
+            for probe in self.probes:
+                probe.close()
+        summary = self.summary()
+        self._write_outputs(summary)
+        return summary
+
+    # ---------------------------------------------------------------- outputs
+    def validation(self) -> dict:
+        v = self.case.validation
+        if v.reference != "martin_moyce_1952":
+            return {}
+        front = next((p for p in self.probes if p.spec.kind == "surge_front"), None)
+        if front is None or len(front.rows) < 2:
+            return {"front_error": "no surge_front probe data"}
+        tab = front.table()
+        x_max = max(pt[0] for w in self.case.geometry.walls for pt in w.points)
+        return {"front_error": martin_moyce_front_error(
+            tab[:, 0], tab[:, 1], v.column_width, self.case.physics.gravity, x_max, v.gate_shift)}
+
+    def summary(self) -> dict:
+        s, p = self.solver, self.particles
+        stages = dict(s.stage_time)
+        stages["other"] = max(self.wall_time - sum(stages.values()), 0.0)
+        total = sum(stages.values()) or 1.0
+        return {
+            "tsph_version": __version__,
+            "case": self.case.name,
+            "description": self.case.description,
+            "status": self.status,
+            "error": self.error,
+            "arch": self.arch,
+            "cpu_threads": self.threads,
+            "precision": self.case.numerics.precision,
+            "integrator": self.case.numerics.integrator,
+            "particles": {"total": p.n, "fluid": p.n_fluid, "boundary": p.n_boundary},
+            "dp": self.case.numerics.dp,
+            "h": self.case.h,
+            "c0": self.case.c0,
+            "steps": s.steps,
+            "simulated_time_s": self.t,
+            "wall_time_s": self.wall_time,
+            "time_per_stage_s": stages,
+            "stage_fraction": {k: v / total for k, v in stages.items()},
+            "particle_steps_per_s": s.particle_steps / self.wall_time if self.wall_time > 0 else None,
+            "validation": self.validation(),
+            "outputs": [p.path.name for p in self.probes if p.path],
+        }
+
+    def _write_outputs(self, summary: dict) -> None:
+        if not self.out_dir:
+            return
+        if self.status != "ok" and self._last_good is not None:
+            np.savez_compressed(self.out_dir / "last_good_state.npz", **self._last_good)
+            summary["outputs"].append("last_good_state.npz")
+        (self.out_dir / "summary.json").write_text(json.dumps(summary, indent=2) + "\n")
+
+    def fluid_positions(self) -> np.ndarray:
+        snap = self.solver.snapshot()
+        return snap["pos"][snap["kind"] == FLUID]
+
+
+class _Progress:
+    """A rich progress bar over simulated time: t, steps/s and ETA."""
+
+    def __init__(self, end: float, n: int):
+        from rich.progress import BarColumn, Progress, TextColumn, TimeRemainingColumn
+
+        self.n = n
+        self.progress = Progress(
+            TextColumn("[bold]t = {task.completed:.3f} / {task.total:.3f} s"), BarColumn(),
+            TextColumn("{task.fields[rate]}"), TextColumn("ETA"), TimeRemainingColumn(), transient=False)
+        self.task = self.progress.add_task("run", total=end, rate="")
+        self.progress.start()
+
+    def update(self, t: float, steps: int, wall: float) -> None:
+        rate = f"{steps / wall:,.0f} steps/s, {steps * self.n / wall / 1e6:.2f} M particle-steps/s" if wall > 0 else ""
+        self.progress.update(self.task, completed=t, rate=rate)
+
+    def close(self) -> None:
+        self.progress.stop()

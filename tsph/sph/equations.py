@@ -1,0 +1,46 @@
+"""The WCSPH equations of PAPER.md section 1, as small Taichi functions the force pass composes.
+
+Notation: a is the particle being updated, b a neighbour, r_ab = r_a - r_b, v_ab = v_a - v_b,
+F_ab = grad_a W_ab / r_ab (kernel.wendland_f), m the particle mass, rho = rho0 + drho.
+"""
+import taichi as ti
+
+
+@ti.func
+def tait_pressure(drho, rho0, b_coef, gamma):
+    """Tait equation of state: P = B [(rho/rho0)^gamma - 1], B = c0^2 rho0 / gamma."""
+    return b_coef * (ti.pow(1.0 + drho / rho0, gamma) - 1.0)
+
+
+@ti.func
+def continuity(m, f_ab, v_ab, r_ab):
+    """Continuity equation term: d rho_a/dt += m_b v_ab . grad_a W_ab."""
+    return m * f_ab * v_ab.dot(r_ab)
+
+
+@ti.func
+def monaghan_mu(h, vr, r2, eta2):
+    """mu_ab = h v_ab.r_ab / (r^2 + eta^2), the approach rate used by artificial viscosity and
+    by the viscous time-step criterion; zero for receding pairs (v_ab . r_ab >= 0)."""
+    return ti.min(h * vr / (r2 + eta2), 0.0)
+
+
+@ti.func
+def artificial_viscosity(alpha, c0, mu, rho_mean):
+    """Monaghan (1992) artificial viscosity: Pi_ab = -alpha c0 mu_ab / rho_mean_ab."""
+    return -alpha * c0 * mu / rho_mean
+
+
+@ti.func
+def density_diffusion(coef, drho_a, drho_b, hydro_ab, f_ab, volume_b):
+    """delta-SPH (Molteni & Colagrossi 2009) with the hydrostatic correction of Fourtakas et al.
+    (2019), linearised: D_a += delta h c0 * 2 sum_b [(rho_a - rho_b) - (rho_a - rho_b)^H] F_ab V_b,
+    (rho_a - rho_b)^H = rho0 g.r_ab / c0^2 (hydro_ab).  coef = 2 delta h c0.  A discrete
+    Laplacian of the dynamic density: it diffuses density noise but not the hydrostatic column."""
+    return coef * ((drho_a - drho_b) - hydro_ab) * f_ab * volume_b
+
+
+@ti.func
+def momentum(m, pr_a, pr_b, visc, f_ab, r_ab):
+    """Momentum equation term: dv_a/dt += -m_b (P_a/rho_a^2 + P_b/rho_b^2 + Pi_ab) grad_a W_ab."""
+    return -m * (pr_a + pr_b + visc) * f_ab * r_ab

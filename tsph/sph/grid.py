@@ -1,0 +1,95 @@
+"""Neighbour search: a uniform grid of square cells of width 2h (the kernel support).
+
+`build()` is one kernel launch of six passes:
+  1. clear the per-cell counts;
+  2. bin every particle into its cell and count (integer atomics: exact);
+  3. exclusive prefix scan of the counts -> `cell_start` (a portable blocked scan:
+     blocks in parallel, block sums serially, block offsets in parallel);
+  4. scatter particle indices into their cell's slots (atomic cursor: racy order);
+  5. sort each cell's slots by persistent particle id, so the order, and with it every float
+     sum in the force pass, is the same for any run and thread count (bitwise determinism);
+  6. (done by the solver) gather particle data into the new order.
+
+Cells are numbered row-major (c = cy * ncx + cx), so after reordering the three x-adjacent
+cells of a row form one contiguous index range: `row_range` returns it.
+"""
+import math
+
+import taichi as ti
+
+SCAN_BLOCK = 512
+
+
+@ti.data_oriented
+class NeighbourGrid:
+    def __init__(self, n: int, lo: tuple[float, float], hi: tuple[float, float], cell: float, pos, pid):
+        self.n = n
+        self.cell = float(cell)
+        self.inv_cell = 1.0 / self.cell
+        self.lo = ti.Vector([float(lo[0]), float(lo[1])])
+        self.ncx = max(1, math.ceil((hi[0] - lo[0]) / cell))
+        self.ncy = max(1, math.ceil((hi[1] - lo[1]) / cell))
+        self.ncells = self.ncx * self.ncy
+        self.nblocks = (self.ncells + SCAN_BLOCK - 1) // SCAN_BLOCK
+        self.pos, self.pid = pos, pid
+        self.count = ti.field(ti.i32, self.ncells)
+        self.cursor = ti.field(ti.i32, self.ncells)
+        self.cell_start = ti.field(ti.i32, self.ncells + 1)
+        self.block_sum = ti.field(ti.i32, self.nblocks)
+        self.order = ti.field(ti.i32, n)  # order[new index] = old index
+
+    @ti.func
+    def cell_coords(self, p):
+        """Integer cell of position p, clamped into the grid (the guard reports strays)."""
+        c = ti.cast(ti.floor((p - self.lo) * self.inv_cell), ti.i32)
+        return ti.Vector([ti.min(ti.max(c[0], 0), self.ncx - 1), ti.min(ti.max(c[1], 0), self.ncy - 1)])
+
+    @ti.func
+    def row_range(self, cx, row):
+        """Index range [begin, end) of cells cx-1..cx+1 of grid row `row` (clamped)."""
+        base = row * self.ncx
+        return self.cell_start[base + ti.max(cx - 1, 0)], self.cell_start[base + ti.min(cx + 1, self.ncx - 1) + 1]
+
+    @ti.kernel
+    def build(self):
+        # 1-2. count particles per cell
+        for c in range(self.ncells):
+            self.count[c] = 0
+        for i in range(self.n):
+            cc = self.cell_coords(self.pos[i])
+            ti.atomic_add(self.count[cc[1] * self.ncx + cc[0]], 1)
+        # 3. exclusive scan: per-block sums, serial scan of the block sums, per-block offsets
+        for b in range(self.nblocks):
+            s = 0
+            for c in range(b * SCAN_BLOCK, ti.min((b + 1) * SCAN_BLOCK, self.ncells)):
+                s += self.count[c]
+            self.block_sum[b] = s
+        for _ in range(1):
+            acc = 0
+            for b in range(self.nblocks):
+                s = self.block_sum[b]
+                self.block_sum[b] = acc
+                acc += s
+            self.cell_start[self.ncells] = acc
+        for b in range(self.nblocks):
+            acc = self.block_sum[b]
+            for c in range(b * SCAN_BLOCK, ti.min((b + 1) * SCAN_BLOCK, self.ncells)):
+                self.cell_start[c] = acc
+                self.cursor[c] = acc
+                acc += self.count[c]
+        # 4. scatter (slot order within a cell is racy) ...
+        for i in range(self.n):
+            cc = self.cell_coords(self.pos[i])
+            slot = ti.atomic_add(self.cursor[cc[1] * self.ncx + cc[0]], 1)
+            self.order[slot] = i
+        # 5. ... so sort each cell by persistent id (insertion sort: cells hold a few particles)
+        for c in range(self.ncells):
+            begin, end = self.cell_start[c], self.cell_start[c + 1]
+            for k in range(begin + 1, end):
+                item = self.order[k]
+                key = self.pid[item]
+                m = k - 1
+                while m >= begin and self.pid[self.order[m]] > key:
+                    self.order[m + 1] = self.order[m]
+                    m -= 1
+                self.order[m + 1] = item

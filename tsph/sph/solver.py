@@ -1,0 +1,271 @@
+"""The WCSPH solver: one object owning the Taichi fields of all particles and the step loop.
+
+One step (PAPER.md section 1, the three stages the paper times):
+  I.   neighbours: bin particles into 2h cells and reorder all particle data by cell;
+  II.  forces: one fused neighbour walk computing d rho/dt and dv/dt together;
+  III. update: the CFL time step and the Verlet (or symplectic) integration.
+
+Fluid and dynamic boundary particles (DBC, Crespo et al. 2007) share the arrays; a boundary
+particle evolves its density by the continuity equation (fluid neighbours only) and gets its
+pressure from the EOS, but its velocity is prescribed (zero for fixed walls).
+Density is stored as drho = rho - rho0 so f32 keeps its increments (rho's f32 ULP is 6e-5).
+"""
+
+import time
+
+import numpy as np
+import taichi as ti
+
+from ..geometry import FLUID, Particles
+from . import equations as eq
+from .grid import NeighbourGrid
+from .kernel import alpha_d, wendland_f
+
+STAGES = ("neighbours", "forces", "update")
+
+
+@ti.data_oriented
+class Solver:
+    def __init__(self, case, particles: Particles):
+        ph, nu = case.physics, case.numerics
+        self.n = n = particles.n
+        self.n_fluid = particles.n_fluid
+        self.dp, self.h = nu.dp, case.h
+        self.rho0, self.c0, self.gamma = ph.rho0, case.c0, ph.gamma
+        self.b_coef = self.c0**2 * self.rho0 / self.gamma  # Tait B = c0^2 rho0 / gamma
+        self.mass = particles.mass
+        self.alpha = ph.alpha
+        self.use_viscosity = ph.alpha > 0.0
+        self.use_diffusion = ph.density_diffusion and ph.delta > 0.0
+        self.diffusion_coef = 2.0 * ph.delta * self.h * self.c0
+        self.gravity = ti.Vector([0.0, -ph.gravity])
+        self.hydro_coef = self.rho0 / self.c0**2  # (rho_a - rho_b)^H = rho0 g.r_ab / c0^2
+        self.cfl = nu.cfl
+        self.verlet = nu.integrator == "verlet"
+        self.euler_every = nu.verlet_euler_every
+        self.support2 = (2.0 * self.h) ** 2
+        self.inv_h = 1.0 / self.h
+        self.eta2 = 0.01 * self.h * self.h
+        self.kernel_fac = -5.0 * alpha_d(self.h) / (self.h * self.h)
+
+        vec = lambda: ti.Vector.field(2, float, n)  # noqa: E731
+        scal = lambda: ti.field(float, n)  # noqa: E731
+        self.pos, self.vel, self.acc = vec(), vec(), vec()
+        self.drho, self.drho_dt, self.pr = scal(), scal(), scal()  # pr = P / rho^2
+        self.kind = ti.field(ti.i32, n)
+        self.pid = ti.field(ti.i32, n)  # persistent particle id (index in `particles`)
+        if self.verlet:
+            self.vel_prev, self.drho_prev = vec(), scal()
+        else:
+            self.pos0, self.vel0, self.drho0 = vec(), vec(), scal()
+        # the state that moves with a particle when the grid reorders them, and its buffers
+        self._vec_fields = [self.pos, self.vel] + ([self.vel_prev] if self.verlet else [])
+        self._scal_fields = [self.drho] + ([self.drho_prev] if self.verlet else [])
+        self._int_fields = [self.kind, self.pid]
+        self._vec_tmp = [vec() for _ in self._vec_fields]
+        self._scal_tmp = [scal() for _ in self._scal_fields]
+        self._int_tmp = [ti.field(ti.i32, n) for _ in self._int_fields]
+        self.stats = ti.field(float, 2)  # [max |a|^2 over fluid, max |mu_ab|]
+
+        self.grid = NeighbourGrid(n, particles.domain_lo, particles.domain_hi, 2.0 * self.h, self.pos, self.pid)
+        self.domain_lo, self.domain_hi = particles.domain_lo, particles.domain_hi
+
+        self.pos.from_numpy(particles.pos.astype(self._np_real()))
+        self.drho.from_numpy(particles.drho.astype(self._np_real()))
+        self.kind.from_numpy(particles.kind.astype(np.int32))
+        self.pid.from_numpy(np.arange(n, dtype=np.int32))
+        if self.verlet:
+            self.drho_prev.copy_from(self.drho)
+        self.steps = 0
+        self.stage_time = dict.fromkeys(STAGES, 0.0)
+
+    @staticmethod
+    def _np_real():
+        return np.float64 if ti.lang.impl.get_runtime().default_fp == ti.f64 else np.float32
+
+    # ------------------------------------------------------------------ stage I: neighbours
+    @ti.func
+    def _derive(self, i):
+        """Per-particle P/rho^2 from the EOS, so the pair loop evaluates no pow()."""
+        rho = self.rho0 + self.drho[i]
+        self.pr[i] = eq.tait_pressure(self.drho[i], self.rho0, self.b_coef, self.gamma) / (rho * rho)
+
+    @ti.kernel
+    def _reorder(self):
+        """Gather all particle data into cell order (two passes: into the buffers, back)."""
+        for j in range(self.n):
+            i = self.grid.order[j]
+            for k in ti.static(range(len(self._vec_fields))):
+                self._vec_tmp[k][j] = self._vec_fields[k][i]
+            for k in ti.static(range(len(self._scal_fields))):
+                self._scal_tmp[k][j] = self._scal_fields[k][i]
+            for k in ti.static(range(len(self._int_fields))):
+                self._int_tmp[k][j] = self._int_fields[k][i]
+        for j in range(self.n):
+            for k in ti.static(range(len(self._vec_fields))):
+                self._vec_fields[k][j] = self._vec_tmp[k][j]
+            for k in ti.static(range(len(self._scal_fields))):
+                self._scal_fields[k][j] = self._scal_tmp[k][j]
+            for k in ti.static(range(len(self._int_fields))):
+                self._int_fields[k][j] = self._int_tmp[k][j]
+            self._derive(j)
+
+    def neighbours(self):
+        self.grid.build()
+        self._reorder()
+
+    # ------------------------------------------------------------------ stage II: forces
+    @ti.kernel
+    def forces(self):
+        for i in range(self.n):
+            p_i, v_i, drho_i, pr_i = self.pos[i], self.vel[i], self.drho[i], self.pr[i]
+            fluid_i = self.kind[i] == FLUID
+            rho_i = self.rho0 + drho_i
+            acc = ti.Vector([0.0, 0.0])
+            ddt = 0.0
+            mu_max = 0.0
+            cc = self.grid.cell_coords(p_i)
+            for dy in ti.static(range(-1, 2)):
+                row = cc[1] + dy
+                if 0 <= row < self.grid.ncy:
+                    begin, end = self.grid.row_range(cc[0], row)
+                    for j in range(begin, end):
+                        r_ij = p_i - self.pos[j]
+                        r2 = r_ij.dot(r_ij)
+                        fluid_j = self.kind[j] == FLUID
+                        # DBC: boundary particles interact with fluid only
+                        if r2 < self.support2 and j != i and (fluid_i or fluid_j):
+                            f_ij = wendland_f(ti.sqrt(r2) * self.inv_h, self.kernel_fac)
+                            v_ij = v_i - self.vel[j]
+                            ddt += eq.continuity(self.mass, f_ij, v_ij, r_ij)
+                            if fluid_i:
+                                visc = 0.0
+                                if ti.static(self.use_viscosity):
+                                    mu = eq.monaghan_mu(self.h, v_ij.dot(r_ij), r2, self.eta2)
+                                    rho_j = self.rho0 + self.drho[j]
+                                    visc = eq.artificial_viscosity(self.alpha, self.c0, mu, 0.5 * (rho_i + rho_j))
+                                    mu_max = ti.max(mu_max, -mu)
+                                acc += eq.momentum(self.mass, pr_i, self.pr[j], visc, f_ij, r_ij)
+                                if ti.static(self.use_diffusion):
+                                    if fluid_j:
+                                        ddt += eq.density_diffusion(
+                                            self.diffusion_coef, drho_i, self.drho[j],
+                                            self.hydro_coef * self.gravity.dot(r_ij), f_ij,
+                                            self.mass / (self.rho0 + self.drho[j]))
+            self.drho_dt[i] = ddt
+            if fluid_i:
+                acc += self.gravity
+                ti.atomic_max(self.stats[0], acc.dot(acc))
+                ti.atomic_max(self.stats[1], mu_max)
+            else:
+                acc = ti.Vector([0.0, 0.0])
+            self.acc[i] = acc
+
+    # ------------------------------------------------------------------ stage III: update
+    @ti.kernel
+    def time_step(self) -> float:
+        """Variable time step (Monaghan & Kos 1999, as in DualSPHysics):
+        dt = CFL min( min_a sqrt(h/|f_a|), h / (c0 + max_ab |mu_ab|) ); resets the maxima."""
+        a_max = ti.sqrt(self.stats[0])
+        dt_force = ti.sqrt(self.h / ti.max(a_max, 1e-12))
+        dt_cv = self.h / (self.c0 + self.stats[1])
+        self.stats[0] = 0.0
+        self.stats[1] = 0.0
+        return self.cfl * ti.min(dt_force, dt_cv)
+
+    @ti.kernel
+    def _verlet(self, dt: float, euler: ti.i32):
+        """Verlet (Monaghan 1989): v+ = v- + 2dt a, r+ = r + dt v + dt^2/2 a, rho+ = rho- + 2dt D;
+        every `verlet_euler_every` steps an Euler step (v+ = v + dt a) decouples the two chains."""
+        for i in range(self.n):
+            d = self.drho[i]
+            base = d if euler else self.drho_prev[i]
+            new_d = base + (1.0 if euler else 2.0) * dt * self.drho_dt[i]
+            self.drho_prev[i] = d
+            if self.kind[i] == FLUID:
+                v, a = self.vel[i], self.acc[i]
+                self.pos[i] += dt * v + 0.5 * dt * dt * a
+                self.vel[i] = (v if euler else self.vel_prev[i]) + (1.0 if euler else 2.0) * dt * a
+                self.vel_prev[i] = v
+                self.drho[i] = new_d
+            else:
+                self.drho[i] = ti.max(new_d, 0.0)  # DBC: boundary density never below rho0
+
+    @ti.kernel
+    def _predict(self, dt: float):
+        """Symplectic predictor (half step) from the forces at t_n; re-derives P/rho^2."""
+        for i in range(self.n):
+            self.pos0[i], self.vel0[i], self.drho0[i] = self.pos[i], self.vel[i], self.drho[i]
+            d = self.drho[i] + 0.5 * dt * self.drho_dt[i]
+            if self.kind[i] == FLUID:
+                self.pos[i] += 0.5 * dt * self.vel[i]
+                self.vel[i] += 0.5 * dt * self.acc[i]
+                self.drho[i] = d
+            else:
+                self.drho[i] = ti.max(d, 0.0)
+            self._derive(i)
+
+    @ti.kernel
+    def _correct(self, dt: float):
+        """Symplectic corrector: v+ = v + dt a(t_n+1/2), r+ = r + dt (v + v+)/2, rho+ = rho + dt D."""
+        for i in range(self.n):
+            d = self.drho0[i] + dt * self.drho_dt[i]
+            if self.kind[i] == FLUID:
+                v_new = self.vel0[i] + dt * self.acc[i]
+                self.pos[i] = self.pos0[i] + 0.5 * dt * (self.vel0[i] + v_new)
+                self.vel[i] = v_new
+                self.drho[i] = d
+            else:
+                self.drho[i] = ti.max(d, 0.0)
+
+    # ------------------------------------------------------------------ the step
+    def _lap(self, stage: str, since: float) -> float:
+        ti.sync()  # so GPU stage times are real; free on the CPU, where launches are synchronous
+        now = time.perf_counter()
+        self.stage_time[stage] += now - since
+        return now
+
+    def step(self) -> float:
+        """Advance one time step; returns dt.  Stage times accumulate in `stage_time`."""
+        t = time.perf_counter()
+        self.neighbours()
+        t = self._lap("neighbours", t)
+        self.forces()
+        t = self._lap("forces", t)
+        dt = self.time_step()
+        if self.verlet:
+            self._verlet(dt, int(self.steps % self.euler_every == 0))
+            self._lap("update", t)
+        else:
+            self._predict(dt)
+            t = self._lap("update", t)
+            self.forces()
+            t = self._lap("forces", t)
+            self._correct(dt)
+            self._lap("update", t)
+        self.steps += 1
+        return dt
+
+    # ------------------------------------------------------------------ host views
+    def snapshot(self) -> dict[str, np.ndarray]:
+        """Particle state on the host, in persistent-id order (the order of `Particles`)."""
+        pid = self.pid.to_numpy()
+        inv = np.empty_like(pid)
+        inv[pid] = np.arange(self.n)
+        return {
+            "pos": self.pos.to_numpy()[inv],
+            "vel": self.vel.to_numpy()[inv],
+            "drho": self.drho.to_numpy()[inv],
+            "kind": self.kind.to_numpy()[inv],
+        }
+
+    def pressure(self, drho: np.ndarray) -> np.ndarray:
+        return self.b_coef * ((1.0 + drho / self.rho0) ** self.gamma - 1.0)
+
+    @property
+    def particle_steps(self) -> int:
+        return self.n * self.steps
+
+    def __repr__(self):
+        return f"Solver(n={self.n}, fluid={self.n_fluid}, h={self.h:g}, c0={self.c0:.3g}, grid={self.grid.ncx}x{self.grid.ncy})"
+
