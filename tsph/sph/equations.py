@@ -26,9 +26,11 @@ def monaghan_mu(h, vr, r2, eta2):
 
 
 @ti.func
-def artificial_viscosity(alpha, c0, mu, rho_mean):
-    """Monaghan (1992) artificial viscosity: Pi_ab = -alpha c0 mu_ab / rho_mean_ab."""
-    return -alpha * c0 * mu / rho_mean
+def artificial_viscosity(alpha, c0, mu, inv_rho_mean):
+    """Monaghan (1992) artificial viscosity: Pi_ab = -alpha c0 mu_ab / rho_mean_ab.
+    1/rho_mean_ab is passed as the mean of 1/rho_a and 1/rho_b (precomputed per particle),
+    which equals 2/(rho_a + rho_b) to O((drho/rho)^2) ~ 1e-4 and saves a division per pair."""
+    return -alpha * c0 * mu * inv_rho_mean
 
 
 @ti.func

@@ -1,11 +1,11 @@
 """Neighbour search: a uniform grid of square cells of width 2h (the kernel support).
 
-`build()` is one kernel launch of six passes:
-  1. clear the per-cell counts;
-  2. bin every particle into its cell and count (integer atomics: exact);
+`build()` is one kernel launch of five passes:
+  1-2. bin every particle into its cell and count (integer atomics: exact);
   3. exclusive prefix scan of the counts -> `cell_start` (a portable blocked scan:
      blocks in parallel, block sums serially, block offsets in parallel);
-  4. scatter particle indices into their cell's slots (atomic cursor: racy order);
+  4. scatter particle indices into their cell's slots (the counts, re-zeroed, serve as atomic
+     cursors: racy order);
   5. sort each cell's slots by persistent particle id, so the order, and with it every float
      sum in the force pass, is the same for any run and thread count (bitwise determinism);
   6. (done by the solver) gather particle data into the new order.
@@ -33,7 +33,6 @@ class NeighbourGrid:
         self.nblocks = (self.ncells + SCAN_BLOCK - 1) // SCAN_BLOCK
         self.pos, self.pid = pos, pid
         self.count = ti.field(ti.i32, self.ncells)
-        self.cursor = ti.field(ti.i32, self.ncells)
         self.cell_start = ti.field(ti.i32, self.ncells + 1)
         self.block_sum = ti.field(ti.i32, self.nblocks)
         self.order = ti.field(ti.i32, n)  # order[new index] = old index
@@ -52,9 +51,7 @@ class NeighbourGrid:
 
     @ti.kernel
     def build(self):
-        # 1-2. count particles per cell
-        for c in range(self.ncells):
-            self.count[c] = 0
+        # 1-2. count particles per cell (`count` is all zero on entry: the scan re-zeroes it)
         for i in range(self.n):
             cc = self.cell_coords(self.pos[i])
             ti.atomic_add(self.count[cc[1] * self.ncx + cc[0]], 1)
@@ -75,16 +72,18 @@ class NeighbourGrid:
             acc = self.block_sum[b]
             for c in range(b * SCAN_BLOCK, ti.min((b + 1) * SCAN_BLOCK, self.ncells)):
                 self.cell_start[c] = acc
-                self.cursor[c] = acc
                 acc += self.count[c]
+                self.count[c] = 0  # becomes the per-cell fill cursor of the scatter
         # 4. scatter (slot order within a cell is racy) ...
         for i in range(self.n):
             cc = self.cell_coords(self.pos[i])
-            slot = ti.atomic_add(self.cursor[cc[1] * self.ncx + cc[0]], 1)
-            self.order[slot] = i
-        # 5. ... so sort each cell by persistent id (insertion sort: cells hold a few particles)
+            c = cc[1] * self.ncx + cc[0]
+            self.order[self.cell_start[c] + ti.atomic_add(self.count[c], 1)] = i
+        # 5. ... so sort each cell by persistent id (insertion sort: cells hold a few particles),
+        # and re-zero the counts for the next build
         for c in range(self.ncells):
             begin, end = self.cell_start[c], self.cell_start[c + 1]
+            self.count[c] = 0
             for k in range(begin + 1, end):
                 item = self.order[k]
                 key = self.pid[item]

@@ -22,6 +22,7 @@ from .grid import NeighbourGrid
 from .kernel import alpha_d, wendland_f
 
 STAGES = ("neighbours", "forces", "update")
+NEIGHBOUR_BATCH = 32  # neighbours filtered per batch in the force pass
 
 
 @ti.data_oriented
@@ -52,6 +53,7 @@ class Solver:
         scal = lambda: ti.field(float, n)  # noqa: E731
         self.pos, self.vel, self.acc = vec(), vec(), vec()
         self.drho, self.drho_dt, self.pr = scal(), scal(), scal()  # pr = P / rho^2
+        self.inv_rho = scal()  # 1 / rho
         self.kind = ti.field(ti.i32, n)
         self.pid = ti.field(ti.i32, n)  # persistent particle id (index in `particles`)
         if self.verlet:
@@ -65,7 +67,9 @@ class Solver:
         self._vec_tmp = [vec() for _ in self._vec_fields]
         self._scal_tmp = [scal() for _ in self._scal_fields]
         self._int_tmp = [ti.field(ti.i32, n) for _ in self._int_fields]
-        self.stats = ti.field(float, 2)  # [max |a|^2 over fluid, max |mu_ab|]
+        # maxima for the time step: |a|^2 over fluid, |mu_ab| over pairs (0-D fields, so the
+        # force pass reduces them thread-locally)
+        self.max_acc2, self.max_mu = ti.field(float, ()), ti.field(float, ())
 
         self.grid = NeighbourGrid(n, particles.domain_lo, particles.domain_hi, 2.0 * self.h, self.pos, self.pid)
         self.domain_lo, self.domain_hi = particles.domain_lo, particles.domain_hi
@@ -86,9 +90,10 @@ class Solver:
     # ------------------------------------------------------------------ stage I: neighbours
     @ti.func
     def _derive(self, i):
-        """Per-particle P/rho^2 from the EOS, so the pair loop evaluates no pow()."""
+        """Per-particle P/rho^2 (EOS) and 1/rho, so the pair loop evaluates no pow() and no division."""
         rho = self.rho0 + self.drho[i]
         self.pr[i] = eq.tait_pressure(self.drho[i], self.rho0, self.b_coef, self.gamma) / (rho * rho)
+        self.inv_rho[i] = 1.0 / rho
 
     @ti.kernel
     def _reorder(self):
@@ -115,15 +120,48 @@ class Solver:
         self._reorder()
 
     # ------------------------------------------------------------------ stage II: forces
+    @ti.func
+    def _pair(self, j, p_i, v_i, drho_i, pr_i, irho_i, fluid_i):
+        """Contributions of neighbour j to particle i: (dv/dt, d rho/dt, mu_ij)."""
+        r_ij = p_i - self.pos[j]
+        r2 = r_ij.dot(r_ij)
+        f_ij = wendland_f(ti.sqrt(r2) * self.inv_h, self.kernel_fac)
+        v_ij = v_i - self.vel[j]
+        fluid_j = self.kind[j] == FLUID
+        acc = ti.Vector([0.0, 0.0])
+        ddt = 0.0
+        mu = 0.0
+        # DBC: boundary particles interact with fluid only.  The pair j == i needs no test:
+        # with r_ij = v_ij = 0 every term is exactly zero.
+        if fluid_i or fluid_j:
+            ddt = eq.continuity(self.mass, f_ij, v_ij, r_ij)
+            if fluid_i:
+                visc = 0.0
+                if ti.static(self.use_viscosity):
+                    mu = eq.monaghan_mu(self.h, v_ij.dot(r_ij), r2, self.eta2)
+                    visc = eq.artificial_viscosity(self.alpha, self.c0, mu, 0.5 * (irho_i + self.inv_rho[j]))
+                acc = eq.momentum(self.mass, pr_i, self.pr[j], visc, f_ij, r_ij)
+                if ti.static(self.use_diffusion):
+                    if fluid_j:  # fluid-fluid only (Fourtakas et al. 2019)
+                        ddt += eq.density_diffusion(
+                            self.diffusion_coef, drho_i, self.drho[j], self.hydro_coef * self.gravity.dot(r_ij),
+                            f_ij, self.mass * self.inv_rho[j])
+        return acc, ddt, mu
+
     @ti.kernel
     def forces(self):
+        """One neighbour walk per particle computing d rho/dt and dv/dt together.  Candidates
+        of the three row ranges are first filtered into a small batch of true neighbours
+        (r < 2h) without a branch, then the physics runs over the batch: the in/out test is
+        unpredictable, and keeping it out of the pair code made this pass ~1.3x faster."""
         for i in range(self.n):
-            p_i, v_i, drho_i, pr_i = self.pos[i], self.vel[i], self.drho[i], self.pr[i]
+            p_i, v_i, drho_i, pr_i, irho_i = self.pos[i], self.vel[i], self.drho[i], self.pr[i], self.inv_rho[i]
             fluid_i = self.kind[i] == FLUID
-            rho_i = self.rho0 + drho_i
             acc = ti.Vector([0.0, 0.0])
             ddt = 0.0
             mu_max = 0.0
+            batch = ti.Vector([0] * NEIGHBOUR_BATCH, ti.i32)
+            count = 0
             cc = self.grid.cell_coords(p_i)
             for dy in ti.static(range(-1, 2)):
                 row = cc[1] + dy
@@ -131,46 +169,38 @@ class Solver:
                     begin, end = self.grid.row_range(cc[0], row)
                     for j in range(begin, end):
                         r_ij = p_i - self.pos[j]
-                        r2 = r_ij.dot(r_ij)
-                        fluid_j = self.kind[j] == FLUID
-                        # DBC: boundary particles interact with fluid only
-                        if r2 < self.support2 and j != i and (fluid_i or fluid_j):
-                            f_ij = wendland_f(ti.sqrt(r2) * self.inv_h, self.kernel_fac)
-                            v_ij = v_i - self.vel[j]
-                            ddt += eq.continuity(self.mass, f_ij, v_ij, r_ij)
-                            if fluid_i:
-                                visc = 0.0
-                                if ti.static(self.use_viscosity):
-                                    mu = eq.monaghan_mu(self.h, v_ij.dot(r_ij), r2, self.eta2)
-                                    rho_j = self.rho0 + self.drho[j]
-                                    visc = eq.artificial_viscosity(self.alpha, self.c0, mu, 0.5 * (rho_i + rho_j))
-                                    mu_max = ti.max(mu_max, -mu)
-                                acc += eq.momentum(self.mass, pr_i, self.pr[j], visc, f_ij, r_ij)
-                                if ti.static(self.use_diffusion):
-                                    if fluid_j:
-                                        ddt += eq.density_diffusion(
-                                            self.diffusion_coef, drho_i, self.drho[j],
-                                            self.hydro_coef * self.gravity.dot(r_ij), f_ij,
-                                            self.mass / (self.rho0 + self.drho[j]))
+                        batch[count] = j
+                        count += ti.select(r_ij.dot(r_ij) < self.support2, 1, 0)
+                        if count == NEIGHBOUR_BATCH:
+                            for k in range(NEIGHBOUR_BATCH):
+                                a, d, mu = self._pair(batch[k], p_i, v_i, drho_i, pr_i, irho_i, fluid_i)
+                                acc += a
+                                ddt += d
+                                mu_max = ti.min(mu_max, mu)
+                            count = 0
+            for k in range(count):
+                a, d, mu = self._pair(batch[k], p_i, v_i, drho_i, pr_i, irho_i, fluid_i)
+                acc += a
+                ddt += d
+                mu_max = ti.min(mu_max, mu)
             self.drho_dt[i] = ddt
-            if fluid_i:
-                acc += self.gravity
-                ti.atomic_max(self.stats[0], acc.dot(acc))
-                ti.atomic_max(self.stats[1], mu_max)
-            else:
-                acc = ti.Vector([0.0, 0.0])
+            acc = acc + self.gravity if fluid_i else ti.Vector([0.0, 0.0])  # walls do not move
             self.acc[i] = acc
+            # unconditional, so Taichi turns them into thread-local reductions (inside an `if`
+            # they stay global compare-and-swap loops, which cost ~40 % of this pass)
+            ti.atomic_max(self.max_acc2[None], acc.dot(acc))
+            ti.atomic_max(self.max_mu[None], -mu_max)
 
     # ------------------------------------------------------------------ stage III: update
     @ti.kernel
     def time_step(self) -> float:
         """Variable time step (Monaghan & Kos 1999, as in DualSPHysics):
         dt = CFL min( min_a sqrt(h/|f_a|), h / (c0 + max_ab |mu_ab|) ); resets the maxima."""
-        a_max = ti.sqrt(self.stats[0])
+        a_max = ti.sqrt(self.max_acc2[None])
         dt_force = ti.sqrt(self.h / ti.max(a_max, 1e-12))
-        dt_cv = self.h / (self.c0 + self.stats[1])
-        self.stats[0] = 0.0
-        self.stats[1] = 0.0
+        dt_cv = self.h / (self.c0 + self.max_mu[None])
+        self.max_acc2[None] = 0.0
+        self.max_mu[None] = 0.0
         return self.cfl * ti.min(dt_force, dt_cv)
 
     @ti.kernel

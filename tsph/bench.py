@@ -1,0 +1,79 @@
+"""`tsph bench`: solver speed on a fixed dam-break geometry at a chosen particle count.
+
+The geometry is DualSPHysics 5.4's 2D dam-break example (a 1 m x 2 m column in a 4 m tank),
+the reference peer measured on this machine type: ~2.1 M particle-steps/s on 2 threads at
+dp = 0.01 m (21 k particles) with h = sqrt(2) dp.  Prints the median of several repeats.
+"""
+from __future__ import annotations
+
+import math
+import statistics
+import time
+
+from .case import case_from_dict
+from .sph.solver import STAGES
+
+DSPH_REFERENCE = 2.1e6  # particle-steps/s, DualSPHysics 5.4 CPU, 2 threads (TAICHI-FACTS.md)
+
+
+def bench_case_dict(particles: int, h_over_dp: float) -> dict:
+    """Dam break of a 1 x 2 m column in a 4 x 2.5 m tank, dp chosen so the total (fluid and
+    3 boundary layers) is about `particles`: N dp^2 - 27 dp - 2 = 0."""
+    dp = (27.0 + math.sqrt(27.0**2 + 8.0 * particles)) / (2.0 * particles)
+    return {
+        "name": "bench_dambreak",
+        "end_time": 10.0,
+        "numerics": {"dp": dp, "h_over_dp": h_over_dp},
+        "physics": {"coefsound": 20.0},
+        "geometry": {"walls": [{"name": "tank", "points": [[0.0, 2.5], [0.0, 0.0], [4.0, 0.0], [4.0, 2.5]]}],
+                     "water": [{"box": [0.0, 0.0, 1.0, 2.0]}]},
+        "output": {"interval": 10.0},
+    }
+
+
+def run_bench(particles: int = 21000, steps: int = 300, repeats: int = 5, warmup: int = 30,
+              arch: str = "cpu", threads: int | None = None, allow_fallback: bool = False,
+              h_over_dp: float = math.sqrt(2.0), overrides: tuple[str, ...] = ()) -> dict:
+    from .simulation import Simulation
+
+    case = case_from_dict(bench_case_dict(particles, h_over_dp), overrides)
+    sim = Simulation(case, arch=arch, threads=threads, allow_fallback=allow_fallback, out_dir=False)
+    solver = sim.solver
+    for _ in range(warmup):  # JIT compilation and the first steps
+        solver.step()
+    rates, splits = [], []
+    for _ in range(repeats):
+        before = dict(solver.stage_time)
+        t0 = time.perf_counter()
+        for _ in range(steps):
+            solver.step()
+        wall = time.perf_counter() - t0
+        rates.append(solver.n * steps / wall)
+        splits.append({k: (solver.stage_time[k] - before[k]) / steps for k in STAGES})
+    median = statistics.median(rates)
+    best = splits[rates.index(sorted(rates)[len(rates) // 2])]
+    return {
+        "case": case.name, "arch": sim.arch, "cpu_threads": sim.threads, "particles": solver.n,
+        "fluid": solver.n_fluid, "dp": case.numerics.dp, "h_over_dp": case.numerics.h_over_dp,
+        "steps_per_repeat": steps, "repeats": repeats,
+        "particle_steps_per_s": {"median": median, "min": min(rates), "max": max(rates), "all": rates},
+        "ms_per_step_median": solver.n / median * 1e3,
+        "stage_ms_per_step": {k: v * 1e3 for k, v in best.items()},
+        "ratio_to_dualsphysics_2threads": median / DSPH_REFERENCE,
+    }
+
+
+def format_bench(r: dict) -> str:
+    ps = r["particle_steps_per_s"]
+    stages = r["stage_ms_per_step"]
+    total = sum(stages.values())
+    lines = [
+        f"tsph bench: {r['case']}, {r['particles']:,} particles ({r['fluid']:,} fluid), dp = {r['dp']:.5g} m, "
+        f"h/dp = {r['h_over_dp']:.4g}, arch = {r['arch']}" + (f", {r['cpu_threads']} threads" if r["cpu_threads"] else ""),
+        f"  particle-steps/s: median {ps['median'] / 1e6:.2f} M (min {ps['min'] / 1e6:.2f} M, max {ps['max'] / 1e6:.2f} M) "
+        f"over {r['repeats']} x {r['steps_per_repeat']} steps; {r['ms_per_step_median']:.3f} ms/step",
+        "  stage split (median repeat): " + ", ".join(
+            f"{k} {v:.3f} ms ({100 * v / total:.0f} %)" for k, v in stages.items()),
+        f"  vs DualSPHysics 5.4 CPU, 2 threads ({DSPH_REFERENCE / 1e6:.1f} M): x{r['ratio_to_dualsphysics_2threads']:.2f}",
+    ]
+    return "\n".join(lines)

@@ -1,0 +1,129 @@
+"""The `tsph` command: run a case, list the bundled cases, benchmark the solver.
+
+Exit codes: 0 done, 1 the simulation blew up (outputs and the last good state are kept),
+2 bad input (one line naming the field), 130 interrupted (outputs kept).
+"""
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+from pathlib import Path
+
+from .arch import ARCHES, ArchError
+from .case import CaseError, bundled_cases, load_case
+
+DEFAULT_CASE = "dambreak"
+
+
+def _add_arch_options(p: argparse.ArgumentParser) -> None:
+    p.add_argument("--arch", default="cpu", choices=ARCHES,
+                   help="cpu (threads), cuda (gpu is an alias), vulkan; default cpu")
+    p.add_argument("--threads", type=int, default=None, help="CPU threads (default: all cores)")
+    p.add_argument("--allow-fallback", action="store_true",
+                   help="run on the CPU when the requested GPU is absent instead of failing")
+
+
+def _parser() -> argparse.ArgumentParser:
+    ap = argparse.ArgumentParser(prog="tsph", description="WCSPH for coastal wave run-up with bed friction")
+    sub = ap.add_subparsers(dest="command", required=True)
+
+    run = sub.add_parser("run", help="run a case (default: the bundled dam break)")
+    run.add_argument("case", nargs="?", default=DEFAULT_CASE, help="bundled case name or path to a .toml file")
+    run.add_argument("--set", dest="overrides", action="append", default=[], metavar="KEY=VALUE",
+                     help="override a case field, e.g. --set numerics.dp=0.005 (repeatable)")
+    run.add_argument("--out", type=Path, default=None, help="output folder (default renders/<case>/<time>/)")
+    run.add_argument("--quiet", action="store_true", help="no progress bar")
+    _add_arch_options(run)
+
+    sub.add_parser("cases", help="list the bundled cases")
+
+    bench = sub.add_parser("bench", help="solver speed: particle-steps/s and stage split")
+    bench.add_argument("--particles", type=int, default=21000, help="approximate particle count (default 21000)")
+    bench.add_argument("--steps", type=int, default=300, help="steps per repeat (default 300)")
+    bench.add_argument("--repeats", type=int, default=5, help="repeats; the median is reported (default 5)")
+    bench.add_argument("--h-over-dp", type=float, default=2**0.5, help="h/dp (default sqrt 2, as DualSPHysics)")
+    bench.add_argument("--set", dest="overrides", action="append", default=[], metavar="KEY=VALUE")
+    bench.add_argument("--json", type=Path, default=None, help="also write the result as JSON")
+    _add_arch_options(bench)
+    return ap
+
+
+def _cmd_cases() -> int:
+    for name, path in bundled_cases().items():
+        try:
+            case = load_case(path)
+            print(f"{name:20s} {case.description}")
+        except CaseError as err:
+            print(f"{name:20s} (invalid: {err})")
+    return 0
+
+
+def _cmd_run(args) -> int:
+    from .simulation import Simulation
+
+    case = load_case(args.case, args.overrides)
+    sim = Simulation(case, arch=args.arch, threads=args.threads, allow_fallback=args.allow_fallback, out_dir=args.out)
+    p = sim.particles
+    print(f"tsph: case {case.name!r}: {p.n:,} particles ({p.n_fluid:,} fluid, {p.n_boundary:,} boundary), "
+          f"dp = {case.numerics.dp:g} m, h = {case.h:.4g} m, c0 = {case.c0:.3g} m/s, end {case.end_time:g} s")
+    print(f"tsph: arch {sim.arch}" + (f", {sim.threads} CPU threads" if sim.threads else "")
+          + f", {case.numerics.precision}, {case.numerics.integrator}")
+    summary = sim.run(progress=not args.quiet)
+    _print_summary(summary, sim.out_dir)
+    if summary["status"] == "ok":
+        return 0
+    print(f"tsph: error: {summary['error']}", file=sys.stderr)
+    return 130 if summary["status"] == "interrupted" else 1
+
+
+def _print_summary(s: dict, out_dir: Path | None) -> None:
+    st = s["time_per_stage_s"]
+    total = sum(st.values()) or 1.0
+    rate = s["particle_steps_per_s"] or 0.0
+    print(f"tsph: {s['status']}: {s['steps']:,} steps to t = {s['simulated_time_s']:.4g} s in {s['wall_time_s']:.1f} s "
+          f"({rate / 1e6:.2f} M particle-steps/s)")
+    print("tsph: stages: " + ", ".join(f"{k} {v:.2f} s ({100 * v / total:.0f} %)" for k, v in st.items()))
+    fe = s.get("validation", {}).get("front_error")
+    if isinstance(fe, dict):
+        parts = [f"{label.replace('_', ' ')} {fe[label]['rms_Z']:.3f}" for label in ("no_shift", "gate_shift")
+                 if fe[label]["rms_Z"] is not None]
+        print(f"tsph: surge front vs {fe['reference']}: RMS error in Z (column widths): " + ", ".join(parts)
+              + f" (gate shift = {fe['gate_shift']['shift_T']:g} in T)")
+    if out_dir:
+        print(f"tsph: outputs in {out_dir}/: summary.json, " + ", ".join(s["outputs"]))
+
+
+def _cmd_bench(args) -> int:
+    from .bench import format_bench, run_bench
+
+    for name, value, lo in (("--particles", args.particles, 100), ("--steps", args.steps, 1), ("--repeats", args.repeats, 1)):
+        if value < lo:
+            raise CaseError(f"{name} {value}: must be >= {lo}")
+    result = run_bench(args.particles, args.steps, args.repeats, arch=args.arch, threads=args.threads,
+                       allow_fallback=args.allow_fallback, h_over_dp=args.h_over_dp, overrides=tuple(args.overrides))
+    print(format_bench(result))
+    if args.json:
+        args.json.parent.mkdir(parents=True, exist_ok=True)
+        args.json.write_text(json.dumps(result, indent=2) + "\n")
+    return 0
+
+
+def main(argv: list[str] | None = None) -> int:
+    args = _parser().parse_args(argv)
+    try:
+        if args.command == "cases":
+            return _cmd_cases()
+        if args.command == "run":
+            return _cmd_run(args)
+        return _cmd_bench(args)
+    except (CaseError, ArchError) as err:
+        print(f"tsph: error: {err}", file=sys.stderr)
+        return 2
+    except KeyboardInterrupt:
+        print("tsph: interrupted", file=sys.stderr)
+        return 130
+
+
+if __name__ == "__main__":
+    sys.exit(main())
