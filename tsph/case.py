@@ -160,7 +160,7 @@ def _fmt(value: Any) -> str:
     return repr(value) if isinstance(value, str) else str(value).replace("'", "")
 
 
-def _check_range(path: str, value: float, meta: dict) -> None:
+def _check_range(path: str, value: float, meta: dict, shown: Any = None) -> None:
     lo, hi = meta.get("lo"), meta.get("hi")
     bad = not math.isfinite(value)
     if lo is not None:
@@ -168,7 +168,7 @@ def _check_range(path: str, value: float, meta: dict) -> None:
     if hi is not None:
         bad |= value >= hi if meta["hi_open"] else value > hi
     if bad:
-        raise CaseError(f"{path} = {_fmt(value)}: {_describe_range(meta) if (lo, hi) != (None, None) else 'must be finite'}")
+        raise CaseError(f"{path} = {_fmt(value if shown is None else shown)}: {_describe_range(meta) if (lo, hi) != (None, None) else 'must be finite'}")
 
 
 def _number(path: str, value: Any, want: type) -> float | int:
@@ -202,7 +202,7 @@ def _convert(path: str, value: Any, tp: Any, meta: dict) -> Any:
     if tp in (float, int):
         number = _number(path, value, tp)
         if meta.get("lo") is not None or meta.get("hi") is not None or tp is float:
-            _check_range(path, float(number), {**dict(lo=None, hi=None, lo_open=False, hi_open=False), **meta})
+            _check_range(path, float(number), {**dict(lo=None, hi=None, lo_open=False, hi_open=False), **meta}, value)
         return number
     if tp is bool:
         if not isinstance(value, bool):

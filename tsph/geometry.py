@@ -134,7 +134,7 @@ def check_capacity(case: Case, limit_bytes: int | None = None) -> int:
     if n * per > limit:
         raise CaseError(
             f"numerics.dp = {case.numerics.dp:g}: the case needs about {n:,} particles "
-            f"(~{n * per / 2**30:.1f} GiB), more than this machine can hold "
+            f"(~{n * per / 2**20:,.0f} MiB), more than this machine can hold "
             f"(at most ~{limit // per:,} particles); raise numerics.dp")
     return n
 

@@ -1,0 +1,83 @@
+"""Case files: loading, overrides, and one clear line for every kind of bad input."""
+import math
+
+import pytest
+
+from tsph.case import CaseError, bundled_cases, case_from_dict, load_case
+from tsph.geometry import build_particles, check_capacity
+
+from conftest import tank_case
+
+
+def error_of(raw, overrides=()):
+    with pytest.raises(CaseError) as info:
+        case = case_from_dict(raw, overrides)
+        build_particles(case)
+    msg = str(info.value)
+    assert "\n" not in msg
+    return msg
+
+
+def test_bundled_dambreak_loads_with_paper_defaults():
+    case = load_case("dambreak")
+    assert "dambreak" in bundled_cases()
+    assert case.physics.gamma == 7.0 and case.physics.alpha == 0.01 and case.numerics.cfl == 0.2
+    assert case.c0 == pytest.approx(10 * math.sqrt(9.81 * 0.292))
+    assert case.h == pytest.approx(1.2 * case.numerics.dp)
+
+
+def test_overrides_reach_every_field_and_are_typed():
+    case = load_case("dambreak", ["numerics.dp=0.005", "physics.density_diffusion=false",
+                                  "numerics.integrator=symplectic", "geometry.water.0.box=[0, 0, 0.1, 0.2]"])
+    assert case.numerics.dp == 0.005
+    assert case.physics.density_diffusion is False
+    assert case.numerics.integrator == "symplectic"
+    assert case.geometry.water[0].box == (0.0, 0.0, 0.1, 0.2)
+
+
+@pytest.mark.parametrize("overrides, expected", [
+    (["numerics.dp=-0.01"], "numerics.dp = -0.01: must be in [1e-05, 10]"),
+    (["numerics.cfl=0"], "numerics.cfl = 0: must be in (0, 1]"),
+    (["physics.alpha=5"], "physics.alpha = 5: must be in [0, 2]"),
+    (["numerics.dp=fine"], "numerics.dp = 'fine': must be a number"),
+    (["numerics.verlet_euler_every=2.5"], "numerics.verlet_euler_every = 2.5: must be an integer"),
+    (["physics.density_diffusion=1"], "physics.density_diffusion = 1: must be true or false"),
+    (["numerics.integrator=rk4"], "numerics.integrator = 'rk4': must be one of 'verlet', 'symplectic'"),
+    (["numerics.precision=f16"], "numerics.precision = 'f16': must be one of 'f32', 'f64'"),
+    (["physics.viscosity=0.1"], "physics.viscosity: unknown key"),
+    (["end_time=nan"], "end_time = nan: must be in (0, 100000]"),
+    (["output.interval=5"], "output.interval = 5: must be <= end_time"),
+    (["geometry.walls.3.points=[]"], "--set geometry.walls.3.points: geometry.walls.3 does not exist"),
+    (["numerics"], "--set 'numerics': expected KEY=VALUE"),
+    (["geometry.water.0.box=[0.5, 0, 0.9, 0.2]"], "geometry.water[0].box = [0.5, 0.0, 0.9, 0.2]: water lies outside the tank"),
+    (["geometry.water.0.box=[0.2, 0, 0.1, 0.2]"], "needs x1 > x0 and y1 > y0"),
+    (["geometry.walls.0.points=[[0, 1]]"], "geometry.walls[0].points: needs at least two points"),
+    (["numerics.dp=0.00002"], "more than this machine can hold"),
+])
+def test_bad_input_gives_one_line_naming_the_field(overrides, expected):
+    assert expected in error_of(tank_case(), overrides)
+
+
+def test_missing_required_and_wrong_table():
+    raw = tank_case()
+    del raw["numerics"]["dp"]
+    assert "numerics.dp: required field is missing" in error_of(raw)
+    raw = tank_case()
+    raw["physics"] = 3
+    assert error_of(raw) == "physics: must be a table"
+
+
+def test_capacity_limit_names_dp_and_the_limit():
+    case = case_from_dict(tank_case(dp=0.001))
+    assert check_capacity(case, limit_bytes=1 << 40) > 80000
+    with pytest.raises(CaseError, match=r"numerics.dp = 0.001: .*\(at most ~2,621 particles\)"):
+        check_capacity(case, limit_bytes=2621 * 400)
+
+
+def test_unknown_case_and_bad_toml(tmp_path):
+    with pytest.raises(CaseError, match="no such file or bundled case"):
+        load_case("no_such_case")
+    bad = tmp_path / "bad.toml"
+    bad.write_text("end_time = = 1\n")
+    with pytest.raises(CaseError, match="bad.toml: not valid TOML"):
+        load_case(bad)

@@ -1,0 +1,85 @@
+"""Particles from shapes, and the neighbour grid against brute force."""
+import numpy as np
+import pytest
+import taichi as ti
+
+from tsph.case import case_from_dict
+from tsph.geometry import FLUID, WALL, build_particles, polyline_distance, wall_particles
+from tsph.sph.grid import NeighbourGrid
+
+from conftest import tank_case
+
+
+def test_tank_particles_fill_the_lattice_without_overlap():
+    dp = 0.01
+    p = build_particles(case_from_dict(tank_case(width=0.4, depth=0.2, dp=dp, water_width=0.1)))
+    fluid, wall = p.pos[p.kind == FLUID], p.pos[p.kind == WALL]
+    assert len(fluid) == 10 * 20
+    assert fluid[:, 0].min() == pytest.approx(dp / 2) and fluid[:, 1].min() == pytest.approx(dp / 2)
+    # no two particles closer than dp (the lattice), none of the walls' inside the water
+    all_pos = p.pos
+    d = np.linalg.norm(all_pos[:, None] - all_pos[None], axis=-1) + np.eye(len(all_pos)) * 1e9
+    assert d.min() == pytest.approx(dp, rel=1e-9)
+    # three layers under the bed, closed corners: the corner block (-3dp..0)^2 is full but its
+    # outermost node (rounded corner), checked as 8 of 9 nodes
+    corner = wall[(wall[:, 0] < 0) & (wall[:, 1] < 0)]
+    assert len(corner) == 8
+    assert np.all(wall[:, 1] < 0.5 + 1e-9)  # walls end at the polyline's open ends
+
+
+def test_hydrostatic_initial_density():
+    raw = tank_case(depth=0.2, dp=0.01)
+    case = case_from_dict(raw)
+    p = build_particles(case)
+    b = case.c0**2 * case.physics.rho0 / case.physics.gamma
+    fluid = p.kind == FLUID
+    rho = case.physics.rho0 + p.drho[fluid]
+    pressure = b * ((rho / case.physics.rho0) ** 7 - 1)
+    expected = case.physics.rho0 * 9.81 * (0.2 - p.pos[fluid, 1])
+    np.testing.assert_allclose(pressure, expected, rtol=1e-9, atol=1e-6)
+    # boundary particles under the water carry the pressure of the water above them
+    bed = (p.kind == WALL) & (np.abs(p.pos[:, 1] + 0.005) < 1e-9) & (p.pos[:, 0] > 0) & (p.pos[:, 0] < 0.4)
+    assert np.all(p.drho[bed] > p.drho[fluid].max())
+
+
+def test_sloped_wall_side_and_distance():
+    slope = [[0.0, 0.0], [1.0, 0.5]]  # rising to the right: fluid above (left of travel)
+    xy = np.array([[0.5, 0.5], [0.5, 0.0], [2.0, 2.0]])
+    dist, side, beyond = polyline_distance(slope, xy)
+    assert side[0] < 0 and side[1] > 0
+    assert dist[0] == pytest.approx(0.25 / np.sqrt(1.25), rel=1e-9)  # |0.5 x - y| / sqrt(1.25)
+    assert beyond[2]
+    parts = wall_particles(slope, 3, 0.02)
+    d, s, _ = polyline_distance(slope, parts)
+    assert np.all(s > 0) and np.all(d < 0.06)
+
+
+def test_grid_finds_every_neighbour_and_orders_cells_by_id():
+    ti.init(arch=ti.cpu, log_level=ti.WARN)
+    rng = np.random.default_rng(1)
+    n, h = 600, 0.03
+    xy = rng.uniform([0.0, 0.0], [1.0, 0.6], size=(n, 2)).astype(np.float32)
+    pos, pid = ti.Vector.field(2, ti.f32, n), ti.field(ti.i32, n)
+    pos.from_numpy(xy)
+    ids = rng.permutation(n).astype(np.int32)
+    pid.from_numpy(ids)
+    grid = NeighbourGrid(n, (-0.01, -0.01), (1.01, 0.61), 2 * h, pos, pid)
+    grid.build()
+    order, start = grid.order.to_numpy(), grid.cell_start.to_numpy()
+    assert sorted(order) == list(range(n))
+    cells = np.floor((xy - np.array([-0.01, -0.01])) / (2 * h)).astype(int)
+    cid = cells[:, 1] * grid.ncx + cells[:, 0]
+    assert np.all(np.diff(cid[order]) >= 0)  # reordered by cell
+    for c in range(grid.ncells):  # within a cell, by persistent id
+        assert np.all(np.diff(ids[order[start[c]:start[c + 1]]]) > 0)
+    inv = np.empty(n, int)
+    inv[order] = np.arange(n)
+    for i in range(n):
+        cx, cy = cells[i]
+        found = set()
+        for row in range(max(cy - 1, 0), min(cy + 2, grid.ncy)):
+            lo = start[row * grid.ncx + max(cx - 1, 0)]
+            hi = start[row * grid.ncx + min(cx + 1, grid.ncx - 1) + 1]
+            found.update(order[lo:hi])
+        true = set(np.nonzero(np.linalg.norm(xy - xy[i], axis=1) < 2 * h)[0])
+        assert true <= found
