@@ -23,7 +23,7 @@ def test_bundled_dambreak_loads_with_paper_defaults():
     assert "dambreak" in bundled_cases()
     assert case.physics.gamma == 7.0 and case.physics.alpha == 0.01 and case.numerics.cfl == 0.2
     assert case.c0 == pytest.approx(10 * math.sqrt(9.81 * 0.292))
-    assert case.h == pytest.approx(1.2 * case.numerics.dp)
+    assert case.h == pytest.approx(1.4142 * case.numerics.dp)
 
 
 def test_overrides_reach_every_field_and_are_typed():

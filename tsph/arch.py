@@ -32,6 +32,11 @@ def init_taichi(arch: str = "cpu", threads: int | None = None, precision: str = 
         kwargs["cpu_max_num_threads"] = int(threads)
     if want == ti.cpu:
         ti.init(arch=ti.cpu, **kwargs)
+    elif want == ti.cuda and not _have_cuda_driver():  # ask before Taichi prints its warnings
+        if not allow_fallback:
+            raise ArchError(f"--arch {arch}: no CUDA device available (no CUDA driver, libcuda.so, found); "
+                            "use --arch cpu or --allow-fallback")
+        ti.init(arch=ti.cpu, **kwargs)
     else:
         try:
             ti.init(arch=want, enable_fallback=False, **kwargs)
@@ -42,6 +47,21 @@ def init_taichi(arch: str = "cpu", threads: int | None = None, precision: str = 
                                 f"available ({reason}); use --arch cpu or --allow-fallback") from None
             ti.init(arch=ti.cpu, **kwargs)
     return current_arch()
+
+
+def _have_cuda_driver() -> bool:
+    import ctypes
+    import ctypes.util
+
+    for name in ("libcuda.so.1", "libcuda.so", ctypes.util.find_library("cuda")):
+        if not name:
+            continue
+        try:
+            ctypes.CDLL(name)
+            return True
+        except OSError:
+            continue
+    return False
 
 
 def current_arch() -> str:

@@ -56,7 +56,8 @@ class Physics:
 @dataclass(frozen=True)
 class Numerics:
     dp: float = _opt(lo=1e-5, hi=10.0, doc="initial particle spacing [m]")
-    h_over_dp: float = _opt(1.2, lo=0.8, hi=2.5, doc="smoothing length h / dp")
+    h_over_dp: float = _opt(1.4142, lo=0.8, hi=2.5,
+                            doc="smoothing length h / dp; sqrt 2 as DualSPHysics (see README: 1.2 biases pressure)")
     cfl: float = _opt(0.2, lo=0.0, lo_open=True, hi=1.0, doc="CFL number of the variable time step")
     integrator: str = _opt("verlet", choices=("verlet", "symplectic"))
     verlet_euler_every: int = _opt(40, lo=1, hi=10000, doc="Verlet: one Euler step every N steps")

@@ -1,0 +1,101 @@
+"""The blow-up guard, and the command line as a user meets it."""
+import json
+import subprocess
+import sys
+
+import numpy as np
+import pytest
+
+from tsph.cli import main
+from tsph.guard import BlowUp, check_state
+from tsph.simulation import Simulation
+from tsph import load_case
+
+from conftest import ROOT
+
+SMALL = ["numerics.dp=0.0073", "end_time=0.02", "output.interval=0.005"]
+
+
+def snap(n=4):
+    return {"pos": np.full((n, 2), 0.5), "vel": np.zeros((n, 2)), "drho": np.zeros(n), "kind": np.zeros(n, int)}
+
+
+def test_check_state_names_what_and_where():
+    s = snap()
+    check_state(s, 1000.0, 0.1, (0, 0), (1, 1))
+    s["vel"][2, 1] = np.nan
+    with pytest.raises(BlowUp, match=r"non-finite state in 1 particles, first: fluid particle 2 at \(0.5, 0.5\)"):
+        check_state(s, 1000.0, 0.1, (0, 0), (1, 1))
+    s = snap()
+    s["drho"][1] = 150.0
+    with pytest.raises(BlowUp, match=r"density rho/rho0 = 1.1500 outside 1 \+/- 0.1 for fluid particle 1"):
+        check_state(s, 1000.0, 0.1, (0, 0), (1, 1))
+    s = snap()
+    s["pos"][3] = (2.0, 0.5)
+    with pytest.raises(BlowUp, match=r"1 particles left the domain, first: fluid particle 3 at \(2, 0.5\)"):
+        check_state(s, 1000.0, 0.1, (0, 0), (1, 1))
+
+
+def test_blow_up_stops_cleanly_and_keeps_outputs(tmp_path):
+    sim = Simulation(load_case("dambreak", SMALL), threads=2, out_dir=tmp_path / "run")
+    sim.run(end_time=0.01)
+    vel = sim.solver.vel.to_numpy()
+    vel[7] = np.nan  # poison one particle
+    sim.solver.vel.from_numpy(vel)
+    summary = sim.run()
+    assert summary["status"] == "failed"
+    assert "blow-up at step" in summary["error"] and "non-finite" in summary["error"]
+    out = tmp_path / "run"
+    saved = json.loads((out / "summary.json").read_text())
+    assert saved["status"] == "failed" and saved["steps"] == summary["steps"]
+    good = np.load(out / "last_good_state.npz")
+    assert np.isfinite(good["vel"]).all() and float(good["t"]) >= 0.01 - 1e-9
+    rows = (out / "front.csv").read_text().splitlines()
+    assert rows[0] == "t,x_front" and len(rows) >= 3  # everything measured before the failure
+
+
+def test_run_writes_summary_and_probes(tmp_path, capsys):
+    out = tmp_path / "run"
+    assert main(["run", "dambreak", "--quiet", "--threads", "2", "--out", str(out)] + [f"--set={s}" for s in SMALL]) == 0
+    text = capsys.readouterr().out
+    assert "surge front vs Martin & Moyce" in text and str(out) in text
+    s = json.loads((out / "summary.json").read_text())
+    assert s["status"] == "ok" and s["arch"] == "x64" and s["cpu_threads"] == 2
+    assert s["particles"]["fluid"] == 800 and s["steps"] > 0 and s["particle_steps_per_s"] > 0
+    assert set(s["time_per_stage_s"]) == {"neighbours", "forces", "update", "other"}
+    front = np.loadtxt(out / "front.csv", delimiter=",", skiprows=1)
+    height = np.loadtxt(out / "backwall_height.csv", delimiter=",", skiprows=1)
+    assert front[0, 1] == pytest.approx(0.146, abs=1e-6)  # Z(0) = 1
+    assert height[0, 1] == pytest.approx(0.292, abs=1e-6)
+    assert front[-1, 0] >= 0.02 - 1e-9
+
+
+def test_cases_lists_the_dam_break(capsys):
+    assert main(["cases"]) == 0
+    assert "dambreak" in capsys.readouterr().out
+
+
+@pytest.mark.parametrize("argv, expected", [
+    (["run", "--set", "numerics.dp=0"], "tsph: error: numerics.dp = 0: must be in [1e-05, 10]"),
+    (["run", "nonexistent"], "tsph: error: case 'nonexistent': no such file or bundled case"),
+    (["run", "--arch", "cuda", "--set", "end_time=0.01"], "tsph: error: --arch cuda: no CUDA device available"),
+    (["bench", "--particles", "5"], "tsph: error: --particles 5: must be >= 100"),
+])
+def test_bad_input_exits_2_with_one_line(argv, expected, capsys):
+    assert main(argv) == 2
+    err = capsys.readouterr().err.strip()
+    assert err.startswith(expected) and "\n" not in err and "Traceback" not in err
+
+
+def test_console_script_reports_bad_input_without_traceback():
+    proc = subprocess.run([sys.executable, "-m", "tsph.cli", "run", "--set", "physics.gamma=x"],
+                          cwd=ROOT, capture_output=True, text=True)
+    assert proc.returncode == 2
+    assert proc.stderr.strip().splitlines()[-1] == "tsph: error: physics.gamma = 'x': must be a number"
+    assert "Traceback" not in proc.stderr
+
+
+def test_bench_prints_rate_and_stage_split(capsys):
+    assert main(["bench", "--particles", "2000", "--steps", "20", "--repeats", "3", "--threads", "2"]) == 0
+    text = capsys.readouterr().out
+    assert "particle-steps/s: median" in text and "forces" in text and "neighbours" in text

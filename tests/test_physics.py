@@ -1,0 +1,93 @@
+"""Physics checks on short real runs: a tank at rest and the dam break."""
+import json
+import subprocess
+import sys
+
+import numpy as np
+import pytest
+
+from tsph.case import case_from_dict, load_case
+from tsph.geometry import FLUID
+from tsph.simulation import Simulation
+
+from conftest import ROOT, tank_case
+
+
+def test_hydrostatic_tank_stays_at_rest_with_hydrostatic_pressure():
+    H, W, dp = 0.2, 0.4, 0.01
+    sim = Simulation(case_from_dict(tank_case(width=W, depth=H, dp=dp, end_time=1.5)), threads=2, out_dir=False)
+    vmax = []
+    for k in range(15):
+        summary = sim.run(end_time=0.1 * (k + 1))
+        assert summary["status"] == "ok"
+        snap = sim.solver.snapshot()
+        vmax.append(np.linalg.norm(snap["vel"][snap["kind"] == FLUID], axis=1).max())
+    fluid = snap["kind"] == FLUID
+    pos, p = snap["pos"][fluid], sim.solver.pressure(snap["drho"][fluid])
+    # no particle inside a wall
+    assert pos[:, 1].min() > 0.25 * dp and pos[:, 0].min() > 0.25 * dp and pos[:, 0].max() < W - 0.25 * dp
+    # the bed pressure (the pressure profile away from the kernel-truncated top and bottom
+    # layers, extrapolated to the bed) is within 2 % of rho0 g H
+    interior = (pos[:, 1] > 3 * dp) & (pos[:, 1] < H - 3 * dp)
+    slope, p_bed = np.polyfit(pos[interior, 1], p[interior], 1)
+    assert p_bed == pytest.approx(1000.0 * 9.81 * H, rel=0.02)
+    # still: max speed small (< 1 % of sqrt(g H)) and not growing (the residual lattice
+    # noise fluctuates; an instability would grow from one third of the run to the next)
+    assert max(vmax[5:]) < 0.01 * np.sqrt(9.81 * H)
+    assert max(vmax[10:]) < 1.5 * max(vmax[5:10])
+
+
+@pytest.fixture(scope="module")
+def coarse_dambreak():
+    case = load_case("dambreak", ["numerics.dp=0.0073", "end_time=0.35"])  # a/20: 800 fluid
+    sim = Simulation(case, threads=2, out_dir=False)
+    n_fluid = sim.particles.n_fluid
+    summary = sim.run()
+    return sim, summary, n_fluid
+
+
+def test_dambreak_front_follows_martin_moyce(coarse_dambreak):
+    sim, summary, _ = coarse_dambreak
+    assert summary["status"] == "ok"
+    fe = summary["validation"]["front_error"]
+    assert fe["no_shift"]["points"] >= 10 and fe["gate_shift"]["points"] >= 10
+    # agreed band: DualSPHysics leads these data by ~0.26 a RMS without a shift
+    assert fe["no_shift"]["rms_Z"] < 0.4
+    assert fe["gate_shift"]["rms_Z"] < 0.15
+    front = sim.probes[0].table()
+    before_wall = front[front[:, 1] < 0.584 - 0.01]
+    assert np.all(np.diff(before_wall[:, 1]) > -1e-3)  # the surge only advances
+
+
+def test_dambreak_conserves_mass_and_keeps_water_in_the_tank(coarse_dambreak):
+    sim, _, n_fluid = coarse_dambreak
+    snap = sim.solver.snapshot()
+    fluid = snap["kind"] == FLUID
+    pos = snap["pos"][fluid]
+    inside = (pos[:, 0] > 0) & (pos[:, 0] < 0.584) & (pos[:, 1] > 0)
+    assert fluid.sum() == n_fluid and inside.all()
+    assert fluid.sum() * sim.particles.mass == pytest.approx(1000.0 * 0.146 * 0.292, rel=1e-12)
+
+
+RUN_SNIPPET = """
+import sys, numpy as np
+from tsph import load_case
+from tsph.simulation import Simulation
+sim = Simulation(load_case("dambreak", ["numerics.dp=0.0073", "end_time=0.05"]), threads=int(sys.argv[1]), out_dir=False)
+sim.run()
+snap = sim.solver.snapshot()
+np.savez(sys.argv[2], pos=snap["pos"], vel=snap["vel"], drho=snap["drho"], steps=sim.solver.steps)
+"""
+
+
+def test_results_bitwise_identical_across_runs_and_thread_counts(tmp_path):
+    outs = []
+    for threads, tag in ((1, "a"), (2, "b"), (2, "c")):
+        path = tmp_path / f"{tag}.npz"
+        subprocess.run([sys.executable, "-c", RUN_SNIPPET, str(threads), str(path)], check=True, cwd=ROOT,
+                       capture_output=True)
+        outs.append(np.load(path))
+    for other in outs[1:]:
+        assert int(other["steps"]) == int(outs[0]["steps"])
+        for key in ("pos", "vel", "drho"):
+            assert np.array_equal(outs[0][key], other[key]), key
