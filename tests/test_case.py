@@ -21,7 +21,9 @@ def error_of(raw, overrides=()):
 def test_bundled_dambreak_loads_with_paper_defaults():
     case = load_case("dambreak")
     assert "dambreak" in bundled_cases()
-    assert case.physics.gamma == 7.0 and case.physics.alpha == 0.01 and case.numerics.cfl == 0.2
+    assert case.physics.gamma == 7.0 and case.numerics.cfl == 0.2 and case.numerics.integrator == "verlet"
+    assert case.physics.alpha == 0.1  # the dam break's choice; the schema default is the paper's 0.01
+    assert case_from_dict(tank_case()).physics.alpha == 0.01
     assert case.c0 == pytest.approx(10 * math.sqrt(9.81 * 0.292))
     assert case.h == pytest.approx(1.4142 * case.numerics.dp)
 

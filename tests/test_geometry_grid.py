@@ -63,15 +63,19 @@ def test_grid_finds_every_neighbour_and_orders_cells_by_id():
     pos.from_numpy(xy)
     ids = rng.permutation(n).astype(np.int32)
     pid.from_numpy(ids)
-    grid = NeighbourGrid(n, (-0.01, -0.01), (1.01, 0.61), 2 * h, pos, pid)
+    kind = ti.field(ti.i32, n)
+    kind.from_numpy((np.arange(n) % 3 == 0).astype(np.int32))  # every third a wall particle
+    grid = NeighbourGrid(n, (-0.01, -0.01), (1.01, 0.61), 2 * h, pos, pid, kind)
     grid.build()
     order, start = grid.order.to_numpy(), grid.cell_start.to_numpy()
     assert sorted(order) == list(range(n))
     cells = np.floor((xy - np.array([-0.01, -0.01])) / (2 * h)).astype(int)
     cid = cells[:, 1] * grid.ncx + cells[:, 0]
     assert np.all(np.diff(cid[order]) >= 0)  # reordered by cell
-    for c in range(grid.ncells):  # within a cell, by persistent id
+    has_fluid = grid.has_fluid.to_numpy()
+    for c in range(grid.ncells):  # within a cell, by persistent id; fluid flag
         assert np.all(np.diff(ids[order[start[c]:start[c + 1]]]) > 0)
+        assert has_fluid[c] == int(np.any(np.arange(n)[order[start[c]:start[c + 1]]] % 3 != 0))
     inv = np.empty(n, int)
     inv[order] = np.arange(n)
     for i in range(n):

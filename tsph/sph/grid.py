@@ -7,7 +7,8 @@
   4. scatter particle indices into their cell's slots (the counts, re-zeroed, serve as atomic
      cursors: racy order);
   5. sort each cell's slots by persistent particle id, so the order, and with it every float
-     sum in the force pass, is the same for any run and thread count (bitwise determinism);
+     sum in the force pass, is the same for any run and thread count (bitwise determinism),
+     and flag the cells that hold fluid (boundary particles far from fluid skip the force pass);
   6. (done by the solver) gather particle data into the new order.
 
 Cells are numbered row-major (c = cy * ncx + cx), so after reordering the three x-adjacent
@@ -17,12 +18,14 @@ import math
 
 import taichi as ti
 
+from ..geometry import FLUID
+
 SCAN_BLOCK = 512
 
 
 @ti.data_oriented
 class NeighbourGrid:
-    def __init__(self, n: int, lo: tuple[float, float], hi: tuple[float, float], cell: float, pos, pid):
+    def __init__(self, n: int, lo: tuple[float, float], hi: tuple[float, float], cell: float, pos, pid, kind):
         self.n = n
         self.cell = float(cell)
         self.inv_cell = 1.0 / self.cell
@@ -31,11 +34,12 @@ class NeighbourGrid:
         self.ncy = max(1, math.ceil((hi[1] - lo[1]) / cell))
         self.ncells = self.ncx * self.ncy
         self.nblocks = (self.ncells + SCAN_BLOCK - 1) // SCAN_BLOCK
-        self.pos, self.pid = pos, pid
+        self.pos, self.pid, self.kind = pos, pid, kind
         self.count = ti.field(ti.i32, self.ncells)
         self.cell_start = ti.field(ti.i32, self.ncells + 1)
         self.block_sum = ti.field(ti.i32, self.nblocks)
         self.order = ti.field(ti.i32, n)  # order[new index] = old index
+        self.has_fluid = ti.field(ti.i32, self.ncells)  # 1 where a cell holds a fluid particle
 
     @ti.func
     def cell_coords(self, p):
@@ -48,6 +52,17 @@ class NeighbourGrid:
         """Index range [begin, end) of cells cx-1..cx+1 of grid row `row` (clamped)."""
         base = row * self.ncx
         return self.cell_start[base + ti.max(cx - 1, 0)], self.cell_start[base + ti.min(cx + 1, self.ncx - 1) + 1]
+
+    @ti.func
+    def fluid_near(self, cc):
+        """Whether any of the 3 x 3 cells around cell cc holds a fluid particle."""
+        found = 0
+        for dy in ti.static(range(-1, 2)):
+            for dx in ti.static(range(-1, 2)):
+                x, y = cc[0] + dx, cc[1] + dy
+                if 0 <= x < self.ncx and 0 <= y < self.ncy:
+                    found |= self.has_fluid[y * self.ncx + x]
+        return found != 0
 
     @ti.kernel
     def build(self):
@@ -79,11 +94,15 @@ class NeighbourGrid:
             cc = self.cell_coords(self.pos[i])
             c = cc[1] * self.ncx + cc[0]
             self.order[self.cell_start[c] + ti.atomic_add(self.count[c], 1)] = i
-        # 5. ... so sort each cell by persistent id (insertion sort: cells hold a few particles),
-        # and re-zero the counts for the next build
+        # 5. ... so sort each cell by persistent id (insertion sort: cells hold a few particles);
+        # flag cells holding fluid, and re-zero the counts for the next build
         for c in range(self.ncells):
             begin, end = self.cell_start[c], self.cell_start[c + 1]
             self.count[c] = 0
+            fluid = 0
+            for k in range(begin, end):
+                fluid |= ti.cast(self.kind[self.order[k]] == FLUID, ti.i32)
+            self.has_fluid[c] = fluid
             for k in range(begin + 1, end):
                 item = self.order[k]
                 key = self.pid[item]

@@ -71,7 +71,7 @@ class Solver:
         # force pass reduces them thread-locally)
         self.max_acc2, self.max_mu = ti.field(float, ()), ti.field(float, ())
 
-        self.grid = NeighbourGrid(n, particles.domain_lo, particles.domain_hi, 2.0 * self.h, self.pos, self.pid)
+        self.grid = NeighbourGrid(n, particles.domain_lo, particles.domain_hi, 2.0 * self.h, self.pos, self.pid, self.kind)
         self.domain_lo, self.domain_hi = particles.domain_lo, particles.domain_hi
 
         self.pos.from_numpy(particles.pos.astype(self._np_real()))
@@ -163,9 +163,11 @@ class Solver:
             batch = ti.Vector([0] * NEIGHBOUR_BATCH, ti.i32)
             count = 0
             cc = self.grid.cell_coords(p_i)
+            # a boundary particle with no fluid in reach has nothing to compute (DBC)
+            active = fluid_i or self.grid.fluid_near(cc)
             for dy in ti.static(range(-1, 2)):
                 row = cc[1] + dy
-                if 0 <= row < self.grid.ncy:
+                if active and 0 <= row < self.grid.ncy:
                     begin, end = self.grid.row_range(cc[0], row)
                     for j in range(begin, end):
                         r_ij = p_i - self.pos[j]
