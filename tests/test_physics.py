@@ -91,3 +91,15 @@ def test_results_bitwise_identical_across_runs_and_thread_counts(tmp_path):
         assert int(other["steps"]) == int(outs[0]["steps"])
         for key in ("pos", "vel", "drho"):
             assert np.array_equal(outs[0][key], other[key]), key
+
+
+@pytest.mark.parametrize("overrides", [["numerics.integrator=symplectic"], ["numerics.precision=f64"]])
+def test_symplectic_and_f64_give_the_same_front(overrides, coarse_dambreak):
+    _, reference, _ = coarse_dambreak
+    case = load_case("dambreak", ["numerics.dp=0.0073", "end_time=0.35"] + overrides)
+    summary = Simulation(case, threads=2, out_dir=False).run()
+    assert summary["status"] == "ok"
+    assert summary["precision"] == case.numerics.precision and summary["integrator"] == case.numerics.integrator
+    a = summary["validation"]["front_error"]["gate_shift"]["rms_Z"]
+    b = reference["validation"]["front_error"]["gate_shift"]["rms_Z"]
+    assert abs(a - b) < 0.05

@@ -60,6 +60,12 @@ class Solver:
             self.vel_prev, self.drho_prev = vec(), scal()
         else:
             self.pos0, self.vel0, self.drho0 = vec(), vec(), scal()
+        # The density the diffusion term acts on.  Verlet's leapfrog (rho+ = rho- + 2dt D) is
+        # unconditionally unstable for a diffusion term (Richardson's scheme): the odd/even
+        # density chains of a thin wall jet grew until the run blew up (dam break at a/80,
+        # t = 0.36 s).  Evaluating the diffusion at rho- makes it a forward-Euler step of 2dt,
+        # stable for 2dt * lambda < 2 (here lambda dt ~ 0.3).  Symplectic uses the current density.
+        self._diffused = self.drho_prev if self.verlet else self.drho
         # the state that moves with a particle when the grid reorders them, and its buffers
         self._vec_fields = [self.pos, self.vel] + ([self.vel_prev] if self.verlet else [])
         self._scal_fields = [self.drho] + ([self.drho_prev] if self.verlet else [])
@@ -121,7 +127,7 @@ class Solver:
 
     # ------------------------------------------------------------------ stage II: forces
     @ti.func
-    def _pair(self, j, p_i, v_i, drho_i, pr_i, irho_i, fluid_i):
+    def _pair(self, j, p_i, v_i, diff_i, pr_i, irho_i, fluid_i):
         """Contributions of neighbour j to particle i: (dv/dt, d rho/dt, mu_ij)."""
         r_ij = p_i - self.pos[j]
         r2 = r_ij.dot(r_ij)
@@ -144,7 +150,7 @@ class Solver:
                 if ti.static(self.use_diffusion):
                     if fluid_j:  # fluid-fluid only (Fourtakas et al. 2019)
                         ddt += eq.density_diffusion(
-                            self.diffusion_coef, drho_i, self.drho[j], self.hydro_coef * self.gravity.dot(r_ij),
+                            self.diffusion_coef, diff_i, self._diffused[j], self.hydro_coef * self.gravity.dot(r_ij),
                             f_ij, self.mass * self.inv_rho[j])
         return acc, ddt, mu
 
@@ -155,7 +161,8 @@ class Solver:
         (r < 2h) without a branch, then the physics runs over the batch: the in/out test is
         unpredictable, and keeping it out of the pair code made this pass ~1.3x faster."""
         for i in range(self.n):
-            p_i, v_i, drho_i, pr_i, irho_i = self.pos[i], self.vel[i], self.drho[i], self.pr[i], self.inv_rho[i]
+            p_i, v_i, pr_i, irho_i = self.pos[i], self.vel[i], self.pr[i], self.inv_rho[i]
+            diff_i = self._diffused[i]
             fluid_i = self.kind[i] == FLUID
             acc = ti.Vector([0.0, 0.0])
             ddt = 0.0
@@ -175,13 +182,13 @@ class Solver:
                         count += ti.select(r_ij.dot(r_ij) < self.support2, 1, 0)
                         if count == NEIGHBOUR_BATCH:
                             for k in range(NEIGHBOUR_BATCH):
-                                a, d, mu = self._pair(batch[k], p_i, v_i, drho_i, pr_i, irho_i, fluid_i)
+                                a, d, mu = self._pair(batch[k], p_i, v_i, diff_i, pr_i, irho_i, fluid_i)
                                 acc += a
                                 ddt += d
                                 mu_max = ti.min(mu_max, mu)
                             count = 0
             for k in range(count):
-                a, d, mu = self._pair(batch[k], p_i, v_i, drho_i, pr_i, irho_i, fluid_i)
+                a, d, mu = self._pair(batch[k], p_i, v_i, diff_i, pr_i, irho_i, fluid_i)
                 acc += a
                 ddt += d
                 mu_max = ti.min(mu_max, mu)
