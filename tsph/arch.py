@@ -32,9 +32,9 @@ def init_taichi(arch: str = "cpu", threads: int | None = None, precision: str = 
         kwargs["cpu_max_num_threads"] = int(threads)
     if want == ti.cpu:
         ti.init(arch=ti.cpu, **kwargs)
-    elif want == ti.cuda and not _have_cuda_driver():  # ask before Taichi prints its warnings
+    elif (missing := _missing_driver(want)) is not None:  # ask before Taichi warns, or crashes
         if not allow_fallback:
-            raise ArchError(f"--arch {arch}: no CUDA device available (no CUDA driver, libcuda.so, found); "
+            raise ArchError(f"--arch {arch}: no {_NAMES[want]} device available ({missing}); "
                             "use --arch cpu or --allow-fallback")
         ti.init(arch=ti.cpu, **kwargs)
     else:
@@ -43,25 +43,39 @@ def init_taichi(arch: str = "cpu", threads: int | None = None, precision: str = 
         except Exception as err:  # Taichi raises RuntimeError (or worse) when the backend is absent
             if not allow_fallback:
                 reason = str(err).strip().splitlines()[-1] if str(err).strip() else type(err).__name__
-                raise ArchError(f"--arch {arch}: no {arch.upper() if arch != 'gpu' else 'CUDA'} device "
+                raise ArchError(f"--arch {arch}: no {_NAMES[want]} device "
                                 f"available ({reason}); use --arch cpu or --allow-fallback") from None
             ti.init(arch=ti.cpu, **kwargs)
     return current_arch()
 
 
-def _have_cuda_driver() -> bool:
-    import ctypes
-    import ctypes.util
+_NAMES = {ti.cuda: "CUDA", ti.vulkan: "Vulkan"}
 
-    for name in ("libcuda.so.1", "libcuda.so", ctypes.util.find_library("cuda")):
-        if not name:
-            continue
+
+def _loads(*names: str) -> bool:
+    import ctypes
+
+    for name in names:
         try:
             ctypes.CDLL(name)
             return True
         except OSError:
             continue
     return False
+
+
+def _missing_driver(want) -> str | None:
+    """Why the GPU backend cannot work here, or None if its driver is present.  Probing
+    Vulkan with a loader but no driver segfaults inside Taichi, so check for an ICD first."""
+    if want == ti.cuda:
+        return None if _loads("libcuda.so.1", "libcuda.so") else "no CUDA driver, libcuda.so, found"
+    if not _loads("libvulkan.so.1", "libvulkan.so"):
+        return "no Vulkan loader, libvulkan.so, found"
+    dirs = ["/usr/share/vulkan/icd.d", "/etc/vulkan/icd.d", "/usr/local/share/vulkan/icd.d"]
+    files = [f for var in ("VK_ICD_FILENAMES", "VK_DRIVER_FILES") for f in os.environ.get(var, "").split(":") if f]
+    if any(os.path.isfile(f) for f in files) or any(os.path.isdir(d) and os.listdir(d) for d in dirs):
+        return None
+    return "no Vulkan driver (ICD file) found"
 
 
 def current_arch() -> str:
