@@ -5,6 +5,8 @@
 """
 from __future__ import annotations
 
+import contextlib
+import io
 import os
 
 import taichi as ti
@@ -31,21 +33,21 @@ def init_taichi(arch: str = "cpu", threads: int | None = None, precision: str = 
     if threads is not None:
         kwargs["cpu_max_num_threads"] = int(threads)
     if want == ti.cpu:
-        ti.init(arch=ti.cpu, **kwargs)
+        _quiet_init(arch=ti.cpu, **kwargs)
     elif (missing := _missing_driver(want)) is not None:  # ask before Taichi warns, or crashes
         if not allow_fallback:
             raise ArchError(f"--arch {arch}: no {_NAMES[want]} device available ({missing}); "
                             "use --arch cpu or --allow-fallback")
-        ti.init(arch=ti.cpu, **kwargs)
+        _quiet_init(arch=ti.cpu, **kwargs)
     else:
         try:
-            ti.init(arch=want, enable_fallback=False, **kwargs)
+            _quiet_init(arch=want, enable_fallback=False, **kwargs)
         except Exception as err:  # Taichi raises RuntimeError (or worse) when the backend is absent
             if not allow_fallback:
                 reason = str(err).strip().splitlines()[-1] if str(err).strip() else type(err).__name__
                 raise ArchError(f"--arch {arch}: no {_NAMES[want]} device "
                                 f"available ({reason}); use --arch cpu or --allow-fallback") from None
-            ti.init(arch=ti.cpu, **kwargs)
+            _quiet_init(arch=ti.cpu, **kwargs)
     return current_arch()
 
 
@@ -76,6 +78,13 @@ def _missing_driver(want) -> str | None:
     if any(os.path.isfile(f) for f in files) or any(os.path.isdir(d) and os.listdir(d) for d in dirs):
         return None
     return "no Vulkan driver (ICD file) found"
+
+
+def _quiet_init(**kwargs) -> None:
+    """ti.init without its unconditional "[Taichi] Starting on arch=..." print (tsph reports
+    the arch it got itself)."""
+    with contextlib.redirect_stdout(io.StringIO()):
+        ti.init(**kwargs)
 
 
 def current_arch() -> str:

@@ -67,8 +67,10 @@ def _cmd_run(args) -> int:
     p = sim.particles
     print(f"tsph: case {case.name!r}: {p.n:,} particles ({p.n_fluid:,} fluid, {p.n_boundary:,} boundary), "
           f"dp = {case.numerics.dp:g} m, h = {case.h:.4g} m, c0 = {case.c0:.3g} m/s, end {case.end_time:g} s")
+    fell_back = args.arch != "cpu" and sim.threads is not None
     print(f"tsph: arch {sim.arch}" + (f", {sim.threads} CPU threads" if sim.threads else "")
-          + f", {case.numerics.precision}, {case.numerics.integrator}")
+          + f", {case.numerics.precision}, {case.numerics.integrator}"
+          + (f" (fallback: --arch {args.arch} is not available here)" if fell_back else ""))
     summary = sim.run(progress=not args.quiet)
     _print_summary(summary, sim.out_dir)
     if summary["status"] == "ok":

@@ -45,6 +45,7 @@ class Simulation:
         from .sph.solver import Solver  # after the case is valid; imports Taichi kernels
 
         self.case = case
+        self.arch_requested = arch
         self.arch = init_taichi(arch, threads, case.numerics.precision, allow_fallback)
         self.threads = cpu_threads() if self.arch in ("x64", "arm64") else None
         self.particles = build_particles(case)
@@ -133,6 +134,7 @@ class Simulation:
             "status": self.status,
             "error": self.error,
             "arch": self.arch,
+            "arch_requested": self.arch_requested,
             "cpu_threads": self.threads,
             "precision": self.case.numerics.precision,
             "integrator": self.case.numerics.integrator,
