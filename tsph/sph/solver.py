@@ -73,8 +73,7 @@ class Solver:
         self._vec_tmp = [vec() for _ in self._vec_fields]
         self._scal_tmp = [scal() for _ in self._scal_fields]
         self._int_tmp = [ti.field(ti.i32, n) for _ in self._int_fields]
-        # maxima for the time step: |a|^2 over fluid, |mu_ab| over pairs (0-D fields, so the
-        # force pass reduces them thread-locally)
+        # maxima for the time step: |a|^2 over fluid, |mu_ab| over pairs
         self.max_acc2, self.max_mu = ti.field(float, ()), ti.field(float, ())
 
         self.grid = NeighbourGrid(n, particles.domain_lo, particles.domain_hi, 2.0 * self.h, self.pos, self.pid, self.kind)
@@ -154,6 +153,19 @@ class Solver:
                             f_ij, self.mass * self.inv_rho[j])
         return acc, ddt, mu
 
+    @ti.func
+    def _batch(self, batch, count, p_i, v_i, diff_i, pr_i, irho_i, fluid_i):
+        """Sum of `_pair` over the first `count` neighbours in `batch`; mu is the minimum."""
+        acc = ti.Vector([0.0, 0.0])
+        ddt = 0.0
+        mu_min = 0.0
+        for k in range(count):
+            a, d, mu = self._pair(batch[k], p_i, v_i, diff_i, pr_i, irho_i, fluid_i)
+            acc += a
+            ddt += d
+            mu_min = ti.min(mu_min, mu)
+        return acc, ddt, mu_min
+
     @ti.kernel
     def forces(self):
         """One neighbour walk per particle computing d rho/dt and dv/dt together.  Candidates
@@ -166,7 +178,7 @@ class Solver:
             fluid_i = self.kind[i] == FLUID
             acc = ti.Vector([0.0, 0.0])
             ddt = 0.0
-            mu_max = 0.0
+            mu_min = 0.0  # most negative mu_ij (approach rate)
             batch = ti.Vector([0] * NEIGHBOUR_BATCH, ti.i32)
             count = 0
             cc = self.grid.cell_coords(p_i)
@@ -181,24 +193,18 @@ class Solver:
                         batch[count] = j
                         count += ti.select(r_ij.dot(r_ij) < self.support2, 1, 0)
                         if count == NEIGHBOUR_BATCH:
-                            for k in range(NEIGHBOUR_BATCH):
-                                a, d, mu = self._pair(batch[k], p_i, v_i, diff_i, pr_i, irho_i, fluid_i)
-                                acc += a
-                                ddt += d
-                                mu_max = ti.min(mu_max, mu)
+                            a, d, mu = self._batch(batch, count, p_i, v_i, diff_i, pr_i, irho_i, fluid_i)
+                            acc, ddt, mu_min = acc + a, ddt + d, ti.min(mu_min, mu)
                             count = 0
-            for k in range(count):
-                a, d, mu = self._pair(batch[k], p_i, v_i, diff_i, pr_i, irho_i, fluid_i)
-                acc += a
-                ddt += d
-                mu_max = ti.min(mu_max, mu)
+            a, d, mu = self._batch(batch, count, p_i, v_i, diff_i, pr_i, irho_i, fluid_i)
+            acc, ddt, mu_min = acc + a, ddt + d, ti.min(mu_min, mu)
             self.drho_dt[i] = ddt
             acc = acc + self.gravity if fluid_i else ti.Vector([0.0, 0.0])  # walls do not move
             self.acc[i] = acc
-            # unconditional, so Taichi turns them into thread-local reductions (inside an `if`
-            # they stay global compare-and-swap loops, which cost ~40 % of this pass)
+            # on 0-D fields Taichi turns these into thread-local reductions (on elements of a
+            # 1-D field they stayed global compare-and-swap loops: ~40 % of this pass)
             ti.atomic_max(self.max_acc2[None], acc.dot(acc))
-            ti.atomic_max(self.max_mu[None], -mu_max)
+            ti.atomic_max(self.max_mu[None], -mu_min)
 
     # ------------------------------------------------------------------ stage III: update
     @ti.kernel
