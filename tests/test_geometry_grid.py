@@ -24,7 +24,7 @@ def test_tank_particles_fill_the_lattice_without_overlap():
     # outermost node (rounded corner), checked as 8 of 9 nodes
     corner = wall[(wall[:, 0] < 0) & (wall[:, 1] < 0)]
     assert len(corner) == 8
-    assert np.all(wall[:, 1] < 0.5 + 1e-9)  # walls end at the polyline's open ends
+    assert np.all(wall[:, 1] < 0.5 + 3 * dp)  # walls end at the open ends' square caps
 
 
 def test_hydrostatic_initial_density():
@@ -50,8 +50,20 @@ def test_sloped_wall_side_and_distance():
     assert dist[0] == pytest.approx(0.25 / np.sqrt(1.25), rel=1e-9)  # |0.5 x - y| / sqrt(1.25)
     assert beyond[2]
     parts = wall_particles(slope, 3, 0.02)
-    d, s, _ = polyline_distance(slope, parts)
-    assert np.all(s > 0) and np.all(d < 0.06)
+    d, s, past_end = polyline_distance(slope, parts)
+    assert np.all(s[~past_end] > 0) and np.all(d[~past_end] < 0.06)
+    assert 9 <= past_end.sum() <= 27  # the two square end caps (~3 x 3 nodes each, rotated)
+
+
+def test_separate_polylines_close_their_corner_like_one():
+    dp = 0.01
+    one = wall_particles([[0, 0.3], [0, 0], [0.4, 0], [0.4, 0.3]], 3, dp)
+    parts = [wall_particles(p, 3, dp) for p in ([[0, 0.3], [0, 0]], [[0, 0], [0.4, 0]], [[0.4, 0], [0.4, 0.3]])]
+    key = lambda xy: set(map(tuple, np.round(xy / dp * 2).astype(int)))  # noqa: E731
+    joined = set().union(*map(key, parts))
+    assert key(one) <= joined  # every node of the single polyline, corners included
+    # the only extras: the two outermost corner nodes the single polyline rounds off
+    assert joined - key(one) == {(-5, -5), (85, -5)}
 
 
 def test_grid_finds_every_neighbour_and_orders_cells_by_id():

@@ -66,12 +66,31 @@ class Numerics:
                                doc="blow-up guard: fail when |rho/rho0 - 1| exceeds this")
 
 
+FRICTION_METHODS = ("none", "stepped", "smoothed")
+
+
+@dataclass(frozen=True)
+class Friction:
+    """Case-wide bed friction default (PAPER.md section 2): tau = 1/2 rho f |u_t| u_t."""
+    method: str = _opt("none", choices=FRICTION_METHODS)
+    f: float = _opt(0.0, lo=0.0, hi=10.0, doc="bed friction coefficient")
+
+
+@dataclass(frozen=True)
+class WallFriction:
+    """Per-wall friction; a field left out takes the case-wide [friction] value."""
+    method: Optional[str] = _opt(None, choices=FRICTION_METHODS)
+    f: Optional[float] = _opt(None, lo=0.0, hi=10.0)
+
+
 @dataclass(frozen=True)
 class Wall:
-    """A solid boundary along a polyline; the fluid lies to the LEFT of the travel direction."""
+    """A solid boundary along a polyline; the fluid lies to the LEFT of the travel direction.
+    Open ends are capped square, so polylines meeting at a vertex close the corner."""
     points: tuple[Point, ...] = _opt(doc="polyline vertices [[x, y], ...], at least two")
     name: str = _opt("wall")
     layers: int = _opt(3, lo=1, hi=10, doc="boundary particle layers behind the line")
+    friction: WallFriction = _opt(factory=WallFriction)
 
 
 @dataclass(frozen=True)
@@ -98,10 +117,11 @@ class Domain:
 
 @dataclass(frozen=True)
 class Probe:
-    kind: str = _opt(choices=("surge_front", "water_height"))
+    kind: str = _opt(choices=("surge_front", "water_height", "velocity_profile"))
     name: str = _opt("")
-    x: float = _opt(0.0, doc="water_height: station x [m]")
-    bed_y: float = _opt(0.0, doc="surge_front: bed elevation [m]")
+    x: float = _opt(0.0, doc="water_height, velocity_profile: station x [m]")
+    bed_y: float = _opt(0.0, doc="surge_front, velocity_profile: bed elevation [m]")
+    time: float = _opt(0.0, lo=0.0, doc="velocity_profile: when to sample [s] (first output at or after)")
     layer: float = _opt(3.0, lo=0.5, hi=50.0, doc="thickness of the sampled layer [dp]")
 
 
@@ -126,6 +146,7 @@ class Case:
     geometry: Geometry = _opt()
     description: str = _opt("")
     physics: Physics = _opt(factory=Physics)
+    friction: Friction = _opt(factory=Friction)
     domain: Domain = _opt(factory=Domain)
     output: Output = _opt(factory=Output)
     validation: Validation = _opt(factory=Validation)
@@ -139,6 +160,12 @@ class Case:
     def depth(self) -> float:
         """Deepest still water: the height of the tallest water block."""
         return max((w.box[3] - w.box[1] for w in self.geometry.water), default=0.0)
+
+    def wall_friction(self, wall: Wall) -> tuple[str, float]:
+        """(method, f) of a wall: its own settings, else the case-wide default; f = 0 for none."""
+        method = wall.friction.method if wall.friction.method is not None else self.friction.method
+        f = wall.friction.f if wall.friction.f is not None else self.friction.f
+        return method, (f if method != "none" else 0.0)
 
     @property
     def c0(self) -> float:

@@ -7,8 +7,9 @@ water blocks and walls whose lines lie on multiples of dp fit together without g
   rho = rho0 (1 + P/B)^(1/gamma) (Tait inverted), so there is no settling transient.
 * A wall is a polyline with the fluid on its LEFT.  Its boundary particles are the lattice
   nodes on the solid (right) side closer to the line than `layers * dp`; the side of a node
-  nearest a vertex comes from the vertex pseudo-normal, so corners are closed.  Nodes beyond
-  the open ends of the polyline are not used.
+  nearest a vertex comes from the vertex pseudo-normal, so corners are closed.  Each open end
+  gets a square cap `layers * dp` long, so separate polylines meeting at a vertex (a bed and
+  a wall with different friction) close their corner too.
 """
 from __future__ import annotations
 
@@ -98,6 +99,13 @@ def wall_particles(points, layers: int, dp: float) -> np.ndarray:
     cand = _lattice(lo[0], lo[1], hi[0], hi[1], dp)
     dist, side, beyond = polyline_distance(pts, cand)
     keep = (side > 0) & (dist < reach - 1e-9 * dp) & ~beyond
+    # square caps past the open ends, so polylines that meet at a vertex close the corner
+    for end, inner, seg in ((pts[0], pts[1], (pts[0], pts[1])), (pts[-1], pts[-2], (pts[-2], pts[-1]))):
+        out = (end - inner) / np.linalg.norm(end - inner)
+        d = seg[1] - seg[0]
+        normal = np.array([d[1], -d[0]]) / np.linalg.norm(d)  # solid side of the end segment
+        along, perp = (cand - end) @ out, (cand - end) @ normal
+        keep |= (along > 0) & (along < reach - 1e-9 * dp) & (perp > 0) & (perp < reach - 1e-9 * dp)
     return cand[keep]
 
 

@@ -80,7 +80,32 @@ class WaterHeight(Probe):
         return (coherent_max(col, 2.0 * self.dp) + 0.5 * self.dp,)
 
 
-PROBES = {"surge_front": SurgeFront, "water_height": WaterHeight}
+class VelocityProfile(Probe):
+    """Horizontal velocity over height at station x (PAPER.md Fig. 4), sampled once, at the
+    first output at or after `time`: fluid particles within a column `layer` dp wide, binned
+    by height above `bed_y` in bins of dp; one row per non-empty bin (mean u, particle count)."""
+    columns = ("t", "height", "u", "n")
+
+    def record(self, t: float, snap: dict) -> None:
+        if t < self.spec.time - 1e-12 or self.rows:
+            return
+        pos, vel = snap["pos"][snap["kind"] == FLUID], snap["vel"][snap["kind"] == FLUID]
+        col = np.abs(pos[:, 0] - self.spec.x) <= 0.5 * self.spec.layer * self.dp
+        z = pos[col, 1] - self.spec.bed_y
+        if not len(z):
+            return
+        bins = np.floor(z / self.dp).astype(int)
+        for b in np.unique(bins):
+            sel = bins == b
+            row = (t, (b + 0.5) * self.dp, float(vel[col, 0][sel].mean()), float(sel.sum()))
+            self.rows.append(row)
+            if self._writer:
+                self._writer.writerow([f"{x:.7g}" for x in row])
+        if self._fh:
+            self._fh.flush()
+
+
+PROBES = {"surge_front": SurgeFront, "water_height": WaterHeight, "velocity_profile": VelocityProfile}
 
 
 def make_probes(case, out_dir: Path | None) -> list[Probe]:

@@ -142,6 +142,9 @@ class Simulation:
             "dp": self.case.numerics.dp,
             "h": self.case.h,
             "c0": self.case.c0,
+            "friction": {"default": {"method": self.case.friction.method, "f": self.case.friction.f},
+                         "walls": {w.name: dict(zip(("method", "f"), self.case.wall_friction(w)))
+                                   for w in self.case.geometry.walls}},
             "steps": s.steps,
             "simulated_time_s": self.t,
             "wall_time_s": self.wall_time,

@@ -18,6 +18,7 @@ import taichi as ti
 
 from ..geometry import FLUID, Particles
 from . import equations as eq
+from .friction import FrictionBeds, FrictionField
 from .grid import NeighbourGrid
 from .kernel import alpha_d, wendland_f
 
@@ -75,6 +76,11 @@ class Solver:
         self._int_tmp = [ti.field(ti.i32, n) for _ in self._int_fields]
         # maxima for the time step: |a|^2 over fluid, |mu_ab| over pairs
         self.max_acc2, self.max_mu = ti.field(float, ()), ti.field(float, ())
+
+        # bed friction (compiled in only when some wall has a friction method)
+        beds = FrictionBeds.from_case(case)
+        self.use_friction = beds.n > 0
+        self.friction = FrictionField(beds, n, self.h, self.dp, self.rho0) if self.use_friction else None
 
         self.grid = NeighbourGrid(n, particles.domain_lo, particles.domain_hi, 2.0 * self.h, self.pos, self.pid, self.kind)
         self.domain_lo, self.domain_hi = particles.domain_lo, particles.domain_hi
@@ -201,12 +207,26 @@ class Solver:
             self.drho_dt[i] = ddt
             acc = acc + self.gravity if fluid_i else ti.Vector([0.0, 0.0])  # walls do not move
             self.acc[i] = acc
+            if ti.static(self.use_friction):
+                if fluid_i:
+                    self.friction.compute(i, p_i, v_i, irho_i)
+                else:
+                    self.friction.clear(i)
             # on 0-D fields Taichi turns these into thread-local reductions (on elements of a
             # 1-D field they stayed global compare-and-swap loops: ~40 % of this pass)
             ti.atomic_max(self.max_acc2[None], acc.dot(acc))
             ti.atomic_max(self.max_mu[None], -mu_min)
 
     # ------------------------------------------------------------------ stage III: update
+    @ti.func
+    def _acceleration(self, i, step):
+        """dv/dt of particle i for a velocity update over `step`: the force-pass acceleration plus
+        bed friction in its exact-decay form (it never reverses the tangential flow)."""
+        a = self.acc[i]
+        if ti.static(self.use_friction):
+            a += self.friction.applied(i, step)
+        return a
+
     @ti.kernel
     def time_step(self) -> float:
         """Variable time step (Monaghan & Kos 1999, as in DualSPHysics):
@@ -228,7 +248,7 @@ class Solver:
             new_d = base + (1.0 if euler else 2.0) * dt * self.drho_dt[i]
             self.drho_prev[i] = d
             if self.kind[i] == FLUID:
-                v, a = self.vel[i], self.acc[i]
+                v, a = self.vel[i], self._acceleration(i, (1.0 if euler else 2.0) * dt)
                 self.pos[i] += dt * v + 0.5 * dt * dt * a
                 self.vel[i] = (v if euler else self.vel_prev[i]) + (1.0 if euler else 2.0) * dt * a
                 self.vel_prev[i] = v
@@ -244,7 +264,7 @@ class Solver:
             d = self.drho[i] + 0.5 * dt * self.drho_dt[i]
             if self.kind[i] == FLUID:
                 self.pos[i] += 0.5 * dt * self.vel[i]
-                self.vel[i] += 0.5 * dt * self.acc[i]
+                self.vel[i] += 0.5 * dt * self._acceleration(i, 0.5 * dt)
                 self.drho[i] = d
             else:
                 self.drho[i] = ti.max(d, 0.0)
@@ -256,7 +276,7 @@ class Solver:
         for i in range(self.n):
             d = self.drho0[i] + dt * self.drho_dt[i]
             if self.kind[i] == FLUID:
-                v_new = self.vel0[i] + dt * self.acc[i]
+                v_new = self.vel0[i] + dt * self._acceleration(i, dt)
                 self.pos[i] = self.pos0[i] + 0.5 * dt * (self.vel0[i] + v_new)
                 self.vel[i] = v_new
                 self.drho[i] = d

@@ -1,0 +1,139 @@
+"""Bed friction: the law, the two distributions, their totals, stability and the dam break."""
+import math
+
+import numpy as np
+import pytest
+import taichi as ti
+
+from tsph.case import case_from_dict, load_case
+from tsph.geometry import FLUID
+from tsph.simulation import Simulation
+from tsph.sph.friction import METHOD_IDS, FrictionBeds, FrictionField, weights
+
+from conftest import tank_case
+
+
+@pytest.mark.parametrize("h_over_dp", [1.0, 1.2, math.sqrt(2), 2.0])
+def test_weights_shape_support_and_column_sum(h_over_dp):
+    dp = 0.01
+    h = h_over_dp * dp
+    d = np.linspace(0.0, 3.0 * h, 400)
+    smooth, step = weights(d, h, dp, "smoothed"), weights(d, h, dp, "stepped")
+    assert np.all(np.diff(smooth) <= 0) and smooth[0] > 0
+    assert np.all(smooth[d >= 2 * h] == 0) and np.all(smooth[d < 1.9 * h] > 0)
+    inside = d < h
+    assert np.all(step[inside] == step[0]) and np.all(step[~inside] == 0)
+    layers = (np.arange(10) + 0.5) * dp  # a column of particles on the lattice
+    assert weights(layers, h, dp, "stepped").sum() == pytest.approx(1.0, rel=1e-12)
+    assert weights(layers, h, dp, "smoothed").sum() == pytest.approx(1.0, rel=1e-12)
+
+
+def uniform_layer(method, f=0.1, speed=0.5, depth=0.06, width=0.4, dp=0.01, integrator="verlet"):
+    """A still-water layer over a friction bed, every particle given speed U along the bed,
+    after one force pass."""
+    raw = tank_case(width=width, depth=depth, dp=dp, end_time=1.0, numerics={"integrator": integrator})
+    raw["geometry"]["walls"] = [
+        {"name": "left", "points": [[0, 0.3], [0, 0]], "friction": {"method": "none"}},
+        {"name": "bed", "points": [[0, 0], [width, 0]], "friction": {"method": method, "f": f}},
+        {"name": "right", "points": [[width, 0], [width, 0.3]], "friction": {"method": "none"}},
+    ]
+    sim = Simulation(case_from_dict(raw), threads=2, out_dir=False)
+    s = sim.solver
+    vel = s.vel.to_numpy()
+    vel[s.kind.to_numpy() == FLUID] = (speed, 0.0)
+    s.vel.from_numpy(vel)
+    if s.verlet:
+        s.vel_prev.copy_from(s.vel)
+    s.neighbours()
+    s.forces()
+    return sim
+
+
+@pytest.mark.parametrize("method", ["stepped", "smoothed"])
+def test_uniform_flow_total_friction_is_tau_times_bed_length(method):
+    f, U, width, dp = 0.1, 0.5, 0.4, 0.01
+    sim = uniform_layer(method, f, U, width=width, dp=dp)
+    s = sim.solver
+    fluid = s.kind.to_numpy() == FLUID
+    a = s.friction.acc.to_numpy()[fluid]
+    rho = 1000.0 + s.drho.to_numpy()[fluid]
+    y = s.pos.to_numpy()[fluid, 1]
+    total = np.sum(s.mass * a, axis=0)
+    rho_bed = rho[y < dp].mean()  # the bottom layer's density (hydrostatic, ~1 % above rho0)
+    tau = 0.5 * rho_bed * f * U * U
+    assert total[1] == 0.0  # purely tangential on a flat bed
+    assert -total[0] == pytest.approx(tau * width * 1.0, rel=0.01)
+
+
+def test_both_variants_give_the_same_total_force():
+    totals = [np.sum(uniform_layer(m).solver.friction.acc.to_numpy()[:, 0]) for m in ("stepped", "smoothed")]
+    assert totals[0] == pytest.approx(totals[1], rel=0.01)
+
+
+def test_zero_f_is_frictionless_and_bitwise_identical_to_no_friction():
+    case = load_case("dambreak", ["numerics.dp=0.0073", "end_time=0.1", "friction.method=stepped", "friction.f=0"])
+    assert FrictionBeds.from_case(case).n == 0
+    runs = []
+    for extra in (["friction.method=stepped", "friction.f=0"], ["friction.method=none"]):
+        sim = Simulation(load_case("dambreak", ["numerics.dp=0.0073", "end_time=0.1"] + extra), threads=2, out_dir=False)
+        sim.run()
+        runs.append(sim.solver.snapshot())
+    for key in ("pos", "vel", "drho"):
+        assert np.array_equal(runs[0][key], runs[1][key])
+
+
+@pytest.mark.parametrize("integrator", ["verlet", "symplectic"])
+def test_friction_never_reverses_or_accelerates_the_flow(integrator):
+    U = 40.0
+    s = uniform_layer("stepped", f=10.0, speed=U, integrator=integrator).solver
+    stiffest = 0.0
+    for step in range(4):  # Verlet: the Euler first step, then leapfrog steps (v+ = v- + 2 dt a)
+        dt = s.step()
+        stiffest = max(stiffest, float(s.friction.rate.to_numpy().max()) * dt * (2 if step and s.verlet else 1))
+        snap = s.snapshot()
+        fluid = snap["kind"] == FLUID
+        x, y = snap["pos"][fluid, 0], snap["pos"][fluid, 1]
+        mid = (x > 0.15) & (x < 0.25)  # away from the side walls' pressure
+        u = snap["vel"][fluid, 0][mid]
+        assert np.all(u >= 0.0) and np.all(u <= U * (1 + 1e-5)), step
+    assert u[y[mid] < 0.01].max() < 0.8 * U  # the bed layer was strongly braked ...
+    assert stiffest > (1.0 if integrator == "verlet" else 0.5)  # ... by steps where k|u| dt is large
+    # (k |u| step > 1: an explicit velocity update would have reversed the bed layer)
+
+
+def test_sloped_bed_friction_follows_the_slope_tangent():
+    ti.init(arch=ti.cpu, default_fp=ti.f64, log_level=ti.WARN)
+    slope = [[0.0, 0.0], [1.0, 0.5]]
+    beds = FrictionBeds(np.array([slope[0]]), np.array([slope[1]]), np.array([0.2]),
+                        np.array([METHOD_IDS["smoothed"]], np.int32), np.zeros((1, 2)))
+    dp, h = 0.01, 0.014142
+    fr = FrictionField(beds, 3, h, dp, 1000.0)
+    t = np.array([2.0, 1.0]) / np.sqrt(5.0)
+    n = np.array([-1.0, 2.0]) / np.sqrt(5.0)
+    p = np.array([0.4, 0.2]) + 0.5 * dp * n  # half a particle above the slope
+    vels = np.array([1.0 * t, -0.7 * t, 0.3 * n])  # along, against, normal to the slope
+    pos_f, vel_f = ti.Vector.field(2, ti.f64, 3), ti.Vector.field(2, ti.f64, 3)
+    pos_f.from_numpy(np.tile(p, (3, 1)))
+    vel_f.from_numpy(vels)
+
+    @ti.kernel
+    def run():
+        for i in range(3):
+            fr.compute(i, pos_f[i], vel_f[i], 1.0 / 1000.0)
+
+    run()
+    a = fr.acc.to_numpy()
+    k = 0.5 * 0.2 * weights(0.5 * dp, h, dp, "smoothed") / dp
+    np.testing.assert_allclose(a[0], -k * 1.0 * 1.0 * t, rtol=1e-9)
+    np.testing.assert_allclose(a[1], +k * 0.7 * 0.7 * t, rtol=1e-9)
+    np.testing.assert_allclose(a[2], 0.0, atol=1e-12)
+
+
+def test_dambreak_front_slows_monotonically_as_f_grows():
+    fronts = []
+    for f in (0.0, 0.1, 0.5):
+        case = load_case("dambreak", ["numerics.dp=0.0073", "end_time=0.2", "friction.method=smoothed", f"friction.f={f}"])
+        sim = Simulation(case, threads=2, out_dir=False)
+        sim.run()
+        fronts.append(sim.probes[0].table()[-1, 1])
+    assert fronts[0] > fronts[1] > fronts[2]

@@ -1,0 +1,167 @@
+"""Bed friction, the paper's contribution (PAPER.md section 2).
+
+Bed shear stress from the quadratic law (Kobayashi & Wurjanto 1992; Hu et al.):
+
+    tau = 1/2 rho f |u_t| u_t,     u_t = ((v - v_bed) . t) t   (tangential, relative to the bed)
+
+A particle column of width dp receives the force tau dp l (l = 1 in 2D), opposing u_t.  It is
+shared among the fluid particles near the bed, at distance d from the nearest friction segment
+(exact point-to-segment distance, so corners are handled), with weights s(d) that sum to one
+over a column of particles on the dp lattice (d = (k + 1/2) dp):
+
+* stepped:  s = 1/N_h for d < h, N_h the number of lattice layers closer than h;
+* smoothed: s = w(d/h) / sum_k w((k + 1/2) dp / h), w the Wendland C2 shape (1 - q/2)^4 (2q + 1):
+  largest at the bed, decaying, zero beyond the kernel support 2h.
+
+Both give the same total force for the same near-bed flow, the paper's argument for why both
+give the same run-up.  The acceleration of one particle is tau dp s / m with m = rho0 dp^2:
+
+    a_f = -k |u_t| u_t,   k = 1/2 (rho/rho0) f s / dp
+
+The force pass computes a_f and the rate k |u_t|; the integrator applies a_f / (1 + k|u_t| dt),
+the exact decay of du/dt = -k |u| u over a step, so friction never reverses or accelerates the
+tangential flow however large f |u| dt is.  It is left out of the CFL force criterion.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+import taichi as ti
+
+NONE, STEPPED, SMOOTHED = 0, 1, 2
+METHOD_IDS = {"none": NONE, "stepped": STEPPED, "smoothed": SMOOTHED}
+
+
+def _layers(limit: float, dp: float) -> np.ndarray:
+    """Distances (k + 1/2) dp of the lattice layers closer to the bed than `limit`."""
+    k = np.arange(int(np.ceil(limit / dp)) + 1)
+    d = (k + 0.5) * dp
+    return d[d < limit]
+
+
+def shape(q) -> np.ndarray:
+    """Wendland C2 shape of the smoothed distribution, zero for q >= 2."""
+    q = np.asarray(q, dtype=float)
+    t = np.clip(1.0 - 0.5 * q, 0.0, None)
+    return t**4 * (2.0 * q + 1.0)
+
+
+def stepped_share(h: float, dp: float) -> float:
+    return 1.0 / max(len(_layers(h, dp)), 1)
+
+
+def smoothed_norm(h: float, dp: float) -> float:
+    return float(np.sum(shape(_layers(2.0 * h, dp) / h)))
+
+
+def weights(d, h: float, dp: float, method: str) -> np.ndarray:
+    """The share s(d) of a column's friction force taken by a particle at distance d."""
+    d = np.asarray(d, dtype=float)
+    if method == "stepped":
+        return np.where(d < h, stepped_share(h, dp), 0.0)
+    if method == "smoothed":
+        return shape(d / h) / smoothed_norm(h, dp)
+    return np.zeros_like(d)
+
+
+@dataclass
+class FrictionBeds:
+    """The straight segments of all walls with friction.  A wall with method none or f = 0 is
+    frictionless and left out, so it costs nothing and cannot shadow a nearby bed that has
+    friction (only the nearest friction segment acts on a particle)."""
+    a: np.ndarray  # (S, 2) segment starts
+    b: np.ndarray  # (S, 2) segment ends
+    f: np.ndarray  # (S,) friction coefficient
+    method: np.ndarray  # (S,) STEPPED or SMOOTHED
+    velocity: np.ndarray  # (S, 2) bed velocity (fixed walls: zero)
+
+    @property
+    def n(self) -> int:
+        return len(self.f)
+
+    @classmethod
+    def from_case(cls, case) -> "FrictionBeds":
+        a, b, f, method = [], [], [], []
+        for wall in case.geometry.walls:
+            name, coef = case.wall_friction(wall)
+            if name == "none" or coef == 0.0:
+                continue
+            pts = np.asarray(wall.points, dtype=float)
+            a.extend(pts[:-1])
+            b.extend(pts[1:])
+            f.extend([coef] * (len(pts) - 1))
+            method.extend([METHOD_IDS[name]] * (len(pts) - 1))
+        s = len(f)
+        return cls(np.array(a, float).reshape(s, 2), np.array(b, float).reshape(s, 2), np.array(f, float),
+                   np.array(method, np.int32), np.zeros((s, 2)))
+
+
+@ti.data_oriented
+class FrictionField:
+    """Friction segments on the device and the per-particle friction acceleration and rate."""
+
+    def __init__(self, beds: FrictionBeds, n: int, h: float, dp: float, rho0: float):
+        self.n_seg = beds.n
+        self.h, self.dp, self.rho0 = h, dp, rho0
+        self.share_stepped = stepped_share(h, dp)
+        self.inv_norm_smoothed = 1.0 / smoothed_norm(h, dp)
+        self.seg_a, self.seg_b = ti.Vector.field(2, float, beds.n), ti.Vector.field(2, float, beds.n)
+        self.seg_vel = ti.Vector.field(2, float, beds.n)
+        self.seg_f, self.seg_method = ti.field(float, beds.n), ti.field(ti.i32, beds.n)
+        real = np.float64 if ti.lang.impl.get_runtime().default_fp == ti.f64 else np.float32
+        self.seg_a.from_numpy(beds.a.astype(real))
+        self.seg_b.from_numpy(beds.b.astype(real))
+        self.seg_vel.from_numpy(beds.velocity.astype(real))
+        self.seg_f.from_numpy(beds.f.astype(real))
+        self.seg_method.from_numpy(beds.method)
+        self.acc = ti.Vector.field(2, float, n)  # a_f = -k |u_t| u_t
+        self.rate = ti.field(float, n)  # k |u_t|  [1/s]
+
+    @ti.func
+    def nearest(self, p):
+        """Nearest friction segment to p: (distance, unit tangent, segment index)."""
+        best_d2 = 1e30
+        best_t = ti.Vector([1.0, 0.0])
+        best_s = 0
+        for s in range(self.n_seg):
+            a = self.seg_a[s]
+            ab = self.seg_b[s] - a
+            u = ti.min(ti.max((p - a).dot(ab) / ab.dot(ab), 0.0), 1.0)
+            r = p - (a + u * ab)
+            d2 = r.dot(r)
+            if d2 < best_d2:
+                best_d2, best_t, best_s = d2, ab.normalized(), s
+        return ti.sqrt(best_d2), best_t, best_s
+
+    @ti.func
+    def share(self, method, d):
+        s = 0.0
+        if method == STEPPED:
+            if d < self.h:
+                s = self.share_stepped
+        elif method == SMOOTHED:
+            t = ti.max(1.0 - 0.5 * d / self.h, 0.0)
+            s = t * t * t * t * (2.0 * d / self.h + 1.0) * self.inv_norm_smoothed
+        return s
+
+    @ti.func
+    def compute(self, i, p, v, inv_rho):
+        """Friction acceleration and rate of fluid particle i at p with velocity v."""
+        d, tangent, s = self.nearest(p)
+        share = self.share(self.seg_method[s], d)
+        ut = (v - self.seg_vel[s]).dot(tangent)
+        k = 0.5 * self.seg_f[s] * share / (self.dp * self.rho0 * inv_rho)  # (rho/rho0) f s / (2 dp)
+        rate = k * ti.abs(ut)
+        self.acc[i] = -rate * ut * tangent
+        self.rate[i] = rate
+
+    @ti.func
+    def clear(self, i):
+        self.acc[i] = ti.Vector([0.0, 0.0])
+        self.rate[i] = 0.0
+
+    @ti.func
+    def applied(self, i, step):
+        """a_f / (1 + k |u_t| step): the exact quadratic decay over a velocity step `step`."""
+        return self.acc[i] / (1.0 + self.rate[i] * step)
