@@ -28,9 +28,9 @@ def test_weights_shape_support_and_column_sum(h_over_dp):
     assert weights(layers, h, dp, "smoothed").sum() == pytest.approx(1.0, rel=1e-12)
 
 
-def uniform_layer(method, f=0.1, speed=0.5, depth=0.06, width=0.4, dp=0.01, integrator="verlet"):
-    """A still-water layer over a friction bed, every particle given speed U along the bed,
-    after one force pass."""
+def uniform_layer(method, f=0.1, speed=0.5, depth=0.06, width=0.4, dp=0.01, integrator="verlet", jitter=0.0):
+    """A still-water layer over a friction bed, every particle given speed U along the bed
+    (and, with `jitter`, moved randomly by up to jitter * dp), after one force pass."""
     raw = tank_case(width=width, depth=depth, dp=dp, end_time=1.0, numerics={"integrator": integrator})
     raw["geometry"]["walls"] = [
         {"name": "left", "points": [[0, 0.3], [0, 0]], "friction": {"method": "none"}},
@@ -42,6 +42,11 @@ def uniform_layer(method, f=0.1, speed=0.5, depth=0.06, width=0.4, dp=0.01, inte
     vel = s.vel.to_numpy()
     vel[s.kind.to_numpy() == FLUID] = (speed, 0.0)
     s.vel.from_numpy(vel)
+    if jitter:
+        pos = s.pos.to_numpy()
+        fluid = s.kind.to_numpy() == FLUID
+        pos[fluid] += np.random.default_rng(3).uniform(-jitter * dp, jitter * dp, size=(fluid.sum(), 2))
+        s.pos.from_numpy(pos)
     if s.verlet:
         s.vel_prev.copy_from(s.vel)
     s.neighbours()
@@ -65,9 +70,14 @@ def test_uniform_flow_total_friction_is_tau_times_bed_length(method):
     assert -total[0] == pytest.approx(tau * width * 1.0, rel=0.01)
 
 
-def test_both_variants_give_the_same_total_force():
-    totals = [np.sum(uniform_layer(m).solver.friction.acc.to_numpy()[:, 0]) for m in ("stepped", "smoothed")]
-    assert totals[0] == pytest.approx(totals[1], rel=0.01)
+@pytest.mark.parametrize("jitter", [0.0, 0.3])
+def test_both_variants_give_the_same_total_force(jitter):
+    """On the lattice and with particles displaced by up to 0.3 dp: the shares are normalised
+    over each particle's column, so the total stays tau L (within 1 %, 5 % when disordered)."""
+    totals = [np.sum(uniform_layer(m, jitter=jitter).solver.friction.acc.to_numpy()[:, 0]) for m in ("stepped", "smoothed")]
+    assert totals[0] == pytest.approx(totals[1], rel=0.01 if jitter == 0 else 0.05)
+    expected = -0.5 * 1000.0 * 0.1 * 0.5**2 * 0.4 / (1000.0 * 0.01**2)  # -tau L / m, rho ~ rho0
+    assert totals[1] == pytest.approx(expected, rel=0.02 if jitter == 0 else 0.05)
 
 
 def test_zero_f_is_frictionless_and_bitwise_identical_to_no_friction():
@@ -118,12 +128,16 @@ def test_sloped_bed_friction_follows_the_slope_tangent():
 
     @ti.kernel
     def run():
-        for i in range(3):
-            fr.compute(i, pos_f[i], vel_f[i], 1.0 / 1000.0)
+        for i in range(3):  # a lone particle: its column is itself, its share 1
+            bed = fr.locate(pos_f[i])
+            fr.compute(i, vel_f[i], 1.0 / 1000.0, bed, fr.weight(METHOD_IDS["smoothed"], bed[0]))
+            tangents[i] = ti.Vector([bed[1], bed[2]])
 
+    tangents = ti.Vector.field(2, ti.f64, 3)
     run()
+    np.testing.assert_allclose(tangents.to_numpy(), np.tile(t, (3, 1)), rtol=1e-12)
     a = fr.acc.to_numpy()
-    k = 0.5 * 0.2 * weights(0.5 * dp, h, dp, "smoothed") / dp
+    k = 0.5 * 0.2 * 1.0 / dp
     np.testing.assert_allclose(a[0], -k * 1.0 * 1.0 * t, rtol=1e-9)
     np.testing.assert_allclose(a[1], +k * 0.7 * 0.7 * t, rtol=1e-9)
     np.testing.assert_allclose(a[2], 0.0, atol=1e-12)

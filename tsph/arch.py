@@ -87,6 +87,13 @@ def _quiet_init(**kwargs) -> None:
         ti.init(**kwargs)
 
 
+def host_real():
+    """The NumPy float type matching Taichi's default float (f32 or f64)."""
+    import numpy as np
+
+    return np.float64 if ti.lang.impl.get_runtime().default_fp == ti.f64 else np.float32
+
+
 def current_arch() -> str:
     return str(ti.lang.impl.current_cfg().arch).split(".")[-1]
 

@@ -5,16 +5,18 @@ Bed shear stress from the quadratic law (Kobayashi & Wurjanto 1992; Hu et al.):
     tau = 1/2 rho f |u_t| u_t,     u_t = ((v - v_bed) . t) t   (tangential, relative to the bed)
 
 A particle column of width dp receives the force tau dp l (l = 1 in 2D), opposing u_t.  It is
-shared among the fluid particles near the bed, at distance d from the nearest friction segment
-(exact point-to-segment distance, so corners are handled), with weights s(d) that sum to one
-over a column of particles on the dp lattice (d = (k + 1/2) dp):
+shared among the fluid particles of the column near the bed, at distance d from the nearest
+friction segment (exact point-to-segment distance, so corners and slopes are handled):
 
-* stepped:  s = 1/N_h for d < h, N_h the number of lattice layers closer than h;
-* smoothed: s = w(d/h) / sum_k w((k + 1/2) dp / h), w the Wendland C2 shape (1 - q/2)^4 (2q + 1):
+* stepped:  equal shares among the column's particles with d < h;
+* smoothed: shares w(d/h) / sum_column w, w the Wendland C2 shape (1 - q/2)^4 (2q + 1):
   largest at the bed, decaying, zero beyond the kernel support 2h.
 
-Both give the same total force for the same near-bed flow, the paper's argument for why both
-give the same run-up.  The acceleration of one particle is tau dp s / m with m = rho0 dp^2:
+The column of particle i is its fluid neighbours within dp/2 of it along the bed; summing the
+weights over it in the force pass normalises the shares, so both variants hand each column
+the same total force tau dp whatever the particles' spacing (the paper's argument for why both
+give the same run-up).  On the initial lattice (d = (k + 1/2) dp) the shares are `weights()`.
+The acceleration of one particle is tau dp s / m with m = rho0 dp^2:
 
     a_f = -k |u_t| u_t,   k = 1/2 (rho/rho0) f s / dp
 
@@ -28,6 +30,8 @@ from dataclasses import dataclass
 
 import numpy as np
 import taichi as ti
+
+from ..arch import host_real
 
 NONE, STEPPED, SMOOTHED = 0, 1, 2
 METHOD_IDS = {"none": NONE, "stepped": STEPPED, "smoothed": SMOOTHED}
@@ -56,7 +60,8 @@ def smoothed_norm(h: float, dp: float) -> float:
 
 
 def weights(d, h: float, dp: float, method: str) -> np.ndarray:
-    """The share s(d) of a column's friction force taken by a particle at distance d."""
+    """The share s(d) of a column's friction force taken by a particle at distance d, for a
+    column of particles on the lattice layers d = (k + 1/2) dp."""
     d = np.asarray(d, dtype=float)
     if method == "stepped":
         return np.where(d < h, stepped_share(h, dp), 0.0)
@@ -104,12 +109,10 @@ class FrictionField:
     def __init__(self, beds: FrictionBeds, n: int, h: float, dp: float, rho0: float):
         self.n_seg = beds.n
         self.h, self.dp, self.rho0 = h, dp, rho0
-        self.share_stepped = stepped_share(h, dp)
-        self.inv_norm_smoothed = 1.0 / smoothed_norm(h, dp)
         self.seg_a, self.seg_b = ti.Vector.field(2, float, beds.n), ti.Vector.field(2, float, beds.n)
         self.seg_vel = ti.Vector.field(2, float, beds.n)
         self.seg_f, self.seg_method = ti.field(float, beds.n), ti.field(ti.i32, beds.n)
-        real = np.float64 if ti.lang.impl.get_runtime().default_fp == ti.f64 else np.float32
+        real = host_real()
         self.seg_a.from_numpy(beds.a.astype(real))
         self.seg_b.from_numpy(beds.b.astype(real))
         self.seg_vel.from_numpy(beds.velocity.astype(real))
@@ -135,26 +138,54 @@ class FrictionField:
         return ti.sqrt(best_d2), best_t, best_s
 
     @ti.func
-    def share(self, method, d):
-        s = 0.0
+    def weight(self, method, d):
+        """Unnormalised weight of a particle at distance d from a bed of `method`: stepped 1
+        for d < h, smoothed the Wendland shape (zero beyond 2h)."""
+        w = 0.0
         if method == STEPPED:
-            if d < self.h:
-                s = self.share_stepped
+            w = ti.select(d < self.h, 1.0, 0.0)
         elif method == SMOOTHED:
             t = ti.max(1.0 - 0.5 * d / self.h, 0.0)
-            s = t * t * t * t * (2.0 * d / self.h + 1.0) * self.inv_norm_smoothed
-        return s
+            w = t * t * t * t * (2.0 * d / self.h + 1.0)
+        return w
 
     @ti.func
-    def compute(self, i, p, v, inv_rho):
-        """Friction acceleration and rate of fluid particle i at p with velocity v."""
-        d, tangent, s = self.nearest(p)
-        share = self.share(self.seg_method[s], d)
-        ut = (v - self.seg_vel[s]).dot(tangent)
-        k = 0.5 * self.seg_f[s] * share / (self.dp * self.rho0 * inv_rho)  # (rho/rho0) f s / (2 dp)
-        rate = k * ti.abs(ut)
-        self.acc[i] = -rate * ut * tangent
-        self.rate[i] = rate
+    def locate(self, p):
+        """Where fluid particle p stands relative to the friction beds: a 5-vector (distance d,
+        unit tangent tx, ty, method, segment), method = NONE when no bed is within reach."""
+        d, t, s = self.nearest(p)
+        method = self.seg_method[s]
+        if self.weight(method, d) <= 0.0:
+            method = NONE
+        return ti.Vector([d, t[0], t[1], ti.cast(method, float), ti.cast(s, float)])
+
+    @ti.func
+    def column_weight(self, bed, r_ji):
+        """Weight of fluid neighbour j (at r_j = r_i + r_ji) in the column of particle i over the
+        bed: j counts when it lies within dp/2 of i along the bed; its distance to the bed is
+        d_i + r_ji . n (n the bed normal into the fluid: exact for a straight bed)."""
+        w = 0.0
+        t = ti.Vector([bed[1], bed[2]])
+        if ti.abs(r_ji.dot(t)) < 0.5 * self.dp:
+            w = self.weight(ti.cast(bed[3], ti.i32), bed[0] + r_ji.dot(ti.Vector([-t[1], t[0]])))
+        return w
+
+    @ti.func
+    def compute(self, i, v, inv_rho, bed, column):
+        """Friction acceleration and rate of fluid particle i (velocity v) located at `bed`;
+        `column` is the sum of the weights of the particles in its column, itself included."""
+        method = ti.cast(bed[3], ti.i32)
+        if method == NONE:
+            self.clear(i)
+        else:
+            d, s = bed[0], ti.cast(bed[4], ti.i32)
+            tangent = ti.Vector([bed[1], bed[2]])
+            share = self.weight(method, d) / column
+            ut = (v - self.seg_vel[s]).dot(tangent)
+            k = 0.5 * self.seg_f[s] * share / (self.dp * self.rho0 * inv_rho)  # (rho/rho0) f s / (2 dp)
+            rate = k * ti.abs(ut)
+            self.acc[i] = -rate * ut * tangent
+            self.rate[i] = rate
 
     @ti.func
     def clear(self, i):

@@ -16,9 +16,10 @@ import time
 import numpy as np
 import taichi as ti
 
+from ..arch import host_real
 from ..geometry import FLUID, Particles
 from . import equations as eq
-from .friction import FrictionBeds, FrictionField
+from .friction import NONE, FrictionBeds, FrictionField
 from .grid import NeighbourGrid
 from .kernel import alpha_d, wendland_f
 
@@ -85,18 +86,14 @@ class Solver:
         self.grid = NeighbourGrid(n, particles.domain_lo, particles.domain_hi, 2.0 * self.h, self.pos, self.pid, self.kind)
         self.domain_lo, self.domain_hi = particles.domain_lo, particles.domain_hi
 
-        self.pos.from_numpy(particles.pos.astype(self._np_real()))
-        self.drho.from_numpy(particles.drho.astype(self._np_real()))
+        self.pos.from_numpy(particles.pos.astype(host_real()))
+        self.drho.from_numpy(particles.drho.astype(host_real()))
         self.kind.from_numpy(particles.kind.astype(np.int32))
         self.pid.from_numpy(np.arange(n, dtype=np.int32))
         if self.verlet:
             self.drho_prev.copy_from(self.drho)
         self.steps = 0
         self.stage_time = dict.fromkeys(STAGES, 0.0)
-
-    @staticmethod
-    def _np_real():
-        return np.float64 if ti.lang.impl.get_runtime().default_fp == ti.f64 else np.float32
 
     # ------------------------------------------------------------------ stage I: neighbours
     @ti.func
@@ -132,8 +129,9 @@ class Solver:
 
     # ------------------------------------------------------------------ stage II: forces
     @ti.func
-    def _pair(self, j, p_i, v_i, diff_i, pr_i, irho_i, fluid_i):
-        """Contributions of neighbour j to particle i: (dv/dt, d rho/dt, mu_ij)."""
+    def _pair(self, j, p_i, v_i, diff_i, pr_i, irho_i, fluid_i, bed_i):
+        """Contributions of neighbour j to particle i: (dv/dt, d rho/dt, mu_ij, friction column
+        weight of j)."""
         r_ij = p_i - self.pos[j]
         r2 = r_ij.dot(r_ij)
         f_ij = wendland_f(ti.sqrt(r2) * self.inv_h, self.kernel_fac)
@@ -142,6 +140,7 @@ class Solver:
         acc = ti.Vector([0.0, 0.0])
         ddt = 0.0
         mu = 0.0
+        column = 0.0
         # DBC: boundary particles interact with fluid only.  The pair j == i needs no test:
         # with r_ij = v_ij = 0 every term is exactly zero.
         if fluid_i or fluid_j:
@@ -157,20 +156,25 @@ class Solver:
                         ddt += eq.density_diffusion(
                             self.diffusion_coef, diff_i, self._diffused[j], self.hydro_coef * self.gravity.dot(r_ij),
                             f_ij, self.mass * self.inv_rho[j])
-        return acc, ddt, mu
+                if ti.static(self.use_friction):
+                    if fluid_j and bed_i[3] != NONE:
+                        column = self.friction.column_weight(bed_i, -r_ij)
+        return acc, ddt, mu, column
 
     @ti.func
-    def _batch(self, batch, count, p_i, v_i, diff_i, pr_i, irho_i, fluid_i):
+    def _batch(self, batch, count, p_i, v_i, diff_i, pr_i, irho_i, fluid_i, bed_i):
         """Sum of `_pair` over the first `count` neighbours in `batch`; mu is the minimum."""
         acc = ti.Vector([0.0, 0.0])
         ddt = 0.0
         mu_min = 0.0
+        column = 0.0
         for k in range(count):
-            a, d, mu = self._pair(batch[k], p_i, v_i, diff_i, pr_i, irho_i, fluid_i)
+            a, d, mu, c = self._pair(batch[k], p_i, v_i, diff_i, pr_i, irho_i, fluid_i, bed_i)
             acc += a
             ddt += d
             mu_min = ti.min(mu_min, mu)
-        return acc, ddt, mu_min
+            column += c
+        return acc, ddt, mu_min, column
 
     @ti.kernel
     def forces(self):
@@ -185,6 +189,11 @@ class Solver:
             acc = ti.Vector([0.0, 0.0])
             ddt = 0.0
             mu_min = 0.0  # most negative mu_ij (approach rate)
+            column = 0.0  # friction: sum of the weights of i's column over the bed
+            bed = ti.Vector([0.0, 1.0, 0.0, NONE, 0.0])  # friction: where i stands (friction.locate)
+            if ti.static(self.use_friction):
+                if fluid_i:
+                    bed = self.friction.locate(p_i)
             batch = ti.Vector([0] * NEIGHBOUR_BATCH, ti.i32)
             count = 0
             cc = self.grid.cell_coords(p_i)
@@ -199,17 +208,17 @@ class Solver:
                         batch[count] = j
                         count += ti.select(r_ij.dot(r_ij) < self.support2, 1, 0)
                         if count == NEIGHBOUR_BATCH:
-                            a, d, mu = self._batch(batch, count, p_i, v_i, diff_i, pr_i, irho_i, fluid_i)
-                            acc, ddt, mu_min = acc + a, ddt + d, ti.min(mu_min, mu)
+                            a, d, mu, c = self._batch(batch, count, p_i, v_i, diff_i, pr_i, irho_i, fluid_i, bed)
+                            acc, ddt, mu_min, column = acc + a, ddt + d, ti.min(mu_min, mu), column + c
                             count = 0
-            a, d, mu = self._batch(batch, count, p_i, v_i, diff_i, pr_i, irho_i, fluid_i)
-            acc, ddt, mu_min = acc + a, ddt + d, ti.min(mu_min, mu)
+            a, d, mu, c = self._batch(batch, count, p_i, v_i, diff_i, pr_i, irho_i, fluid_i, bed)
+            acc, ddt, mu_min, column = acc + a, ddt + d, ti.min(mu_min, mu), column + c
             self.drho_dt[i] = ddt
             acc = acc + self.gravity if fluid_i else ti.Vector([0.0, 0.0])  # walls do not move
             self.acc[i] = acc
             if ti.static(self.use_friction):
                 if fluid_i:
-                    self.friction.compute(i, p_i, v_i, irho_i)
+                    self.friction.compute(i, v_i, irho_i, bed, column)
                 else:
                     self.friction.clear(i)
             # on 0-D fields Taichi turns these into thread-local reductions (on elements of a
