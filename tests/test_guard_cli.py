@@ -99,3 +99,12 @@ def test_bench_prints_rate_and_stage_split(capsys):
     assert main(["bench", "--particles", "2000", "--steps", "20", "--repeats", "3", "--threads", "2"]) == 0
     text = capsys.readouterr().out
     assert "particle-steps/s: median" in text and "forces" in text and "neighbours" in text
+
+
+def test_a_run_can_be_continued_and_keeps_writing_its_csv(tmp_path):
+    sim = Simulation(load_case("dambreak", SMALL), threads=2, out_dir=tmp_path)
+    sim.run(end_time=0.01)
+    sim.run()
+    rows = np.loadtxt(tmp_path / "front.csv", delimiter=",", skiprows=1)
+    assert len(rows) == len(sim.probes[0].rows) >= 5 and np.all(np.diff(rows[:, 0]) > 0)
+    assert rows[-1, 0] >= 0.02 - 1e-9

@@ -1,5 +1,4 @@
 """Physics checks on short real runs: a tank at rest and the dam break."""
-import json
 import subprocess
 import sys
 

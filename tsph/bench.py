@@ -51,14 +51,14 @@ def run_bench(particles: int = 21000, steps: int = 300, repeats: int = 5, warmup
         rates.append(solver.n * steps / wall)
         splits.append({k: (solver.stage_time[k] - before[k]) / steps for k in STAGES})
     median = statistics.median(rates)
-    best = splits[rates.index(sorted(rates)[len(rates) // 2])]
+    median_split = splits[rates.index(sorted(rates)[len(rates) // 2])]
     return {
         "case": case.name, "arch": sim.arch, "cpu_threads": sim.threads, "particles": solver.n,
         "fluid": solver.n_fluid, "dp": case.numerics.dp, "h_over_dp": case.numerics.h_over_dp,
         "steps_per_repeat": steps, "repeats": repeats,
         "particle_steps_per_s": {"median": median, "min": min(rates), "max": max(rates), "all": rates},
         "ms_per_step_median": solver.n / median * 1e3,
-        "stage_ms_per_step": {k: v * 1e3 for k, v in best.items()},
+        "stage_ms_per_step": {k: v * 1e3 for k, v in median_split.items()},
         "ratio_to_dualsphysics_2threads": median / DSPH_REFERENCE,
     }
 

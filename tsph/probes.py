@@ -32,18 +32,26 @@ class Probe:
         self.name = spec.name or spec.kind
         self.rows: list[tuple[float, ...]] = []
         self.path = out_dir / f"{self.name}.csv" if out_dir else None
-        self._fh = self._writer = None
+        self._fh = None
         if self.path:
-            self._fh = open(self.path, "w", newline="")
-            self._writer = csv.writer(self._fh)
-            self._writer.writerow(self.columns)
+            with open(self.path, "w", newline="") as fh:
+                csv.writer(fh).writerow(self.columns)
+
+    def _write(self, rows) -> None:
+        """Append rows to the CSV (reopened after `close`, so a run can be continued)."""
+        if not self.path:
+            return
+        if self._fh is None:
+            self._fh = open(self.path, "a", newline="")
+        writer = csv.writer(self._fh)
+        for row in rows:
+            writer.writerow([f"{x:.7g}" for x in row])
+        self._fh.flush()
 
     def record(self, t: float, snap: dict) -> None:
         row = (t, *self.measure(snap))
         self.rows.append(row)
-        if self._writer:
-            self._writer.writerow([f"{x:.7g}" for x in row])
-            self._fh.flush()
+        self._write([row])
 
     def measure(self, snap: dict) -> tuple[float, ...]:
         raise NotImplementedError
@@ -95,14 +103,10 @@ class VelocityProfile(Probe):
         if not len(z):
             return
         bins = np.floor(z / self.dp).astype(int)
-        for b in np.unique(bins):
-            sel = bins == b
-            row = (t, (b + 0.5) * self.dp, float(vel[col, 0][sel].mean()), float(sel.sum()))
-            self.rows.append(row)
-            if self._writer:
-                self._writer.writerow([f"{x:.7g}" for x in row])
-        if self._fh:
-            self._fh.flush()
+        u = vel[col, 0]
+        rows = [(t, (b + 0.5) * self.dp, float(u[bins == b].mean()), float(np.sum(bins == b))) for b in np.unique(bins)]
+        self.rows.extend(rows)
+        self._write(rows)
 
 
 PROBES = {"surge_front": SurgeFront, "water_height": WaterHeight, "velocity_profile": VelocityProfile}

@@ -15,7 +15,7 @@ import numpy as np
 from . import __version__
 from .arch import cpu_threads, init_taichi
 from .case import Case
-from .geometry import FLUID, build_particles
+from .geometry import build_particles
 from .guard import BlowUp, check_state
 from .probes import make_probes
 from .validation import martin_moyce_front_error
@@ -162,10 +162,6 @@ class Simulation:
             np.savez_compressed(self.out_dir / "last_good_state.npz", **self._last_good)
             summary["outputs"].append("last_good_state.npz")
         (self.out_dir / "summary.json").write_text(json.dumps(summary, indent=2) + "\n")
-
-    def fluid_positions(self) -> np.ndarray:
-        snap = self.solver.snapshot()
-        return snap["pos"][snap["kind"] == FLUID]
 
 
 class _Progress:

@@ -32,6 +32,7 @@ import numpy as np
 import taichi as ti
 
 from ..arch import host_real
+from .kernel import alpha_d, w_numpy, wendland_w
 
 NONE, STEPPED, SMOOTHED = 0, 1, 2
 METHOD_IDS = {"none": NONE, "stepped": STEPPED, "smoothed": SMOOTHED}
@@ -45,10 +46,8 @@ def _layers(limit: float, dp: float) -> np.ndarray:
 
 
 def shape(q) -> np.ndarray:
-    """Wendland C2 shape of the smoothed distribution, zero for q >= 2."""
-    q = np.asarray(q, dtype=float)
-    t = np.clip(1.0 - 0.5 * q, 0.0, None)
-    return t**4 * (2.0 * q + 1.0)
+    """Wendland C2 shape (1 - q/2)^4 (2q + 1) of the smoothed distribution, zero for q >= 2."""
+    return w_numpy(q, 1.0) / alpha_d(1.0)
 
 
 def stepped_share(h: float, dp: float) -> float:
@@ -145,8 +144,7 @@ class FrictionField:
         if method == STEPPED:
             w = ti.select(d < self.h, 1.0, 0.0)
         elif method == SMOOTHED:
-            t = ti.max(1.0 - 0.5 * d / self.h, 0.0)
-            w = t * t * t * t * (2.0 * d / self.h + 1.0)
+            w = wendland_w(d / self.h, 1.0)
         return w
 
     @ti.func

@@ -84,7 +84,6 @@ class Solver:
         self.friction = FrictionField(beds, n, self.h, self.dp, self.rho0) if self.use_friction else None
 
         self.grid = NeighbourGrid(n, particles.domain_lo, particles.domain_hi, 2.0 * self.h, self.pos, self.pid, self.kind)
-        self.domain_lo, self.domain_hi = particles.domain_lo, particles.domain_hi
 
         self.pos.from_numpy(particles.pos.astype(host_real()))
         self.drho.from_numpy(particles.drho.astype(host_real()))
