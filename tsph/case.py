@@ -97,6 +97,22 @@ class Wall:
 class Water:
     """A rectangular block of still water, filled on the dp lattice, hydrostatic at rest."""
     box: tuple[float, float, float, float] = _opt(doc="[x0, y0, x1, y1]")
+    clip: bool = _opt(False, doc="drop the part of the box behind walls (e.g. under a beach) instead of failing")
+
+
+@dataclass(frozen=True)
+class Wavemaker:
+    """A vertical piston paddle at x0 whose face follows x0 + x_p(t) (tsph.wavemaker)."""
+    kind: str = _opt("none", choices=("none", "regular", "solitary", "csv"))
+    x0: float = _opt(0.0, doc="rest position of the paddle face [m]")
+    bed_y: float = _opt(0.0, doc="elevation of the paddle's foot (the bed) [m]")
+    height: float = _opt(1.0, lo=0.0, lo_open=True, hi=1e3, doc="paddle height above bed_y [m]")
+    layers: int = _opt(3, lo=1, hi=10)
+    wave_height: float = _opt(0.1, lo=0.0, lo_open=True, hi=100.0, doc="H [m] (regular, solitary)")
+    period: float = _opt(1.0, lo=0.0, lo_open=True, hi=1e3, doc="T [s] (regular)")
+    ramp_periods: float = _opt(2.0, lo=0.0, hi=100.0, doc="periods over which the motion ramps in")
+    depth: Optional[float] = _opt(None, lo=0.0, lo_open=True, doc="still depth for the transfer function [m]; default: the case depth")
+    csv: str = _opt("", doc="csv: path of a 't, x' time series (relative to the case file)")
 
 
 @dataclass(frozen=True)
@@ -147,6 +163,7 @@ class Case:
     description: str = _opt("")
     physics: Physics = _opt(factory=Physics)
     friction: Friction = _opt(factory=Friction)
+    wavemaker: Wavemaker = _opt(factory=Wavemaker)
     domain: Domain = _opt(factory=Domain)
     output: Output = _opt(factory=Output)
     validation: Validation = _opt(factory=Validation)
@@ -333,6 +350,9 @@ def load_case(name_or_path: str | Path, overrides: list[str] | tuple[str, ...] =
         raw = tomllib.loads(path.read_text())
     except tomllib.TOMLDecodeError as err:
         raise CaseError(f"{path.name}: not valid TOML: {err}") from None
+    wm = raw.get("wavemaker")
+    if isinstance(wm, dict) and isinstance(wm.get("csv"), str) and wm["csv"] and not Path(wm["csv"]).is_absolute():
+        wm["csv"] = str(path.parent / wm["csv"])  # a motion file lives beside its case file
     return case_from_dict(raw, overrides, default_name=path.stem)
 
 
@@ -344,6 +364,9 @@ def case_from_dict(raw: dict, overrides: list[str] | tuple[str, ...] = (), defau
     case = build(Case, raw)
     if case.output.interval > case.end_time:
         raise CaseError(f"output.interval = {case.output.interval:g}: must be <= end_time ({case.end_time:g})")
+    wm = case.wavemaker
+    if wm.kind == "csv" and not Path(wm.csv).is_file():
+        raise CaseError(f"wavemaker.csv = {wm.csv!r}: no such file")
     if not case.geometry.water:
         raise CaseError("geometry.water: a case needs at least one water block")
     for i, w in enumerate(case.geometry.water):

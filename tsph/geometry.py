@@ -21,7 +21,7 @@ import numpy as np
 
 from .case import Case, CaseError
 
-FLUID, WALL = 0, 1
+FLUID, WALL, PISTON = 0, 1, 2
 BYTES_PER_PARTICLE = 400  # device fields (~200 B at f32, twice at f64) + host copies; generous
 
 
@@ -147,7 +147,19 @@ def check_capacity(case: Case, limit_bytes: int | None = None) -> int:
     return n
 
 
-def build_particles(case: Case) -> Particles:
+def piston_particles(case: Case) -> np.ndarray:
+    """The paddle: `layers` lattice columns behind its face x0, from the bed up `height`."""
+    wm = case.wavemaker
+    if wm.kind == "none":
+        return np.zeros((0, 2))
+    dp = case.numerics.dp
+    xy = _lattice(wm.x0 - wm.layers * dp, wm.bed_y, wm.x0, wm.bed_y + wm.height, dp)
+    inside = (xy[:, 0] < wm.x0) & (xy[:, 0] > wm.x0 - wm.layers * dp) & (xy[:, 1] > wm.bed_y)
+    return xy[inside]
+
+
+def build_particles(case: Case, piston_excursion: float = 0.0) -> Particles:
+    """The initial particles; `piston_excursion` (the paddle's largest |x_p|) widens the domain."""
     check_capacity(case)
     dp, ph = case.numerics.dp, case.physics
     b_coef = case.c0**2 * ph.rho0 / ph.gamma
@@ -156,6 +168,11 @@ def build_particles(case: Case) -> Particles:
     wall_xy = np.concatenate(walls) if walls else np.zeros((0, 2))
     if len(wall_xy):  # a node shared by two walls is one particle
         wall_xy = np.unique(np.round(wall_xy / dp * 2).astype(np.int64), axis=0) * (dp / 2)
+    piston_xy = piston_particles(case)
+    if len(piston_xy) and len(wall_xy):  # the paddle replaces wall nodes it covers
+        node = lambda xy: np.round(xy / dp * 2).astype(np.int64)  # noqa: E731
+        covered = {tuple(k) for k in node(piston_xy)}
+        wall_xy = wall_xy[[tuple(k) not in covered for k in node(wall_xy)]]
 
     fluid_blocks, surfaces = [], []
     for i, w in enumerate(case.geometry.water):
@@ -165,12 +182,14 @@ def build_particles(case: Case) -> Particles:
             dist, side, beyond = polyline_distance(wall.points, xy)
             behind = (side > 0) & ~beyond
             deep = behind & (dist >= wall.layers * dp)
-            if np.any(deep):
+            if np.any(deep) and not w.clip:
                 x, y = xy[np.argmax(deep)]
                 raise CaseError(
                     f"geometry.water[{i}].box = {list(w.box)}: water lies outside the tank "
                     f"(point ({x:.4g}, {y:.4g}) is behind wall {wall.name!r})")
             keep &= ~behind & ~(dist < 0.5 * dp * (1 - 1e-6))
+        if case.wavemaker.kind != "none":  # no water behind or inside the paddle
+            keep &= xy[:, 0] > case.wavemaker.x0 + 0.5 * dp * (1 - 1e-6)
         xy = xy[keep]
         fluid_blocks.append(xy)
         surfaces.append(np.full(len(xy), w.box[3]))
@@ -184,6 +203,9 @@ def build_particles(case: Case) -> Particles:
         return ph.rho0 * ((1.0 + p / b_coef) ** (1.0 / ph.gamma) - 1.0)
 
     # boundary particles under water start at the pressure of the water above them
+    solid_xy = np.concatenate([wall_xy, piston_xy])
+    solid_kind = np.concatenate([np.full(len(wall_xy), WALL), np.full(len(piston_xy), PISTON)])
+    wall_xy = solid_xy
     wall_surface = np.full(len(wall_xy), -np.inf)
     for w in case.geometry.water:
         under = (wall_xy[:, 0] >= w.box[0] - 0.5 * dp) & (wall_xy[:, 0] <= w.box[2] + 0.5 * dp)
@@ -192,9 +214,9 @@ def build_particles(case: Case) -> Particles:
                          hydrostatic_drho(np.where(np.isfinite(wall_surface), wall_surface, 0.0) - wall_xy[:, 1]), 0.0)
 
     pos = np.concatenate([fluid_xy, wall_xy])
-    kind = np.concatenate([np.full(len(fluid_xy), FLUID), np.full(len(wall_xy), WALL)]).astype(np.int32)
+    kind = np.concatenate([np.full(len(fluid_xy), FLUID), solid_kind]).astype(np.int32)
     drho = np.concatenate([hydrostatic_drho(surface - fluid_xy[:, 1]), wall_drho])
-    lo, hi = _domain(case, pos)
+    lo, hi = _domain(case, pos, piston_excursion)
     outside = np.any((pos < lo) | (pos > hi), axis=1)
     if np.any(outside[kind == FLUID]):
         x, y = pos[np.argmax(outside & (kind == FLUID))]
@@ -204,9 +226,11 @@ def build_particles(case: Case) -> Particles:
     return Particles(pos[keep], kind[keep], drho[keep], ph.rho0 * dp * dp, lo, hi)
 
 
-def _domain(case: Case, pos: np.ndarray) -> tuple[tuple[float, float], tuple[float, float]]:
+def _domain(case: Case, pos: np.ndarray, piston_excursion: float = 0.0) -> tuple[tuple[float, float], tuple[float, float]]:
     d = case.domain
     lo, hi = pos.min(axis=0), pos.max(axis=0)
+    lo[0] -= piston_excursion  # the paddle moves back and forth
+    hi[0] += piston_excursion
     size = hi - lo
     pad = np.maximum(d.margin * size, 4.0 * case.h)
     auto_lo = lo - pad

@@ -19,6 +19,7 @@ from .geometry import build_particles
 from .guard import BlowUp, check_state
 from .probes import make_probes
 from .validation import martin_moyce_front_error
+from .wavemaker import make_motion
 
 RENDERS = Path("renders")
 
@@ -48,19 +49,25 @@ class Simulation:
         self.arch_requested = arch
         self.arch = init_taichi(arch, threads, case.numerics.precision, allow_fallback)
         self.threads = cpu_threads() if self.arch in ("x64", "arm64") else None
-        self.particles = build_particles(case)
-        self.solver = Solver(case, self.particles)
+        self.motion = make_motion(case.wavemaker, case.wavemaker.depth or case.depth, case.physics.gravity,
+                                  case.end_time)
+        self.particles = build_particles(case, self.motion.max_excursion if self.motion else 0.0)
+        self.solver = Solver(case, self.particles, self.motion)
         if out_dir is False:
             self.out_dir = None
         else:
             self.out_dir = Path(out_dir) if out_dir else new_run_dir(case.name)
             self.out_dir.mkdir(parents=True, exist_ok=True)
         self.probes = make_probes(case, self.out_dir)
-        self.t = 0.0
         self.wall_time = 0.0
         self.status = "not run"
         self.error: str | None = None
         self._last_good: dict | None = None
+
+    @property
+    def t(self) -> float:
+        """Simulated time [s]."""
+        return self.solver.time
 
     # ---------------------------------------------------------------- observers
     def observe(self) -> dict:
@@ -84,8 +91,7 @@ class Simulation:
             if self.solver.steps == 0:
                 self.observe()
             while self.t < end - 1e-12:
-                dt = self.solver.step()
-                self.t += dt
+                self.solver.step()
                 if self.t >= next_out - 1e-12 or self.t >= end - 1e-12:
                     self.observe()
                     while next_out <= self.t + 1e-12:

@@ -17,7 +17,7 @@ import numpy as np
 import taichi as ti
 
 from ..arch import host_real
-from ..geometry import FLUID, Particles
+from ..geometry import FLUID, PISTON, Particles
 from . import equations as eq
 from .friction import NONE, FrictionBeds, FrictionField
 from .grid import NeighbourGrid
@@ -29,7 +29,8 @@ NEIGHBOUR_BATCH = 32  # neighbours filtered per batch in the force pass
 
 @ti.data_oriented
 class Solver:
-    def __init__(self, case, particles: Particles):
+    def __init__(self, case, particles: Particles, motion=None):
+        """`motion`: the wave maker's PistonMotion (tsph.wavemaker), None without a paddle."""
         ph, nu = case.physics, case.numerics
         self.n = n = particles.n
         self.n_fluid = particles.n_fluid
@@ -58,6 +59,11 @@ class Solver:
         self.inv_rho = scal()  # 1 / rho
         self.kind = ti.field(ti.i32, n)
         self.pid = ti.field(ti.i32, n)  # persistent particle id (index in `particles`)
+        # piston wave maker: its particles sit at their rest position + (x_p(t), 0), exactly
+        self.motion = motion
+        self.use_piston = motion is not None and bool(np.any(particles.kind == PISTON))
+        if self.use_piston:
+            self.pos_rest = vec()
         if self.verlet:
             self.vel_prev, self.drho_prev = vec(), scal()
         else:
@@ -69,7 +75,8 @@ class Solver:
         # stable for 2dt * lambda < 2 (here lambda dt ~ 0.3).  Symplectic uses the current density.
         self._diffused = self.drho_prev if self.verlet else self.drho
         # the state that moves with a particle when the grid reorders them, and its buffers
-        self._vec_fields = [self.pos, self.vel] + ([self.vel_prev] if self.verlet else [])
+        self._vec_fields = [self.pos, self.vel] + ([self.vel_prev] if self.verlet else []) + (
+            [self.pos_rest] if self.use_piston else [])
         self._scal_fields = [self.drho] + ([self.drho_prev] if self.verlet else [])
         self._int_fields = [self.kind, self.pid]
         self._vec_tmp = [vec() for _ in self._vec_fields]
@@ -91,7 +98,10 @@ class Solver:
         self.pid.from_numpy(np.arange(n, dtype=np.int32))
         if self.verlet:
             self.drho_prev.copy_from(self.drho)
+        if self.use_piston:
+            self.pos_rest.copy_from(self.pos)
         self.steps = 0
+        self.time = 0.0  # simulated time [s], accumulated in double precision on the host
         self.stage_time = dict.fromkeys(STAGES, 0.0)
 
     # ------------------------------------------------------------------ stage I: neighbours
@@ -246,8 +256,16 @@ class Solver:
         self.max_mu[None] = 0.0
         return self.cfl * ti.min(dt_force, dt_cv)
 
+    @ti.func
+    def _move_solid(self, i, xp, up):
+        """Prescribed motion of boundary particle i: the paddle at x_p, u_p; walls stay."""
+        if ti.static(self.use_piston):
+            if self.kind[i] == PISTON:
+                self.pos[i] = self.pos_rest[i] + ti.Vector([xp, 0.0])
+                self.vel[i] = ti.Vector([up, 0.0])
+
     @ti.kernel
-    def _verlet(self, dt: float, euler: ti.i32):
+    def _verlet(self, dt: float, euler: ti.i32, xp: float, up: float):
         """Verlet (Monaghan 1989): v+ = v- + 2dt a, r+ = r + dt v + dt^2/2 a, rho+ = rho- + 2dt D;
         every `verlet_euler_every` steps an Euler step (v+ = v + dt a) decouples the two chains."""
         for i in range(self.n):
@@ -263,9 +281,10 @@ class Solver:
                 self.drho[i] = new_d
             else:
                 self.drho[i] = ti.max(new_d, 0.0)  # DBC: boundary density never below rho0
+                self._move_solid(i, xp, up)
 
     @ti.kernel
-    def _predict(self, dt: float):
+    def _predict(self, dt: float, xp: float, up: float):
         """Symplectic predictor (half step) from the forces at t_n; re-derives P/rho^2."""
         for i in range(self.n):
             self.pos0[i], self.vel0[i], self.drho0[i] = self.pos[i], self.vel[i], self.drho[i]
@@ -276,10 +295,11 @@ class Solver:
                 self.drho[i] = d
             else:
                 self.drho[i] = ti.max(d, 0.0)
+                self._move_solid(i, xp, up)
             self._derive(i)
 
     @ti.kernel
-    def _correct(self, dt: float):
+    def _correct(self, dt: float, xp: float, up: float):
         """Symplectic corrector: v+ = v + dt a(t_n+1/2), r+ = r + dt (v + v+)/2, rho+ = rho + dt D."""
         for i in range(self.n):
             d = self.drho0[i] + dt * self.drho_dt[i]
@@ -290,6 +310,7 @@ class Solver:
                 self.drho[i] = d
             else:
                 self.drho[i] = ti.max(d, 0.0)
+                self._move_solid(i, xp, up)
 
     # ------------------------------------------------------------------ the step
     def _lap(self, stage: str, since: float) -> float:
@@ -307,17 +328,24 @@ class Solver:
         t = self._lap("forces", t)
         dt = self.time_step()
         if self.verlet:
-            self._verlet(dt, int(self.steps % self.euler_every == 0))
+            self._verlet(dt, int(self.steps % self.euler_every == 0), *self._paddle(self.time + dt))
             self._lap("update", t)
         else:
-            self._predict(dt)
+            self._predict(dt, *self._paddle(self.time + 0.5 * dt))
             t = self._lap("update", t)
             self.forces()
             t = self._lap("forces", t)
-            self._correct(dt)
+            self._correct(dt, *self._paddle(self.time + dt))
             self._lap("update", t)
         self.steps += 1
+        self.time += dt
         return dt
+
+    def _paddle(self, t: float) -> tuple[float, float]:
+        """(x_p, u_p) of the wave maker at time t; (0, 0) without one."""
+        if self.motion is None:
+            return 0.0, 0.0
+        return self.motion.position(t), self.motion.velocity(t)
 
     # ------------------------------------------------------------------ host views
     def snapshot(self) -> dict[str, np.ndarray]:

@@ -1,0 +1,60 @@
+"""Piston wave maker: dispersion, Biesel transfer function, smooth and exact paddle motion."""
+import math
+
+import numpy as np
+import pytest
+
+from tsph.wavemaker import RegularMotion, TabulatedMotion, biesel_height_to_stroke, solitary_motion, wavenumber
+
+
+@pytest.mark.parametrize("period, depth", [(4.0, 2.0), (8.0, 2.0), (10.0, 4.0), (1.0, 5.0)])
+def test_dispersion_relation(period, depth):
+    omega = 2 * math.pi / period
+    k = wavenumber(omega, depth)
+    assert omega**2 == pytest.approx(9.81 * k * math.tanh(k * depth), rel=1e-12)
+
+
+def d_over_l(d_over_l0):
+    depth = 1.0
+    period = math.sqrt(depth / d_over_l0 * 2 * math.pi / 9.81)
+    return depth * wavenumber(2 * math.pi / period, depth) / (2 * math.pi)
+
+
+def test_dispersion_limits_and_a_tabulated_value():
+    assert d_over_l(0.05) == pytest.approx(0.09416, abs=2e-5)  # SPM (1984) Table C-1
+    assert d_over_l(1e-4) == pytest.approx(math.sqrt(1e-4 / (2 * math.pi)), rel=1e-3)  # shallow: L = T sqrt(gd)
+    assert d_over_l(2.0) == pytest.approx(2.0, rel=1e-6)  # deep: L = L0
+
+
+def test_biesel_limits_and_value():
+    assert biesel_height_to_stroke(1e-3) == pytest.approx(1e-3, rel=1e-3)  # shallow: H/S -> kd
+    assert biesel_height_to_stroke(20.0) == pytest.approx(2.0, rel=1e-6)  # deep: H/S -> 2
+    assert biesel_height_to_stroke(1.0) == pytest.approx(0.9818, abs=1e-4)
+    kd = np.linspace(0.01, 5, 200)
+    assert np.all(np.diff([biesel_height_to_stroke(x) for x in kd]) > 0)
+
+
+def test_regular_paddle_starts_smoothly_and_reaches_its_stroke():
+    m = RegularMotion(height=0.5, period=4.0, depth=2.0, ramp_periods=2.0)
+    kd = m.k * 2.0
+    assert m.stroke == pytest.approx(0.5 / biesel_height_to_stroke(kd))
+    t = np.linspace(0.0, 20.0, 20001)
+    x = np.array([m.position(s) for s in t])
+    u = np.array([m.velocity(s) for s in t])
+    assert x[0] == 0.0 and u[0] == 0.0
+    np.testing.assert_allclose(np.gradient(x, t)[5:-5], u[5:-5], atol=1e-4 * m.stroke)  # u = dx/dt
+    assert np.max(np.abs(np.diff(u))) < 1e-3  # continuous velocity (no jump at the ramp's end)
+    assert np.max(np.abs(x[t > 8.0])) == pytest.approx(0.5 * m.stroke, rel=1e-4)
+    assert m.position(13.0) == m.position(13.0)  # evaluated from t: no drift
+
+
+def test_solitary_and_tabulated_motions():
+    m = solitary_motion(height=0.2, depth=1.0, duration=10.0)
+    x = m.x
+    assert np.all(np.diff(x) >= -1e-12)  # the paddle only pushes
+    K = math.sqrt(3 * 0.2 / 4.0)
+    assert x[-1] - x[0] == pytest.approx(2 * 0.2 / (K * 1.0), rel=0.02)  # Goring's stroke 2H/(Kd)
+    tab = TabulatedMotion(np.array([0.0, 1.0, 2.0]), np.array([0.0, 0.5, 0.5]))
+    assert tab.position(0.5) == pytest.approx(0.25) and tab.velocity(0.0) == pytest.approx(0.5)
+    with pytest.raises(ValueError):
+        TabulatedMotion(np.array([0.0, 0.0]), np.array([0.0, 1.0]))

@@ -1,0 +1,154 @@
+"""Piston wave maker: the prescribed paddle motion x_p(t) and its velocity u_p(t).
+
+* regular: first-order waves of height H and period T.  k from the linear dispersion relation
+  omega^2 = g k tanh(k d); stroke S from the Biesel transfer function for a piston,
+  H/S = 2 (cosh 2kd - 1) / (sinh 2kd + 2kd); x_p = (S/2) sin(omega t), ramped in over
+  `ramp_periods` periods with r(t) = (1 - cos(pi t / t_r)) / 2, so x_p, u_p and a_p all start at 0.
+* solitary: Goring's (1978) method: dx_p/dt = c eta(x_p, t) / (d + eta), eta the solitary wave
+  H sech^2(K (c t - x_p - x_0)), K = sqrt(3H / 4d^3), c = sqrt(g (d + H)), started at the trough.
+* csv: any motion from a two-column time series (t [s], x [m]); velocity by central differences.
+
+Positions are evaluated from t, never accumulated, so the paddle does not drift.
+"""
+from __future__ import annotations
+
+import math
+from pathlib import Path
+
+import numpy as np
+
+
+def wavenumber(omega: float, depth: float, g: float = 9.81) -> float:
+    """k solving omega^2 = g k tanh(k d) (Newton from Fenton & McKee's explicit estimate)."""
+    if omega <= 0 or depth <= 0:
+        raise ValueError("omega and depth must be positive")
+    k0 = omega * omega / g
+    k = k0 / math.tanh((k0 * depth) ** 0.75) ** (2.0 / 3.0)
+    for _ in range(50):
+        t = math.tanh(k * depth)
+        f = g * k * t - omega * omega
+        df = g * t + g * k * depth * (1.0 - t * t)
+        step = f / df
+        k -= step
+        if abs(step) < 1e-14 * k:
+            break
+    return k
+
+
+def biesel_height_to_stroke(kd: float) -> float:
+    """H/S of a piston wave maker (Biesel & Suquet 1951): 2 (cosh 2kd - 1) / (sinh 2kd + 2kd)."""
+    return 2.0 * (math.cosh(2.0 * kd) - 1.0) / (math.sinh(2.0 * kd) + 2.0 * kd)
+
+
+class PistonMotion:
+    """x_p(t), u_p(t) of the paddle face relative to its rest position."""
+
+    def position(self, t: float) -> float:
+        raise NotImplementedError
+
+    def velocity(self, t: float) -> float:
+        raise NotImplementedError
+
+    @property
+    def max_excursion(self) -> float:
+        """Largest |x_p| over the run (for the domain)."""
+        raise NotImplementedError
+
+
+class RegularMotion(PistonMotion):
+    def __init__(self, height: float, period: float, depth: float, g: float = 9.81, ramp_periods: float = 2.0):
+        self.omega = 2.0 * math.pi / period
+        self.k = wavenumber(self.omega, depth, g)
+        self.stroke = height / biesel_height_to_stroke(self.k * depth)
+        self.t_ramp = ramp_periods * period
+
+    def _ramp(self, t: float) -> tuple[float, float]:
+        if self.t_ramp <= 0 or t >= self.t_ramp:
+            return 1.0, 0.0
+        if t <= 0:
+            return 0.0, 0.0
+        a = math.pi / self.t_ramp
+        return 0.5 * (1.0 - math.cos(a * t)), 0.5 * a * math.sin(a * t)
+
+    def position(self, t: float) -> float:
+        r, _ = self._ramp(t)
+        return 0.5 * self.stroke * math.sin(self.omega * t) * r
+
+    def velocity(self, t: float) -> float:
+        r, dr = self._ramp(t)
+        s = 0.5 * self.stroke
+        return s * (self.omega * math.cos(self.omega * t) * r + math.sin(self.omega * t) * dr)
+
+    @property
+    def max_excursion(self) -> float:
+        return 0.5 * self.stroke
+
+
+class TabulatedMotion(PistonMotion):
+    """A motion given as samples (t_i, x_i); linear interpolation, velocity by differences."""
+
+    def __init__(self, t: np.ndarray, x: np.ndarray):
+        self.t, self.x = np.asarray(t, float), np.asarray(x, float)
+        if len(self.t) < 2 or np.any(np.diff(self.t) <= 0):
+            raise ValueError("time series needs at least two samples with increasing t")
+        self.u = np.gradient(self.x, self.t)
+
+    def position(self, t: float) -> float:
+        return float(np.interp(t, self.t, self.x))
+
+    def velocity(self, t: float) -> float:
+        return float(np.interp(t, self.t, self.u))
+
+    @property
+    def max_excursion(self) -> float:
+        return float(np.max(np.abs(self.x)))
+
+    @classmethod
+    def from_csv(cls, path: str | Path) -> "TabulatedMotion":
+        data = np.loadtxt(path, delimiter=",", comments="#", ndmin=2, skiprows=_header_rows(path))
+        return cls(data[:, 0], data[:, 1])
+
+
+def _header_rows(path) -> int:
+    with open(path) as fh:
+        first = fh.readline().split(",")[0].strip()
+    try:
+        float(first)
+        return 0
+    except ValueError:
+        return 1
+
+
+def solitary_motion(height: float, depth: float, duration: float, g: float = 9.81, samples: int = 20001) -> TabulatedMotion:
+    """Goring's solitary-wave paddle path, integrated with RK4 and tabulated."""
+    K = math.sqrt(3.0 * height / (4.0 * depth**3))
+    c = math.sqrt(g * (depth + height))
+    stroke = 2.0 * height / (K * depth)
+    x0 = 0.5 * stroke + 3.8 / K  # wave crest passes the paddle's mid-stroke at t = x0 / c
+
+    def rate(t, x):
+        eta = height / math.cosh(K * (c * t - x - x0)) ** 2
+        return c * eta / (depth + eta)
+
+    t = np.linspace(0.0, duration, samples)
+    x = np.empty_like(t)
+    x[0] = 0.0
+    for i in range(1, samples):
+        h, ti, xi = t[i] - t[i - 1], t[i - 1], x[i - 1]
+        k1 = rate(ti, xi)
+        k2 = rate(ti + h / 2, xi + h / 2 * k1)
+        k3 = rate(ti + h / 2, xi + h / 2 * k2)
+        k4 = rate(ti + h, xi + h * k3)
+        x[i] = xi + h / 6 * (k1 + 2 * k2 + 2 * k3 + k4)
+    return TabulatedMotion(t, x - 0.5 * stroke)  # centred on the rest position
+
+
+def make_motion(spec, depth: float, g: float, end_time: float) -> PistonMotion | None:
+    """The motion a case's [wavemaker] section asks for (None when there is no wave maker)."""
+    if spec.kind == "none":
+        return None
+    if spec.kind == "regular":
+        return RegularMotion(spec.wave_height, spec.period, depth, g, spec.ramp_periods)
+    if spec.kind == "solitary":
+        return solitary_motion(spec.wave_height, depth, end_time, g)
+    return TabulatedMotion.from_csv(spec.csv)
