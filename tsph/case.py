@@ -133,12 +133,15 @@ class Domain:
 
 @dataclass(frozen=True)
 class Probe:
-    kind: str = _opt(choices=("surge_front", "water_height", "velocity_profile"))
+    kind: str = _opt(choices=("surge_front", "water_height", "velocity_profile", "wave_gauge", "runup"))
     name: str = _opt("")
     x: float = _opt(0.0, doc="water_height, velocity_profile: station x [m]")
     bed_y: float = _opt(0.0, doc="surge_front, velocity_profile: bed elevation [m]")
     time: float = _opt(0.0, lo=0.0, doc="velocity_profile: when to sample [s] (first output at or after)")
     layer: float = _opt(3.0, lo=0.5, hi=50.0, doc="thickness of the sampled layer [dp]")
+    still_level: Optional[float] = _opt(None, doc="wave_gauge, runup: still water level [m]; default: the top of the water")
+    wall: str = _opt("", doc="runup: name of the wall (the slope) the water runs up")
+    min_neighbours: int = _opt(6, lo=0, hi=100, doc="runup: fluid neighbours within 2h a particle needs to count")
 
 
 @dataclass(frozen=True)
@@ -177,6 +180,11 @@ class Case:
     def depth(self) -> float:
         """Deepest still water: the height of the tallest water block."""
         return max((w.box[3] - w.box[1] for w in self.geometry.water), default=0.0)
+
+    @property
+    def still_level(self) -> float:
+        """Elevation of the still water surface: the highest water block top."""
+        return max((w.box[3] for w in self.geometry.water), default=0.0)
 
     def wall_friction(self, wall: Wall) -> tuple[str, float]:
         """(method, f) of a wall: its own settings, else the case-wide default; f = 0 for none."""

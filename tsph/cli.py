@@ -92,6 +92,14 @@ def _print_summary(s: dict, out_dir: Path | None) -> None:
                  if fe[label]["rms_Z"] is not None]
         print(f"tsph: surge front vs {fe['reference']}: RMS error in Z (column widths): " + ", ".join(parts)
               + f" (gate shift = {fe['gate_shift']['shift_T']:g} in T)")
+    for name, g in s.get("validation", {}).get("wave_height", {}).items():
+        print(f"tsph: wave gauge {name}: H = {g['H_measured']:.3f} m (target {g['H_target']:g} m)")
+    for name, r in s.get("validation", {}).get("runup", {}).items():
+        if r.get("R") is None:
+            print(f"tsph: run-up {name}: no wave reached the gauge after the ramp-in")
+            continue
+        print(f"tsph: run-up {name}: R = {r['R']:.3f} m (R/H = {r['R_over_H']:.2f}, {r['waves']} waves); "
+              f"Hunt {r['R_hunt']:.3f} m ({100 * r['error_hunt']:+.0f} %), SPM {r['R_spm']:.3f} m ({100 * r['error_spm']:+.0f} %)")
     if out_dir:
         print(f"tsph: outputs in {out_dir}/: summary.json, " + ", ".join(s["outputs"]))
 

@@ -10,7 +10,8 @@ from pathlib import Path
 
 import numpy as np
 
-from .geometry import FLUID
+from .case import CaseError
+from .geometry import FLUID, polyline_distance
 
 
 def coherent_max(values: np.ndarray, gap: float) -> float:
@@ -27,8 +28,9 @@ def coherent_max(values: np.ndarray, gap: float) -> float:
 class Probe:
     columns: tuple[str, ...] = ()
 
-    def __init__(self, spec, dp: float, out_dir: Path | None):
-        self.spec, self.dp = spec, dp
+    def __init__(self, spec, case, out_dir: Path | None):
+        self.spec, self.case, self.dp = spec, case, case.numerics.dp
+        self.still_level = spec.still_level if spec.still_level is not None else case.still_level
         self.name = spec.name or spec.kind
         self.rows: list[tuple[float, ...]] = []
         self.path = out_dir / f"{self.name}.csv" if out_dir else None
@@ -109,8 +111,57 @@ class VelocityProfile(Probe):
         self._write(rows)
 
 
-PROBES = {"surge_front": SurgeFront, "water_height": WaterHeight, "velocity_profile": VelocityProfile}
+class WaveGauge(Probe):
+    """Free-surface elevation above the still level at station x: the water height measured
+    like `water_height`, minus the still water level."""
+    columns = ("t", "eta")
+
+    def measure(self, snap):
+        return (WaterHeight.measure(self, snap)[0] - self.still_level,)
+
+
+class RunupGauge(Probe):
+    """Run-up on a slope: the highest elevation above the still level reached by the water's
+    edge.  Counted are fluid particles within `layer` dp of the named wall's surface (on the
+    fluid side) that have at least `min_neighbours` fluid particles within 2h, so a single
+    splashed particle or a detached drop does not count.  R is the particle's y + dp/2 minus
+    the still level; NaN while no particle qualifies."""
+    columns = ("t", "runup")
+
+    def __init__(self, spec, case, out_dir):
+        super().__init__(spec, case, out_dir)
+        walls = {w.name: w for w in case.geometry.walls}
+        if spec.wall not in walls:
+            raise CaseError(f"output.probes: runup probe {self.name!r}: wall = {spec.wall!r} is not a wall "
+                            f"(walls: {', '.join(walls)})")
+        self.points = walls[spec.wall].points
+        self.radius = 2.0 * case.h
+
+    def measure(self, snap):
+        pos = snap["pos"][snap["kind"] == FLUID]
+        dist, side, beyond = polyline_distance(self.points, pos)
+        near = np.nonzero((dist < self.spec.layer * self.dp) & ~beyond)[0]
+        for i in near[np.argsort(-pos[near, 1])]:  # from the top down: the first attached one
+            close = np.sum(np.sum((pos - pos[i]) ** 2, axis=1) < self.radius**2) - 1
+            if close >= self.spec.min_neighbours:
+                return (float(pos[i, 1]) + 0.5 * self.dp - self.still_level,)
+        return (float("nan"),)
+
+
+PROBES = {"surge_front": SurgeFront, "water_height": WaterHeight, "velocity_profile": VelocityProfile,
+          "wave_gauge": WaveGauge, "runup": RunupGauge}
 
 
 def make_probes(case, out_dir: Path | None) -> list[Probe]:
-    return [PROBES[spec.kind](spec, case.numerics.dp, out_dir) for spec in case.output.probes]
+    return [PROBES[spec.kind](spec, case, out_dir) for spec in case.output.probes]
+
+
+def wave_height(t: np.ndarray, eta: np.ndarray, t_from: float = 0.0) -> float:
+    """Mean zero-up-crossing wave height of the record after t_from (NaN without a full wave)."""
+    eta = eta[(t >= t_from) & np.isfinite(eta)]
+    if len(eta) < 3:
+        return float("nan")
+    eta = eta - eta.mean()
+    up = np.nonzero((eta[:-1] < 0) & (eta[1:] >= 0))[0]
+    heights = [eta[a:b + 1].max() - eta[a:b + 1].min() for a, b in zip(up[:-1], up[1:])]
+    return float(np.mean(heights)) if heights else float("nan")

@@ -17,7 +17,8 @@ from .arch import cpu_threads, init_taichi
 from .case import Case
 from .geometry import build_particles
 from .guard import BlowUp, check_state
-from .probes import make_probes
+from .probes import make_probes, wave_height
+from .runup import runup_summary
 from .validation import martin_moyce_front_error
 from .wavemaker import make_motion
 
@@ -117,16 +118,36 @@ class Simulation:
 
     # ---------------------------------------------------------------- outputs
     def validation(self) -> dict:
+        out = self._runup_validation()
         v = self.case.validation
         if v.reference != "martin_moyce_1952":
-            return {}
+            return out
         front = next((p for p in self.probes if p.spec.kind == "surge_front"), None)
         if front is None or len(front.rows) < 2:
             return {"front_error": "no surge_front probe data"}
         tab = front.table()
         x_max = max(pt[0] for w in self.case.geometry.walls for pt in w.points)
-        return {"front_error": martin_moyce_front_error(
+        return {**out, "front_error": martin_moyce_front_error(
             tab[:, 0], tab[:, 1], v.column_width, self.case.physics.gravity, x_max, v.gate_shift)}
+
+    def _runup_validation(self) -> dict:
+        """Run-up against Hunt and SPM for regular waves, and the gauges' measured wave heights,
+        both over the record after the ramp-in."""
+        wm, out = self.case.wavemaker, {}
+        if wm.kind != "regular":
+            return out
+        t_from = wm.ramp_periods * wm.period
+        for probe in self.probes:
+            tab = probe.table()
+            if probe.spec.kind == "wave_gauge" and len(tab):
+                out.setdefault("wave_height", {})[probe.name] = {
+                    "H_measured": wave_height(tab[:, 0], tab[:, 1], t_from), "H_target": wm.wave_height}
+            if probe.spec.kind == "runup" and len(tab):
+                (x0, y0), (x1, y1) = probe.points[0], probe.points[-1]
+                out.setdefault("runup", {})[probe.name] = runup_summary(
+                    tab[:, 0], tab[:, 1], wm.wave_height, wm.period, wm.depth or self.case.depth,
+                    (y1 - y0) / (x1 - x0), t_from, self.case.physics.gravity)
+        return out
 
     def summary(self) -> dict:
         s, p = self.solver, self.particles

@@ -1,0 +1,87 @@
+"""Run-up cases: references, gauges, the seven case files and the moving paddle."""
+import math
+
+import numpy as np
+import pytest
+
+from tsph.case import case_from_dict, load_case
+from tsph.geometry import FLUID, PISTON, build_particles
+from tsph.probes import RunupGauge, wave_height
+from tsph.runup import hunt, iribarren, spm
+from tsph.simulation import Simulation
+from tsph.wavemaker import make_motion
+
+PAPER_CASES = [(1, 4, 10, 0.5, 2), (2, 8, 10, 1.0, 2), (3, 8, 5, 1.0, 2), (4, 8, 3, 1.0, 2),
+               (5, 10, 10, 2.0, 4), (6, 10, 5, 2.0, 4), (7, 10, 3, 2.0, 4)]
+
+
+def test_hunt_and_spm_formulas():
+    # case 2: L0 = 9.81 * 64 / 2 pi = 99.92 m, xi = 0.1 / sqrt(1 / 99.92) = 0.9996
+    assert iribarren(1.0, 8.0, 0.1) == pytest.approx(0.1 / math.sqrt(1.0 / (9.81 * 64 / (2 * math.pi))))
+    assert hunt(1.0, 8.0, 0.1) == pytest.approx(iribarren(1.0, 8.0, 0.1))
+    assert spm(1.0, 8.0, 2.0, 0.1) == pytest.approx(1.002 * iribarren(1.0, 8.0, 0.1))  # plunging branch
+    # the blend is continuous at xi = 2 and xi = 3.5 (vary H on a 1:3 slope)
+    for xi_edge in (2.0, 3.5):
+        h = (1 / 3 / xi_edge) ** 2 * 9.81 * 64 / (2 * math.pi)
+        below, above = spm(h * 1.0001, 8.0, 2.0, 1 / 3), spm(h * 0.9999, 8.0, 2.0, 1 / 3)
+        assert below == pytest.approx(above, rel=1e-3)
+
+
+def test_wave_height_of_a_sampled_sine():
+    t = np.linspace(0, 40, 4001)
+    eta = 0.25 * np.sin(2 * np.pi * t / 4.0) + 0.01
+    assert wave_height(t, eta, t_from=8.0) == pytest.approx(0.5, rel=1e-3)
+
+
+def test_runup_gauge_finds_the_edge_and_ignores_a_splash():
+    dp, slope = 0.02, 0.2
+    case = case_from_dict({
+        "name": "beach", "end_time": 1.0, "numerics": {"dp": dp},
+        "geometry": {"walls": [{"name": "beach", "points": [[0.0, 0.0], [10.0, 2.0]]}],
+                     "water": [{"box": [0.0, 0.0, 5.0, 1.0], "clip": True}]},
+        "output": {"probes": [{"kind": "runup", "wall": "beach", "layer": 2.0}]},
+    })
+    probe = RunupGauge(case.output.probes[0], case, None)
+    # water on the slope up to y = 1.3: a thin sheet of three particle layers above the surface
+    xs = np.arange(0.0, 6.5, dp)
+    sheet = [(x, slope * x + (k + 0.5) * dp * 1.02) for x in xs for k in range(3)]
+    pos = np.array([p for p in sheet if p[1] <= 1.3 + 1e-9])
+    splash = np.array([[7.5, slope * 7.5 + 0.5 * dp]])  # a lone particle higher up, on the surface
+    snap = {"pos": np.vstack([pos, splash]), "kind": np.zeros(len(pos) + 1, int)}
+    r = probe.measure(snap)[0]
+    top = pos[(pos[:, 1] - slope * pos[:, 0]) < 2 * dp * 1.02, 1].max()  # highest in the layer
+    assert r == pytest.approx(top + 0.5 * dp - 1.0, abs=2 * dp)
+    assert r < splash[0, 1] - 1.0 - 0.1
+
+
+@pytest.mark.parametrize("n, T, s, H, d", PAPER_CASES)
+def test_paper_case_files_load_and_build(n, T, s, H, d):
+    case = load_case(f"runup_case{n}")
+    wm = case.wavemaker
+    assert (wm.period, wm.wave_height, case.depth, case.end_time) == (T, H, d, 30.0)
+    beach = [w for w in case.geometry.walls if w.name == "beach"][0]
+    (x0, y0), (x1, y1) = beach.points
+    assert (y1 - y0) / (x1 - x0) == pytest.approx(1.0 / s)
+    motion = make_motion(wm, case.depth, 9.81, case.end_time)
+    p = build_particles(case, motion.max_excursion)
+    fluid = p.pos[p.kind == FLUID]
+    beach_y = np.where(fluid[:, 0] > x0, (fluid[:, 0] - x0) / s, -np.inf)
+    assert np.all(fluid[:, 1] > beach_y) and fluid[:, 1].max() < d  # none under the beach, none above d
+    assert fluid[:, 0].min() > 0 and np.sum(p.kind == PISTON) > 0
+    assert p.domain_lo[0] < -motion.max_excursion  # room for the back stroke
+    assert load_case(f"runup_case{n}", ["numerics.dp=0.02"]).numerics.dp == 0.02  # paper's resolution
+
+
+def test_paddle_particles_follow_the_motion_exactly():
+    case = load_case("runup_case1", ["numerics.dp=0.1", "end_time=0.6", "output.interval=0.3"])
+    sim = Simulation(case, threads=2, out_dir=False)
+    rest = sim.particles.pos[sim.particles.kind == PISTON]
+    summary = sim.run()
+    assert summary["status"] == "ok"
+    snap = sim.solver.snapshot()
+    moved = snap["pos"][snap["kind"] == PISTON]
+    xp, up = sim.motion.position(sim.t), sim.motion.velocity(sim.t)
+    assert xp > 0 and up > 0  # pushing, early in the ramp
+    np.testing.assert_allclose(moved[:, 0] - rest[:, 0], xp, atol=1e-6)
+    np.testing.assert_allclose(moved[:, 1], rest[:, 1], atol=0)
+    np.testing.assert_allclose(snap["vel"][snap["kind"] == PISTON][:, 0], up, rtol=1e-5)

@@ -1,0 +1,58 @@
+"""Reference run-up of regular waves on smooth plane slopes (PAPER.md section 3).
+
+* Hunt (1959):  R/H = xi,  xi = tan(beta) / sqrt(H/L0),  L0 = g T^2 / (2 pi).
+* SPM (1984) as automated in the USACE ACES program for smooth slopes: R = C H with
+  plunging C_p = 1.002 xi (xi <= 2), non-breaking C_nb = 1.087 sqrt(pi / (2 theta)) + 0.775 Pi,
+  Pi = (H/L) / tanh^3(2 pi d / L) (xi >= 3.5), a linear blend for 2 < xi < 3.5;
+  theta the slope angle [rad], L the local wavelength at depth d.
+"""
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from .wavemaker import wavenumber
+
+
+def iribarren(height: float, period: float, slope: float, g: float = 9.81) -> float:
+    """xi = tan(beta) / sqrt(H / L0); `slope` is tan(beta) (1:10 -> 0.1)."""
+    l0 = g * period**2 / (2.0 * math.pi)
+    return slope / math.sqrt(height / l0)
+
+
+def hunt(height: float, period: float, slope: float, g: float = 9.81) -> float:
+    return iribarren(height, period, slope, g) * height
+
+
+def spm(height: float, period: float, depth: float, slope: float, g: float = 9.81) -> float:
+    xi = iribarren(height, period, slope, g)
+    theta = math.atan(slope)
+    length = 2.0 * math.pi / wavenumber(2.0 * math.pi / period, depth, g)
+    c_plunging = 1.002 * xi
+    pi_term = (height / length) / math.tanh(2.0 * math.pi * depth / length) ** 3
+    c_nonbreaking = 1.087 * math.sqrt(math.pi / (2.0 * theta)) + 0.775 * pi_term
+    if xi <= 2.0:
+        c = c_plunging
+    elif xi >= 3.5:
+        c = c_nonbreaking
+    else:  # linear blend between the two at xi = 2 and xi = 3.5
+        w = (xi - 2.0) / 1.5
+        c = (1.0 - w) * 1.002 * 2.0 + w * (1.087 * math.sqrt(math.pi / (2.0 * theta)) + 0.775 * pi_term)
+    return c * height
+
+
+def runup_summary(t: np.ndarray, runup: np.ndarray, height: float, period: float, depth: float,
+                  slope: float, t_from: float, g: float = 9.81) -> dict:
+    """Measured run-up (overall max and the mean of the per-wave maxima after t_from) against
+    Hunt and SPM."""
+    sel = (t >= t_from) & np.isfinite(runup)
+    out = {"H": height, "T": period, "d": depth, "slope": slope, "xi": iribarren(height, period, slope, g),
+           "R_hunt": hunt(height, period, slope, g), "R_spm": spm(height, period, depth, slope, g)}
+    if not np.any(sel):
+        return {**out, "R": None, "waves": 0}
+    waves = [runup[sel & (t >= a) & (t < a + period)] for a in np.arange(t_from, t[-1] - period + 1e-9, period)]
+    per_wave = [float(np.max(w)) for w in waves if len(w)]
+    r = float(np.mean(per_wave)) if per_wave else float(np.max(runup[sel]))
+    return {**out, "R": r, "R_max": float(np.max(runup[sel])), "R_over_H": r / height, "waves": len(per_wave),
+            "per_wave": per_wave, "error_hunt": r / out["R_hunt"] - 1.0, "error_spm": r / out["R_spm"] - 1.0}
