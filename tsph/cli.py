@@ -7,6 +7,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import math
 import sys
 from pathlib import Path
 
@@ -93,7 +94,9 @@ def _print_summary(s: dict, out_dir: Path | None) -> None:
         print(f"tsph: surge front vs {fe['reference']}: RMS error in Z (column widths): " + ", ".join(parts)
               + f" (gate shift = {fe['gate_shift']['shift_T']:g} in T)")
     for name, g in s.get("validation", {}).get("wave_height", {}).items():
-        print(f"tsph: wave gauge {name}: H = {g['H_measured']:.3f} m (target {g['H_target']:g} m)")
+        measured = (f"{g['H_measured']:.3f} m" if math.isfinite(g["H_measured"])
+                    else "n/a (no complete wave after the ramp-in)")
+        print(f"tsph: wave gauge {name}: H = {measured} (target {g['H_target']:g} m)")
     for name, r in s.get("validation", {}).get("runup", {}).items():
         if r.get("R") is None:
             print(f"tsph: run-up {name}: no wave reached the gauge after the ramp-in")
