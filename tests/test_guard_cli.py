@@ -108,3 +108,20 @@ def test_a_run_can_be_continued_and_keeps_writing_its_csv(tmp_path):
     rows = np.loadtxt(tmp_path / "front.csv", delimiter=",", skiprows=1)
     assert len(rows) == len(sim.probes[0].rows) >= 5 and np.all(np.diff(rows[:, 0]) > 0)
     assert rows[-1, 0] >= 0.02 - 1e-9
+
+
+def test_sweep_runs_values_in_parallel_and_tabulates(tmp_path, monkeypatch, capsys):
+    monkeypatch.chdir(tmp_path)
+    argv = ["sweep", "dambreak", "--param", "friction.f", "--values", "0,0.5", "--workers", "2",
+            "--set", "friction.method=smoothed"] + [f"--set={s}" for s in SMALL] + ["--set", "end_time=0.1"]
+    assert main(argv) == 0
+    rows = list(__import__("csv").DictReader(open(next(tmp_path.glob("renders/sweep/*/sweep.csv")))))
+    assert [r["value"] for r in rows] == ["0", "0.5"] and all(r["status"] == "ok" for r in rows)
+    assert float(rows[1]["front_rms_no_shift"]) < float(rows[0]["front_rms_no_shift"])  # friction: slower front
+    assert all((tmp_path / r["run_dir"] / "summary.json").is_file() for r in rows)
+    assert "sweep table in" in capsys.readouterr().out
+
+
+def test_sweep_validates_every_value_before_running(capsys):
+    assert main(["sweep", "dambreak", "--param", "friction.f", "--values", "0.1,-2"]) == 2
+    assert "friction.f = -2: must be in [0, 10]" in capsys.readouterr().err

@@ -1,4 +1,4 @@
-"""The `tsph` command: run a case, list the bundled cases, benchmark the solver.
+"""The `tsph` command: run a case, list the bundled cases, sweep a parameter, benchmark the solver.
 
 Exit codes: 0 done, 1 the simulation blew up (outputs and the last good state are kept),
 2 bad input (one line naming the field), 130 interrupted (outputs kept).
@@ -38,6 +38,15 @@ def _parser() -> argparse.ArgumentParser:
     _add_arch_options(run)
 
     sub.add_parser("cases", help="list the bundled cases")
+
+    sweep = sub.add_parser("sweep", help="one case field over several values, runs in parallel processes")
+    sweep.add_argument("cases", nargs="+", help="bundled case names or .toml paths")
+    sweep.add_argument("--param", required=True, help="the field to vary, e.g. friction.f")
+    sweep.add_argument("--values", required=True, help="comma-separated values, e.g. 0,0.05,0.1,0.2")
+    sweep.add_argument("--set", dest="overrides", action="append", default=[], metavar="KEY=VALUE",
+                       help="fixed overrides for every run (repeatable)")
+    sweep.add_argument("--workers", type=int, default=None, help="parallel runs (default: one per core)")
+    sweep.add_argument("--arch", default="cpu", choices=ARCHES)
 
     bench = sub.add_parser("bench", help="solver speed: particle-steps/s and stage split")
     bench.add_argument("--particles", type=int, default=21000, help="approximate particle count (default 21000)")
@@ -122,6 +131,20 @@ def _cmd_bench(args) -> int:
     return 0
 
 
+def _cmd_sweep(args) -> int:
+    from .sweep import run_sweep
+
+    values = [v.strip() for v in args.values.split(",") if v.strip()]
+    if not values:
+        raise CaseError(f"--values {args.values!r}: give at least one value")
+    if args.workers is not None and args.workers < 1:
+        raise CaseError(f"--workers {args.workers}: must be >= 1")
+    folder = run_sweep(args.cases, args.param, values, tuple(args.overrides), args.workers, args.arch)
+    print((folder / "sweep.csv").read_text(), end="")
+    print(f"tsph: sweep table in {folder}/sweep.csv (each run's outputs beside it)")
+    return 0
+
+
 def main(argv: list[str] | None = None) -> int:
     args = _parser().parse_args(argv)
     try:
@@ -129,6 +152,8 @@ def main(argv: list[str] | None = None) -> int:
             return _cmd_cases()
         if args.command == "run":
             return _cmd_run(args)
+        if args.command == "sweep":
+            return _cmd_sweep(args)
         return _cmd_bench(args)
     except (CaseError, ArchError) as err:
         print(f"tsph: error: {err}", file=sys.stderr)

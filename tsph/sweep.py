@@ -1,0 +1,77 @@
+"""`tsph sweep`: one case field over several values, for one or more cases, in parallel worker
+processes (each initialises its own Taichi runtime), collected into one CSV table.
+
+    tsph sweep runup_case1 runup_case2 --param friction.f --values 0,0.05,0.1,0.2 \
+        --set friction.method=smoothed
+"""
+from __future__ import annotations
+
+import csv
+import json
+import math
+import multiprocessing as mp
+import os
+from datetime import datetime
+from pathlib import Path
+
+from .case import load_case
+
+COLUMNS = ("case", "param", "value", "status", "particles", "steps", "wall_time_s", "particle_steps_per_s",
+           "R", "R_over_H", "R_hunt", "R_spm", "error_hunt", "error_spm",
+           "front_rms_no_shift", "front_rms_gate_shift", "run_dir", "error")
+
+
+def _run_one(job: dict) -> dict:
+    """Worker: one simulation; returns its table row (never raises)."""
+    from .simulation import Simulation
+
+    row = {"case": job["case"], "param": job["param"], "value": job["value"]}
+    try:
+        case = load_case(job["case"], job["overrides"])
+        sim = Simulation(case, arch=job["arch"], threads=job["threads"], out_dir=Path(job["out_dir"]))
+        s = sim.run()
+    except Exception as err:  # a bad value must not take the other runs down
+        return {**row, "status": "error", "error": str(err).splitlines()[0] if str(err) else type(err).__name__}
+    row.update(status=s["status"], particles=s["particles"]["total"], steps=s["steps"],
+               wall_time_s=round(s["wall_time_s"], 2), particle_steps_per_s=s["particle_steps_per_s"],
+               run_dir=str(sim.out_dir), error=s["error"] or "")
+    runup = next(iter(s["validation"].get("runup", {}).values()), None)
+    if runup and runup.get("R") is not None:
+        row.update({k: runup[k] for k in ("R", "R_over_H", "R_hunt", "R_spm", "error_hunt", "error_spm")})
+    front = s["validation"].get("front_error")
+    if isinstance(front, dict):
+        row.update(front_rms_no_shift=front["no_shift"]["rms_Z"], front_rms_gate_shift=front["gate_shift"]["rms_Z"])
+    return row
+
+
+def run_sweep(cases: list[str], param: str, values: list[str], overrides: tuple[str, ...] = (),
+              workers: int | None = None, arch: str = "cpu", out_root: Path = Path("renders") / "sweep") -> Path:
+    """Run every (case, value); returns the folder holding sweep.csv and each run's outputs."""
+    for name in cases:  # validate every combination before starting anything
+        for value in values:
+            load_case(name, [*overrides, f"{param}={value}"])
+    cores = os.cpu_count() or 1
+    workers = max(1, min(workers or cores, len(cases) * len(values)))
+    threads = max(1, cores // workers) if arch == "cpu" else None
+    folder = out_root / datetime.now().strftime("%Y%m%d-%H%M%S")
+    folder.mkdir(parents=True, exist_ok=True)
+    jobs = [{"case": c, "param": param, "value": v, "overrides": [*overrides, f"{param}={v}"], "arch": arch,
+             "threads": threads, "out_dir": str(folder / f"{Path(c).stem}_{param}={v}")}
+            for c in cases for v in values]
+    with mp.get_context("spawn").Pool(workers) as pool:
+        rows = pool.map(_run_one, jobs, chunksize=1)
+    with open(folder / "sweep.csv", "w", newline="") as fh:
+        writer = csv.DictWriter(fh, fieldnames=COLUMNS)
+        writer.writeheader()
+        for row in rows:
+            writer.writerow({k: _fmt(row.get(k, "")) for k in COLUMNS})
+    (folder / "sweep.json").write_text(json.dumps({"param": param, "values": values, "overrides": list(overrides),
+                                                   "workers": workers, "threads_per_worker": threads,
+                                                   "runs": rows}, indent=2) + "\n")
+    return folder
+
+
+def _fmt(value):
+    if isinstance(value, float):
+        return "" if math.isnan(value) else f"{value:.6g}"
+    return value
