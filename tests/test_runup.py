@@ -85,3 +85,22 @@ def test_paddle_particles_follow_the_motion_exactly():
     np.testing.assert_allclose(moved[:, 0] - rest[:, 0], xp, atol=1e-6)
     np.testing.assert_allclose(moved[:, 1], rest[:, 1], atol=0)
     np.testing.assert_allclose(snap["vel"][snap["kind"] == PISTON][:, 0], up, rtol=1e-5)
+
+
+def test_csv_paddle_motion_and_a_bad_series(tmp_path):
+    good = tmp_path / "motion.csv"
+    good.write_text("t,x\n0,0\n1,0.1\n2,0.1\n")
+    bad = tmp_path / "bad.csv"
+    bad.write_text("t,x\n0,0\n0,1\n")
+    case_file = tmp_path / "flume.toml"
+    case_file.write_text(
+        'end_time = 1.0\n[numerics]\ndp = 0.05\n[wavemaker]\nkind = "csv"\ncsv = "motion.csv"\nheight = 1.0\n'
+        '[[geometry.walls]]\npoints = [[-1.0, 0.0], [3.0, 0.0]]\n[[geometry.water]]\nbox = [0.0, 0.0, 2.0, 0.5]\n')
+    case = load_case(case_file)
+    motion = make_motion(case.wavemaker, case.depth, 9.81, case.end_time)
+    assert motion.position(0.5) == pytest.approx(0.05) and motion.max_excursion == pytest.approx(0.1)
+    from tsph.case import CaseError
+    with pytest.raises(CaseError, match="wavemaker.csv = .*bad.csv.*not a 't, x' time series"):
+        make_motion(load_case(case_file, [f"wavemaker.csv={bad}"]).wavemaker, 0.5, 9.81, 1.0)
+    with pytest.raises(CaseError, match="wavemaker.csv = .*: no such file"):
+        load_case(case_file, ["wavemaker.csv=/nonexistent.csv"])

@@ -151,4 +151,9 @@ def make_motion(spec, depth: float, g: float, end_time: float) -> PistonMotion |
         return RegularMotion(spec.wave_height, spec.period, depth, g, spec.ramp_periods)
     if spec.kind == "solitary":
         return solitary_motion(spec.wave_height, depth, end_time, g)
-    return TabulatedMotion.from_csv(spec.csv)
+    try:
+        return TabulatedMotion.from_csv(spec.csv)
+    except (OSError, ValueError, IndexError) as err:
+        from .case import CaseError
+
+        raise CaseError(f"wavemaker.csv = {spec.csv!r}: not a 't, x' time series ({err})") from None
