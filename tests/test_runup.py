@@ -104,3 +104,17 @@ def test_csv_paddle_motion_and_a_bad_series(tmp_path):
         make_motion(load_case(case_file, [f"wavemaker.csv={bad}"]).wavemaker, 0.5, 9.81, 1.0)
     with pytest.raises(CaseError, match="wavemaker.csv = .*: no such file"):
         load_case(case_file, ["wavemaker.csv=/nonexistent.csv"])
+
+
+def test_runup_table_and_fit_statistics():
+    from tsph.sweep import fit_stats, runup_table
+    s = fit_stats([1.1, 2.2, 3.3], [1.0, 2.0, 3.0])
+    assert s["r2"] == pytest.approx(1.0) and s["rmse"] == pytest.approx(math.sqrt((0.01 + 0.04 + 0.09) / 3))
+    rows = [{"case": f"c{i}", "param": "friction.method", "value": v, "R": R, "R_hunt": 1.0 * i, "R_spm": 1.1 * i,
+             "error_hunt": R / i - 1, "error_spm": R / (1.1 * i) - 1}
+            for i in (1, 2, 3) for v, R in (("none", 1.6 * i), ("smoothed", 1.05 * i))]
+    table = runup_table(rows)
+    assert table[0][:3] == ["case", "R_hunt", "R_spm"] and len(table) == 1 + 3 + 4
+    rmse_hunt = table[5]
+    assert rmse_hunt[0] == "rmse vs hunt" and float(rmse_hunt[3]) > float(rmse_hunt[6])  # friction closer
+    assert runup_table([{"case": "x", "R": None}]) == []

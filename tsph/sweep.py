@@ -65,6 +65,10 @@ def run_sweep(cases: list[str], param: str, values: list[str], overrides: tuple[
         writer.writeheader()
         for row in rows:
             writer.writerow({k: _fmt(row.get(k, "")) for k in COLUMNS})
+    table = runup_table(rows)
+    if table:
+        with open(folder / "runup_table.csv", "w", newline="") as fh:
+            csv.writer(fh).writerows(table)
     (folder / "sweep.json").write_text(json.dumps({"param": param, "values": values, "overrides": list(overrides),
                                                    "workers": workers, "threads_per_worker": threads,
                                                    "runs": rows}, indent=2) + "\n")
@@ -75,3 +79,46 @@ def _fmt(value):
     if isinstance(value, float):
         return "" if math.isnan(value) else f"{value:.6g}"
     return value
+
+
+def fit_stats(computed, reference) -> dict:
+    """R^2 (squared Pearson correlation of computed vs reference, as in the paper's scatter
+    plots) and RMSE of computed - reference."""
+    import numpy as np
+
+    c, r = np.asarray(computed, float), np.asarray(reference, float)
+    ok = np.isfinite(c) & np.isfinite(r)
+    if ok.sum() < 2:
+        return {"r2": float("nan"), "rmse": float("nan"), "n": int(ok.sum())}
+    corr = np.corrcoef(c[ok], r[ok])[0, 1]
+    return {"r2": float(corr**2), "rmse": float(np.sqrt(np.mean((c[ok] - r[ok]) ** 2))), "n": int(ok.sum())}
+
+
+def runup_table(rows: list[dict]) -> list[list]:
+    """Cases down, swept values across: R and its errors vs Hunt and SPM, then R^2 and RMSE
+    per value against each reference.  Empty when no run measured a run-up."""
+    rows = [r for r in rows if r.get("R") not in (None, "")]
+    if not rows:
+        return []
+    values = list(dict.fromkeys(r["value"] for r in rows))
+    cases = list(dict.fromkeys(r["case"] for r in rows))
+    by = {(r["case"], r["value"]): r for r in rows}
+    param = rows[0]["param"]
+    head = ["case", "R_hunt", "R_spm"] + [f"{col} ({param}={v})" for v in values for col in ("R", "err_hunt", "err_spm")]
+    table = [head]
+    for c in cases:
+        ref = next(by[(c, v)] for v in values if (c, v) in by)
+        line = [c, _fmt(ref["R_hunt"]), _fmt(ref["R_spm"])]
+        for v in values:
+            r = by.get((c, v), {})
+            line += [_fmt(r.get("R", "")), _fmt(r.get("error_hunt", "")), _fmt(r.get("error_spm", ""))]
+        table.append(line)
+    for ref_name in ("R_hunt", "R_spm"):
+        for stat in ("r2", "rmse"):
+            line = [f"{stat} vs {ref_name[2:]}", "", ""]
+            for v in values:
+                got = [(by[(c, v)]["R"], by[(c, v)][ref_name]) for c in cases if (c, v) in by]
+                s = fit_stats([g[0] for g in got], [g[1] for g in got])
+                line += [_fmt(s[stat]), "", ""]
+            table.append(line)
+    return table
