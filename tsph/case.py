@@ -141,7 +141,7 @@ class Probe:
     layer: float = _opt(3.0, lo=0.5, hi=50.0, doc="thickness of the sampled layer [dp]")
     still_level: Optional[float] = _opt(None, doc="wave_gauge, runup: still water level [m]; default: the top of the water")
     wall: str = _opt("", doc="runup: name of the wall (the slope) the water runs up")
-    min_neighbours: int = _opt(6, lo=0, hi=100, doc="runup: fluid neighbours within 2h a particle needs to count")
+    min_neighbours: int = _opt(3, lo=0, hi=100, doc="runup: fluid neighbours within 2h a particle needs to count")
 
 
 @dataclass(frozen=True)

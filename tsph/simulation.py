@@ -6,6 +6,7 @@
 from __future__ import annotations
 
 import json
+import math
 import time
 from datetime import datetime
 from pathlib import Path
@@ -131,22 +132,33 @@ class Simulation:
             tab[:, 0], tab[:, 1], v.column_width, self.case.physics.gravity, x_max, v.gate_shift)}
 
     def _runup_validation(self) -> dict:
-        """Run-up against Hunt and SPM for regular waves, and the gauges' measured wave heights,
-        both over the record after the ramp-in."""
+        """Run-up against Hunt and SPM for regular waves, and the gauges' measured wave heights.
+        Each record is analysed from when fully developed waves can be there: the ramp-in, the
+        travel from the paddle (group velocity over the flat bed, then integral dx / sqrt(g h)
+        = 2 L_slope / sqrt(g d) up a plane slope to the shoreline), and one more period."""
         wm, out = self.case.wavemaker, {}
         if wm.kind != "regular":
             return out
-        t_from = wm.ramp_periods * wm.period
+        g, depth = self.case.physics.gravity, wm.depth or self.case.depth
+        k = self.motion.k
+        c_group = 0.5 * (self.motion.omega / k) * (1.0 + 2.0 * k * depth / math.sinh(2.0 * k * depth))
+        t_ramp = wm.ramp_periods * wm.period
         for probe in self.probes:
             tab = probe.table()
             if probe.spec.kind == "wave_gauge" and len(tab):
+                t_from = t_ramp + max(probe.spec.x - wm.x0, 0.0) / c_group + wm.period
                 out.setdefault("wave_height", {})[probe.name] = {
-                    "H_measured": wave_height(tab[:, 0], tab[:, 1], t_from), "H_target": wm.wave_height}
+                    "H_measured": wave_height(tab[:, 0], tab[:, 1], t_from), "H_target": wm.wave_height,
+                    "from_t": t_from}
             if probe.spec.kind == "runup" and len(tab):
                 (x0, y0), (x1, y1) = probe.points[0], probe.points[-1]
-                out.setdefault("runup", {})[probe.name] = runup_summary(
-                    tab[:, 0], tab[:, 1], wm.wave_height, wm.period, wm.depth or self.case.depth,
-                    (y1 - y0) / (x1 - x0), t_from, self.case.physics.gravity)
+                slope = (y1 - y0) / (x1 - x0)
+                x_shore = x0 + (probe.still_level - y0) / slope
+                t_from = (t_ramp + max(x0 - wm.x0, 0.0) / c_group
+                          + 2.0 * max(x_shore - x0, 0.0) / math.sqrt(g * depth) + wm.period)
+                out.setdefault("runup", {})[probe.name] = {
+                    **runup_summary(tab[:, 0], tab[:, 1], wm.wave_height, wm.period, depth, slope, t_from, g),
+                    "from_t": t_from}
         return out
 
     def summary(self) -> dict:
