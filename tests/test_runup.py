@@ -118,3 +118,21 @@ def test_runup_table_and_fit_statistics():
     rmse_hunt = table[5]
     assert rmse_hunt[0] == "rmse vs hunt" and float(rmse_hunt[3]) > float(rmse_hunt[6])  # friction closer
     assert runup_table([{"case": "x", "R": None}]) == []
+
+
+def test_regular_wave_flume_makes_the_target_height():
+    """0.4 m deep flume, T = 1.84 s (kd = 0.75, as paper case 1), H = 0.1 m, dp = 0.02 m: the wave
+    height at a gauge three depths from the paddle, measured after the ramp-in and the travel and
+    before the beach's reflection returns, is within 10 % of the target."""
+    raw = {"name": "flume", "end_time": 7.7, "numerics": {"dp": 0.02},
+           "wavemaker": {"kind": "regular", "height": 0.6, "wave_height": 0.1, "period": 1.84, "ramp_periods": 1.0},
+           "geometry": {"walls": [{"name": "bed", "points": [[-0.3, 0.0], [5.0, 0.0]]},
+                                  {"name": "beach", "points": [[5.0, 0.0], [7.4, 0.8]]}],
+                        "water": [{"box": [0.0, 0.0, 6.2, 0.4], "clip": True}]},
+           "output": {"interval": 0.02, "probes": [{"kind": "wave_gauge", "name": "g3d", "x": 1.2}]}}
+    sim = Simulation(case_from_dict(raw), threads=2, out_dir=False)
+    summary = sim.run()
+    assert summary["status"] == "ok"
+    gauge = summary["validation"]["wave_height"]["g3d"]
+    assert 4.0 < gauge["from_t"] < 5.0
+    assert gauge["H_measured"] == pytest.approx(0.1, rel=0.10)
