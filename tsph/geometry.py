@@ -205,17 +205,16 @@ def build_particles(case: Case, piston_excursion: float = 0.0) -> Particles:
     # boundary particles under water start at the pressure of the water above them
     solid_xy = np.concatenate([wall_xy, piston_xy])
     solid_kind = np.concatenate([np.full(len(wall_xy), WALL), np.full(len(piston_xy), PISTON)])
-    wall_xy = solid_xy
-    wall_surface = np.full(len(wall_xy), -np.inf)
+    solid_surface = np.full(len(solid_xy), -np.inf)
     for w in case.geometry.water:
-        under = (wall_xy[:, 0] >= w.box[0] - 0.5 * dp) & (wall_xy[:, 0] <= w.box[2] + 0.5 * dp)
-        wall_surface[under] = np.maximum(wall_surface[under], w.box[3])
-    wall_drho = np.where(np.isfinite(wall_surface),
-                         hydrostatic_drho(np.where(np.isfinite(wall_surface), wall_surface, 0.0) - wall_xy[:, 1]), 0.0)
+        under = (solid_xy[:, 0] >= w.box[0] - 0.5 * dp) & (solid_xy[:, 0] <= w.box[2] + 0.5 * dp)
+        solid_surface[under] = np.maximum(solid_surface[under], w.box[3])
+    wet = np.isfinite(solid_surface)
+    solid_drho = np.where(wet, hydrostatic_drho(np.where(wet, solid_surface, 0.0) - solid_xy[:, 1]), 0.0)
 
-    pos = np.concatenate([fluid_xy, wall_xy])
+    pos = np.concatenate([fluid_xy, solid_xy])
     kind = np.concatenate([np.full(len(fluid_xy), FLUID), solid_kind]).astype(np.int32)
-    drho = np.concatenate([hydrostatic_drho(surface - fluid_xy[:, 1]), wall_drho])
+    drho = np.concatenate([hydrostatic_drho(surface - fluid_xy[:, 1]), solid_drho])
     lo, hi = _domain(case, pos, piston_excursion)
     outside = np.any((pos < lo) | (pos > hi), axis=1)
     if np.any(outside[kind == FLUID]):
