@@ -182,6 +182,11 @@ class Case:
         return max((w.box[3] - w.box[1] for w in self.geometry.water), default=0.0)
 
     @property
+    def paddle_depth(self) -> float:
+        """Still depth at the wave maker, for its transfer function: [wavemaker] depth, else `depth`."""
+        return self.wavemaker.depth if self.wavemaker.depth is not None else self.depth
+
+    @property
     def still_level(self) -> float:
         """Elevation of the still water surface: the highest water block top."""
         return max((w.box[3] for w in self.geometry.water), default=0.0)

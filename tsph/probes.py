@@ -111,13 +111,13 @@ class VelocityProfile(Probe):
         self._write(rows)
 
 
-class WaveGauge(Probe):
+class WaveGauge(WaterHeight):
     """Free-surface elevation above the still level at station x: the water height measured
     like `water_height`, minus the still water level."""
     columns = ("t", "eta")
 
     def measure(self, snap):
-        return (WaterHeight.measure(self, snap)[0] - self.still_level,)
+        return (super().measure(snap)[0] - self.still_level,)
 
 
 class RunupGauge(Probe):

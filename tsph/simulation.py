@@ -51,7 +51,7 @@ class Simulation:
         self.arch_requested = arch
         self.arch = init_taichi(arch, threads, case.numerics.precision, allow_fallback)
         self.threads = cpu_threads() if self.arch in ("x64", "arm64") else None
-        self.motion = make_motion(case.wavemaker, case.wavemaker.depth or case.depth, case.physics.gravity,
+        self.motion = make_motion(case.wavemaker, case.paddle_depth, case.physics.gravity,
                                   case.end_time)
         self.particles = build_particles(case, self.motion.max_excursion if self.motion else 0.0)
         self.solver = Solver(case, self.particles, self.motion)
@@ -139,7 +139,7 @@ class Simulation:
         wm, out = self.case.wavemaker, {}
         if wm.kind != "regular":
             return out
-        g, depth = self.case.physics.gravity, wm.depth or self.case.depth
+        g, depth = self.case.physics.gravity, self.case.paddle_depth
         k = self.motion.k
         c_group = 0.5 * (self.motion.omega / k) * (1.0 + 2.0 * k * depth / math.sinh(2.0 * k * depth))
         t_ramp = wm.ramp_periods * wm.period
