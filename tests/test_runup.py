@@ -7,7 +7,7 @@ import pytest
 from tsph.case import case_from_dict, load_case
 from tsph.geometry import FLUID, PISTON, build_particles
 from tsph.probes import RunupGauge, wave_height
-from tsph.runup import hunt, iribarren, spm
+from tsph.runup import hunt, iribarren, slope_travel_time, spm, travel_time
 from tsph.simulation import Simulation
 from tsph.wavemaker import make_motion
 
@@ -58,10 +58,14 @@ def test_runup_gauge_finds_the_edge_and_ignores_a_splash():
 def test_paper_case_files_load_and_build(n, T, s, H, d):
     case = load_case(f"runup_case{n}")
     wm = case.wavemaker
-    assert (wm.period, wm.wave_height, case.depth, case.end_time) == (T, H, d, 30.0)
+    assert (wm.period, wm.wave_height, case.depth) == (T, H, d)
     beach = [w for w in case.geometry.walls if w.name == "beach"][0]
     (x0, y0), (x1, y1) = beach.points
     assert (y1 - y0) / (x1 - x0) == pytest.approx(1.0 / s)
+    # 30 s, or longer where two fully developed waves could not reach the shoreline by then
+    developed = (wm.ramp_periods * T + travel_time(wm.x0, x0, T, d) + slope_travel_time(x0, x0 + d * s, d))
+    assert case.end_time >= 30.0 and case.end_time >= developed + 2 * T
+    assert case.end_time == 30.0 or case.end_time < developed + 2 * T + 5.0
     motion = make_motion(wm, case.depth, 9.81, case.end_time)
     p = build_particles(case, motion.max_excursion)
     fluid = p.pos[p.kind == FLUID]

@@ -42,6 +42,24 @@ def spm(height: float, period: float, depth: float, slope: float, g: float = 9.8
     return c * height
 
 
+def group_velocity(period: float, depth: float, g: float = 9.81) -> float:
+    """c_g = (c/2) (1 + 2kd / sinh 2kd) of linear waves."""
+    omega = 2.0 * math.pi / period
+    k = wavenumber(omega, depth, g)
+    return 0.5 * (omega / k) * (1.0 + 2.0 * k * depth / math.sinh(2.0 * k * depth))
+
+
+def travel_time(x_from: float, x_to: float, period: float, depth: float, g: float = 9.81) -> float:
+    """Time for a wave from x_from to x_to over a flat bed of depth d (group velocity)."""
+    return max(x_to - x_from, 0.0) / group_velocity(period, depth, g)
+
+
+def slope_travel_time(x_toe: float, x_shore: float, depth: float, g: float = 9.81) -> float:
+    """Up a plane slope from its toe (depth d) to the shoreline: integral dx / sqrt(g h(x))
+    = 2 L / sqrt(g d), L the horizontal distance."""
+    return 2.0 * max(x_shore - x_toe, 0.0) / math.sqrt(g * depth)
+
+
 def runup_summary(t: np.ndarray, runup: np.ndarray, height: float, period: float, depth: float,
                   slope: float, t_from: float, g: float = 9.81) -> dict:
     """Measured run-up (overall max and the mean of the per-wave maxima after t_from) against

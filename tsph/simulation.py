@@ -19,7 +19,7 @@ from .case import Case
 from .geometry import build_particles
 from .guard import BlowUp, check_state
 from .probes import make_probes, wave_height
-from .runup import runup_summary
+from .runup import runup_summary, slope_travel_time, travel_time
 from .validation import martin_moyce_front_error
 from .wavemaker import make_motion
 
@@ -135,18 +135,17 @@ class Simulation:
         """Run-up against Hunt and SPM for regular waves, and the gauges' measured wave heights.
         Each record is analysed from when fully developed waves can be there: the ramp-in, the
         travel from the paddle (group velocity over the flat bed, then integral dx / sqrt(g h)
-        = 2 L_slope / sqrt(g d) up a plane slope to the shoreline), and one more period."""
+        = 2 L_slope / sqrt(g d) up a plane slope to the shoreline); a gauge waits one more
+        period, for the first full wave to pass it whole."""
         wm, out = self.case.wavemaker, {}
         if wm.kind != "regular":
             return out
         g, depth = self.case.physics.gravity, self.case.paddle_depth
-        k = self.motion.k
-        c_group = 0.5 * (self.motion.omega / k) * (1.0 + 2.0 * k * depth / math.sinh(2.0 * k * depth))
         t_ramp = wm.ramp_periods * wm.period
         for probe in self.probes:
             tab = probe.table()
             if probe.spec.kind == "wave_gauge" and len(tab):
-                t_from = t_ramp + max(probe.spec.x - wm.x0, 0.0) / c_group + wm.period
+                t_from = t_ramp + travel_time(wm.x0, probe.spec.x, wm.period, depth, g) + wm.period
                 out.setdefault("wave_height", {})[probe.name] = {
                     "H_measured": wave_height(tab[:, 0], tab[:, 1], t_from), "H_target": wm.wave_height,
                     "from_t": t_from}
@@ -154,8 +153,8 @@ class Simulation:
                 (x0, y0), (x1, y1) = probe.points[0], probe.points[-1]
                 slope = (y1 - y0) / (x1 - x0)
                 x_shore = x0 + (probe.still_level - y0) / slope
-                t_from = (t_ramp + max(x0 - wm.x0, 0.0) / c_group
-                          + 2.0 * max(x_shore - x0, 0.0) / math.sqrt(g * depth) + wm.period)
+                t_from = (t_ramp + travel_time(wm.x0, x0, wm.period, depth, g)
+                          + slope_travel_time(x0, x_shore, depth, g))
                 out.setdefault("runup", {})[probe.name] = {
                     **runup_summary(tab[:, 0], tab[:, 1], wm.wave_height, wm.period, depth, slope, t_from, g),
                     "from_t": t_from}
