@@ -151,6 +151,21 @@ class Output:
 
 
 @dataclass(frozen=True)
+class Render:
+    """The run's animation (tsph.render): fluid coloured by speed, walls and paddle grey."""
+    enabled: bool = _opt(True, doc="write animation.mp4 and poster.png of the run")
+    width: int = _opt(1280, lo=64, hi=7680, doc="largest frame width [px] (rounded up to 16)")
+    height: int = _opt(720, lo=64, hi=4320, doc="largest frame height [px]; the views keep their aspect")
+    interval: float = _opt(0.0, lo=0.0, hi=1e4, doc="simulated seconds between frames; 0: end_time / 150")
+    fps: int = _opt(25, lo=1, hi=240, doc="frames per second of the MP4")
+    speed_max: float = _opt(0.0, lo=0.0, hi=1e4, doc="top of the colour scale [m/s]; 0: sqrt(g * depth)")
+    colormap: str = _opt("viridis", choices=("viridis", "turbo"))
+    view: Optional[tuple[float, float, float, float]] = _opt(None, doc="[x0, y0, x1, y1] shown; default: every particle")
+    zoom: Optional[tuple[float, float, float, float]] = _opt(None, doc="tsph compare: an extra zoomed window [x0, y0, x1, y1]")
+    png_frames: bool = _opt(False, doc="also write every frame as PNG under frames/")
+
+
+@dataclass(frozen=True)
 class Validation:
     reference: str = _opt("none", choices=("none", "martin_moyce_1952"))
     column_width: float = _opt(0.146, lo=0.0, lo_open=True, doc="dam-break column width a [m]")
@@ -169,6 +184,7 @@ class Case:
     wavemaker: Wavemaker = _opt(factory=Wavemaker)
     domain: Domain = _opt(factory=Domain)
     output: Output = _opt(factory=Output)
+    render: Render = _opt(factory=Render)
     validation: Validation = _opt(factory=Validation)
 
     # Derived quantities used by every later stage.

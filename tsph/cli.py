@@ -25,6 +25,32 @@ def _add_arch_options(p: argparse.ArgumentParser) -> None:
                    help="run on the CPU when the requested GPU is absent instead of failing")
 
 
+def _add_render_options(p: argparse.ArgumentParser, window: bool = True) -> None:
+    p.add_argument("--no-render", action="store_true", help="no animation (probes, summary and plots only)")
+    p.add_argument("--width", type=int, default=None, help="largest frame width in pixels (default: the case's, 1280)")
+    p.add_argument("--height", type=int, default=None, help="largest frame height in pixels (default: the case's, 720)")
+    p.add_argument("--frame-interval", type=float, default=None, metavar="S",
+                   help="simulated seconds between frames (default: the case's, else end_time / 150)")
+    p.add_argument("--png-frames", action="store_true", help="also write every frame as PNG")
+    if window:
+        p.add_argument("--window", action="store_true", help="also show the frames live (needs Vulkan and a display)")
+
+
+def _render_options(args) -> dict | bool:
+    if args.no_render:
+        return False
+    if args.width is not None and not 64 <= args.width <= 7680:
+        raise CaseError(f"--width {args.width}: must be in [64, 7680]")
+    if args.height is not None and not 64 <= args.height <= 4320:
+        raise CaseError(f"--height {args.height}: must be in [64, 4320]")
+    if args.frame_interval is not None and not args.frame_interval > 0:
+        raise CaseError(f"--frame-interval {args.frame_interval:g}: must be > 0")
+    options = {"width": args.width, "height": args.height, "interval": args.frame_interval, "png_frames": args.png_frames or None}
+    if getattr(args, "window", False):
+        options["window"] = True
+    return options
+
+
 def _parser() -> argparse.ArgumentParser:
     ap = argparse.ArgumentParser(prog="tsph", description="WCSPH for coastal wave run-up with bed friction")
     sub = ap.add_subparsers(dest="command", required=True)
@@ -36,6 +62,19 @@ def _parser() -> argparse.ArgumentParser:
     run.add_argument("--out", type=Path, default=None, help="output folder (default renders/<case>/<time>/)")
     run.add_argument("--quiet", action="store_true", help="no progress bar")
     _add_arch_options(run)
+    _add_render_options(run)
+
+    compare = sub.add_parser("compare", help="variants of a case side by side in one animation")
+    compare.add_argument("case", help="bundled case name or .toml path")
+    compare.add_argument("--param", default="friction.method", help="the field that differs (default friction.method)")
+    compare.add_argument("--values", "--variants", dest="values", default="none,smoothed",
+                         help="comma-separated values, one panel each (default none,smoothed)")
+    compare.add_argument("--set", dest="overrides", action="append", default=[], metavar="KEY=VALUE",
+                         help="fixed overrides for every variant (repeatable)")
+    compare.add_argument("--zoom", default=None, metavar="X0,Y0,X1,Y1", help="also show this window of each variant")
+    compare.add_argument("--quiet", action="store_true", help="no progress line")
+    _add_arch_options(compare)
+    _add_render_options(compare, window=False)
 
     sub.add_parser("cases", help="list the bundled cases")
 
@@ -47,6 +86,7 @@ def _parser() -> argparse.ArgumentParser:
                        help="fixed overrides for every run (repeatable)")
     sweep.add_argument("--workers", type=int, default=None, help="parallel runs (default: one per core)")
     sweep.add_argument("--arch", default="cpu", choices=ARCHES)
+    sweep.add_argument("--render", action="store_true", help="also write each run's animation (off by default)")
 
     bench = sub.add_parser("bench", help="solver speed: particle-steps/s and stage split")
     bench.add_argument("--particles", type=int, default=21000, help="approximate particle count (default 21000)")
@@ -73,7 +113,9 @@ def _cmd_run(args) -> int:
     from .simulation import Simulation
 
     case = load_case(args.case, args.overrides)
-    sim = Simulation(case, arch=args.arch, threads=args.threads, allow_fallback=args.allow_fallback, out_dir=args.out)
+    render = _render_options(args)
+    sim = Simulation(case, arch=args.arch, threads=args.threads, allow_fallback=args.allow_fallback, out_dir=args.out,
+                     render=render)
     p = sim.particles
     print(f"tsph: case {case.name!r}: {p.n:,} particles ({p.n_fluid:,} fluid, {p.n_boundary:,} boundary), "
           f"dp = {case.numerics.dp:g} m, h = {case.h:.4g} m, c0 = {case.c0:.3g} m/s, end {case.end_time:g} s")
@@ -112,6 +154,14 @@ def _print_summary(s: dict, out_dir: Path | None) -> None:
             continue
         print(f"tsph: run-up {name}: R = {r['R']:.3f} m (R/H = {r['R_over_H']:.2f}, {r['waves']} waves); "
               f"Hunt {r['R_hunt']:.3f} m ({100 * r['error_hunt']:+.0f} %), SPM {r['R_spm']:.3f} m ({100 * r['error_spm']:+.0f} %)")
+    render = s.get("render")
+    if render:
+        print(f"tsph: animation: {render['frames']} frames {render['size'][0]}x{render['size'][1]} at {render['fps']} fps, "
+              f"one per {render['interval_s']:.4g} s, colour scale 0-{render['speed_max_m_s']:.3g} m/s; "
+              f"drawing {render['capture_s']:.1f} s on the run's thread, encoding {render['encode_s']:.1f} s beside it"
+              if render["size"] else "tsph: animation: no frame drawn")
+        if render["error"]:
+            print(f"tsph: warning: {render['error']}", file=sys.stderr)
     if out_dir:
         print(f"tsph: outputs in {out_dir}/: summary.json, " + ", ".join(s["outputs"]))
 
@@ -139,10 +189,35 @@ def _cmd_sweep(args) -> int:
         raise CaseError(f"--values {args.values!r}: give at least one value")
     if args.workers is not None and args.workers < 1:
         raise CaseError(f"--workers {args.workers}: must be >= 1")
-    folder = run_sweep(args.cases, args.param, values, tuple(args.overrides), args.workers, args.arch)
+    folder = run_sweep(args.cases, args.param, values, tuple(args.overrides), args.workers, args.arch,
+                       render=args.render)
     print((folder / "sweep.csv").read_text(), end="")
     print(f"tsph: sweep table in {folder}/sweep.csv (each run's outputs beside it)")
     return 0
+
+
+def _cmd_compare(args) -> int:
+    from .compare import run_compare
+
+    values = [v.strip() for v in args.values.split(",") if v.strip()]
+    zoom = None
+    if args.zoom is not None:
+        try:
+            zoom = [float(v) for v in args.zoom.split(",")]
+        except ValueError:
+            zoom = []
+        if len(zoom) != 4:
+            raise CaseError(f"--zoom {args.zoom!r}: must be four numbers X0,Y0,X1,Y1")
+    render = _render_options(args)
+    if render is False:
+        raise CaseError("--no-render: tsph compare exists to render; use tsph sweep for numbers only")
+    folder, summaries = run_compare(args.case, args.param, values, tuple(args.overrides), args.arch, args.threads,
+                                    args.allow_fallback, zoom, render, progress=not args.quiet)
+    for value, s in zip(values, summaries):
+        print(f"tsph: {args.param} = {value}: {s['status']}, {s['steps']:,} steps, {s['wall_time_s']:.1f} s"
+              + (f" ({s['error']})" if s["error"] else ""))
+    print(f"tsph: comparison in {folder}/: comparison.mp4, poster.png, compare.json, one folder per variant")
+    return 0 if all(s["status"] == "ok" for s in summaries) else 1
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -154,6 +229,8 @@ def main(argv: list[str] | None = None) -> int:
             return _cmd_run(args)
         if args.command == "sweep":
             return _cmd_sweep(args)
+        if args.command == "compare":
+            return _cmd_compare(args)
         return _cmd_bench(args)
     except (CaseError, ArchError) as err:
         print(f"tsph: error: {err}", file=sys.stderr)

@@ -14,7 +14,7 @@ from pathlib import Path
 import numpy as np
 
 from . import __version__
-from .arch import cpu_threads, init_taichi
+from .arch import cpu_threads, current_arch, init_taichi
 from .case import Case
 from .geometry import build_particles
 from .guard import BlowUp, check_state
@@ -43,13 +43,17 @@ class Simulation:
     """Owns one run.  `out_dir=None` writes under renders/<case>/<timestamp>/; `out_dir=False`
     writes nothing (tests, benchmarks)."""
 
-    def __init__(self, case: Case, arch: str = "cpu", threads: int | None = None,
-                 allow_fallback: bool = False, out_dir: Path | None | bool = None):
+    def __init__(self, case: Case, arch: str | None = "cpu", threads: int | None = None,
+                 allow_fallback: bool = False, out_dir: Path | None | bool = None,
+                 render: bool | dict = True):
+        """`arch=None` keeps the Taichi runtime already initialised (several runs side by side,
+        as `tsph compare` does).  `render`: False for none, True for the case's [render]
+        settings, or a dict of FrameRenderer options (width, interval, png_frames, window)."""
         from .sph.solver import Solver  # after the case is valid; imports Taichi kernels
 
         self.case = case
         self.arch_requested = arch
-        self.arch = init_taichi(arch, threads, case.numerics.precision, allow_fallback)
+        self.arch = current_arch() if arch is None else init_taichi(arch, threads, case.numerics.precision, allow_fallback)
         self.threads = cpu_threads() if self.arch in ("x64", "arm64") else None
         self.motion = make_motion(case.wavemaker, case.paddle_depth, case.physics.gravity,
                                   case.end_time)
@@ -61,10 +65,18 @@ class Simulation:
             self.out_dir = Path(out_dir) if out_dir else new_run_dir(case.name)
             self.out_dir.mkdir(parents=True, exist_ok=True)
         self.probes = make_probes(case, self.out_dir)
+        self.renderer = None
+        if render and self.out_dir and case.render.enabled:
+            from .render import FrameRenderer, scene_view
+
+            options = render if isinstance(render, dict) else {}
+            self.renderer = FrameRenderer(case, [(self.solver, "")], self.out_dir,
+                                          [scene_view(case, self.particles)], **options)
         self.wall_time = 0.0
         self.status = "not run"
         self.error: str | None = None
         self._last_good: dict | None = None
+        self._next_out = 0.0
 
     @property
     def t(self) -> float:
@@ -83,37 +95,66 @@ class Simulation:
         return snap
 
     # ---------------------------------------------------------------- the loop
-    def run(self, end_time: float | None = None, progress: bool = False) -> dict:
-        end = self.case.end_time if end_time is None else end_time
+    def advance(self, end: float, bar=None, observe_end: bool = False) -> None:
+        """Step until t >= end, observing every output interval (and at `end` when
+        `observe_end`) and rendering every frame interval.  Raises BlowUp (the guard) or
+        KeyboardInterrupt; the wall time is counted either way."""
         interval = self.case.output.interval
-        next_out = self.t + interval
-        bar = _Progress(end, self.particles.n) if progress else None
         start = time.perf_counter()
         try:
-            if self.solver.steps == 0:
-                self.observe()
-            while self.t < end - 1e-12:
-                self.solver.step()
-                if self.t >= next_out - 1e-12 or self.t >= end - 1e-12:
+            while True:
+                at_end = self.t >= end - 1e-12
+                if self.t >= self._next_out - 1e-12 or (at_end and (observe_end or end >= self.case.end_time)):
                     self.observe()
-                    while next_out <= self.t + 1e-12:
-                        next_out += interval
+                    while self._next_out <= self.t + 1e-12:
+                        self._next_out += interval
                     if bar:
-                        bar.update(self.t, self.solver.steps, time.perf_counter() - start)
+                        bar.update(self.t, self.solver.steps, self.wall_time + time.perf_counter() - start)
+                if self.renderer is not None and (self.renderer.due(self.t) or (
+                        observe_end and at_end and self.renderer.last_t < self.t)):
+                    self.renderer.capture(self.t)  # and the final state, for the poster
+                if at_end:
+                    break
+                self.solver.step()
+        finally:
+            self.wall_time += time.perf_counter() - start
+
+    def run(self, end_time: float | None = None, progress: bool = False) -> dict:
+        """Run to `end_time` (default the case's), then write the outputs; returns the summary."""
+        end = self.case.end_time if end_time is None else end_time
+        bar = _Progress(end, self.particles.n) if progress else None
+        try:
+            self.advance(end, bar, observe_end=True)
             self.status = "ok"
         except BlowUp as err:
-            self.status = "failed"
-            self.error = f"blow-up at step {self.solver.steps}, t = {self.t:.6g} s: {err}"
+            self.fail(err)
         except KeyboardInterrupt:
             self.status = "interrupted"
             self.error = f"interrupted at step {self.solver.steps}, t = {self.t:.6g} s"
         finally:
-            self.wall_time += time.perf_counter() - start
             if bar:
                 bar.close()
-            for probe in self.probes:
-                probe.close()
+        return self.finish()
+
+    def fail(self, err: BlowUp) -> None:
+        self.status = "failed"
+        self.error = f"blow-up at step {self.solver.steps}, t = {self.t:.6g} s: {err}"
+
+    def finish(self) -> dict:
+        """Close the probes and the animation, write summary.json and the plots."""
+        for probe in self.probes:
+            probe.close()
+        render = None
+        if self.renderer is not None:  # a run continued after this is not rendered further
+            render, self.renderer = self.renderer.close(), None
         summary = self.summary()
+        if render is not None:
+            summary["render"] = render
+            summary["outputs"] += render["files"]
+        if self.out_dir:
+            from .plots import plot_run
+
+            summary["outputs"] += plot_run(self, summary)
         self._write_outputs(summary)
         return summary
 

@@ -28,7 +28,8 @@ def _run_one(job: dict) -> dict:
     row = {"case": job["case"], "param": job["param"], "value": job["value"]}
     try:
         case = load_case(job["case"], job["overrides"])
-        sim = Simulation(case, arch=job["arch"], threads=job["threads"], out_dir=Path(job["out_dir"]))
+        sim = Simulation(case, arch=job["arch"], threads=job["threads"], out_dir=Path(job["out_dir"]),
+                         render=job["render"])
         s = sim.run()
     except Exception as err:  # a bad value must not take the other runs down
         return {**row, "status": "error", "error": str(err).splitlines()[0] if str(err) else type(err).__name__}
@@ -45,7 +46,8 @@ def _run_one(job: dict) -> dict:
 
 
 def run_sweep(cases: list[str], param: str, values: list[str], overrides: tuple[str, ...] = (),
-              workers: int | None = None, arch: str = "cpu", out_root: Path = Path("renders") / "sweep") -> Path:
+              workers: int | None = None, arch: str = "cpu", out_root: Path = Path("renders") / "sweep",
+              render: bool = False) -> Path:
     """Run every (case, value); returns the folder holding sweep.csv and each run's outputs."""
     for name in cases:  # validate every combination before starting anything
         for value in values:
@@ -56,7 +58,7 @@ def run_sweep(cases: list[str], param: str, values: list[str], overrides: tuple[
     folder = out_root / datetime.now().strftime("%Y%m%d-%H%M%S")
     folder.mkdir(parents=True, exist_ok=True)
     jobs = [{"case": c, "param": param, "value": v, "overrides": [*overrides, f"{param}={v}"], "arch": arch,
-             "threads": threads, "out_dir": str(folder / f"{Path(c).stem}_{param}={v}")}
+             "threads": threads, "render": render, "out_dir": str(folder / f"{Path(c).stem}_{param}={v}")}
             for c in cases for v in values]
     with mp.get_context("spawn").Pool(workers) as pool:
         rows = pool.map(_run_one, jobs, chunksize=1)
@@ -69,9 +71,13 @@ def run_sweep(cases: list[str], param: str, values: list[str], overrides: tuple[
     if table:
         with open(folder / "runup_table.csv", "w", newline="") as fh:
             csv.writer(fh).writerows(table)
+    from .plots import plot_runup_table, plot_sweep
+
+    plots = [p for p in (plot_sweep(rows, param, folder / "sweep.png"),
+                         plot_runup_table(rows, folder / "runup_table.png")) if p]
     (folder / "sweep.json").write_text(json.dumps({"param": param, "values": values, "overrides": list(overrides),
                                                    "workers": workers, "threads_per_worker": threads,
-                                                   "runs": rows}, indent=2) + "\n")
+                                                   "plots": plots, "runs": rows}, indent=2) + "\n")
     return folder
 
 

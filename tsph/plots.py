@@ -1,0 +1,206 @@
+"""Plots of what runs measured (matplotlib, off-screen Agg backend): one PNG per probe of a run,
+and the study plots of `tsph sweep` / `tsph compare` (PAPER.md Figs. 4, 6, 7-8).
+
+Every function takes tables already in memory and returns the file names it wrote; a plot
+that fails is reported, never allowed to lose the run's other outputs.
+"""
+from __future__ import annotations
+
+import math
+from pathlib import Path
+
+import numpy as np
+
+
+def _pyplot():
+    import matplotlib
+
+    matplotlib.use("Agg", force=True)
+    import matplotlib.pyplot as plt
+
+    return plt
+
+
+def _save(fig, path: Path) -> str:
+    fig.tight_layout()
+    fig.savefig(path, dpi=120)
+    _pyplot().close(fig)
+    return path.name
+
+
+# ----------------------------------------------------------------------------- one run
+def plot_run(sim, summary: dict) -> list[str]:
+    """The plots a run's probes support, into its output folder."""
+    written, errors = [], []
+    by_kind: dict[str, list] = {}
+    for probe in sim.probes:
+        if len(probe.rows):
+            by_kind.setdefault(probe.spec.kind, []).append(probe)
+    makers = {"surge_front": _front, "water_height": _heights, "wave_gauge": _gauges,
+              "runup": _runup, "velocity_profile": _profiles}
+    for kind, probes in by_kind.items():
+        try:
+            written.append(makers[kind](sim, summary, probes))
+        except Exception as err:  # a plot must never cost the run its results
+            errors.append(f"{kind} plot: {err}")
+    if errors:
+        summary["plot_errors"] = errors
+    return written
+
+
+def _front(sim, summary, probes) -> str:
+    plt = _pyplot()
+    case, fig = sim.case, None
+    fig, ax = plt.subplots(figsize=(6, 4))
+    v = case.validation
+    for probe in probes:
+        tab = probe.table()
+        if v.reference == "martin_moyce_1952":
+            a, g = v.column_width, case.physics.gravity
+            T = tab[:, 0] * math.sqrt(2.0 * g / a)
+            ax.plot(T, tab[:, 1] / a, label=f"tsph ({probe.name})")
+            ax.plot(T + v.gate_shift, tab[:, 1] / a, "--", lw=1, label=f"tsph, shifted by T = {v.gate_shift:g}")
+        else:
+            ax.plot(tab[:, 0], tab[:, 1], label=probe.name)
+    if v.reference == "martin_moyce_1952":
+        from .validation import load_reference
+
+        ref = load_reference("martin_moyce_1952_front")
+        ax.plot(ref[:, 0], ref[:, 1], "ko", ms=4, label="Martin & Moyce (1952)")
+        err = summary.get("validation", {}).get("front_error", {})
+        if isinstance(err, dict) and err.get("no_shift", {}).get("rms_Z") is not None:
+            ax.set_title(f"surge front: RMS {err['no_shift']['rms_Z']:.3f} a (no shift), "
+                         f"{err['gate_shift']['rms_Z']:.3f} a (shifted)", fontsize=9)
+        ax.set_xlabel("T = t sqrt(2g/a)")
+        ax.set_ylabel("Z = x_front / a")
+    else:
+        ax.set_xlabel("t [s]")
+        ax.set_ylabel("x_front [m]")
+    ax.grid(alpha=0.3)
+    ax.legend(fontsize=8)
+    return _save(fig, sim.out_dir / "front.png")
+
+
+def _heights(sim, summary, probes) -> str:
+    plt = _pyplot()
+    fig, ax = plt.subplots(figsize=(6, 4))
+    for probe in probes:
+        tab = probe.table()
+        ax.plot(tab[:, 0], tab[:, 1], label=f"{probe.name} (x = {probe.spec.x:g} m)")
+    ax.set_xlabel("t [s]")
+    ax.set_ylabel("water height [m]")
+    ax.grid(alpha=0.3)
+    ax.legend(fontsize=8)
+    return _save(fig, sim.out_dir / "water_height.png")
+
+
+def _gauges(sim, summary, probes) -> str:
+    plt = _pyplot()
+    fig, axes = plt.subplots(len(probes), 1, figsize=(8, 2.2 * len(probes) + 0.6), sharex=True, squeeze=False)
+    heights = summary.get("validation", {}).get("wave_height", {})
+    for ax, probe in zip(axes[:, 0], probes):
+        tab = probe.table()
+        ax.plot(tab[:, 0], tab[:, 1], lw=1)
+        info = heights.get(probe.name)
+        title = f"{probe.name}, x = {probe.spec.x:g} m"
+        if info:
+            ax.axvline(info["from_t"], color="0.5", ls=":", lw=1)
+            ax.axhline(0.5 * info["H_target"], color="r", ls="--", lw=0.8)
+            ax.axhline(-0.5 * info["H_target"], color="r", ls="--", lw=0.8)
+            title += f": H = {info['H_measured']:.3g} m (target {info['H_target']:g} m, from t = {info['from_t']:.1f} s)"
+        ax.set_title(title, fontsize=9)
+        ax.set_ylabel("eta [m]")
+        ax.grid(alpha=0.3)
+    axes[-1, 0].set_xlabel("t [s]")
+    return _save(fig, sim.out_dir / "wave_gauges.png")
+
+
+def _runup(sim, summary, probes) -> str:
+    plt = _pyplot()
+    fig, ax = plt.subplots(figsize=(8, 3.5))
+    info_all = summary.get("validation", {}).get("runup", {})
+    for probe in probes:
+        tab = probe.table()
+        ax.plot(tab[:, 0], tab[:, 1], lw=1, label=probe.name)
+        info = info_all.get(probe.name)
+        if info:
+            ax.axhline(info["R_hunt"], color="k", ls="--", lw=1, label=f"Hunt {info['R_hunt']:.3f} m")
+            ax.axhline(info["R_spm"], color="k", ls=":", lw=1, label=f"SPM {info['R_spm']:.3f} m")
+            ax.axvline(info["from_t"], color="0.5", ls=":", lw=1)
+            if info.get("R") is not None:
+                ax.axhline(info["R"], color="C1", lw=1, label=f"R = {info['R']:.3f} m (mean of {info['waves']} waves)")
+    ax.set_xlabel("t [s]")
+    ax.set_ylabel("run-up above still water [m]")
+    ax.grid(alpha=0.3)
+    ax.legend(fontsize=8)
+    return _save(fig, sim.out_dir / "runup.png")
+
+
+def _profiles(sim, summary, probes) -> str:
+    tables = {p.name: p.table() for p in probes}
+    return plot_velocity_profiles(tables, sim.out_dir / "velocity_profile.png",
+                                  f"{sim.case.name}: u over height at x = {probes[0].spec.x:g} m")
+
+
+def plot_velocity_profiles(tables: dict[str, np.ndarray], path: Path, title: str = "") -> str:
+    """Horizontal velocity over height, one line per table (t, height, u, n) - PAPER.md Fig. 4."""
+    plt = _pyplot()
+    fig, ax = plt.subplots(figsize=(4.5, 5))
+    for name, tab in tables.items():
+        if len(tab):
+            ax.plot(tab[:, 2], tab[:, 1], "o-", ms=3, label=f"{name} (t = {tab[0, 0]:.3g} s)")
+    ax.set_xlabel("u [m/s]")
+    ax.set_ylabel("height above the bed [m]")
+    ax.set_title(title, fontsize=9)
+    ax.grid(alpha=0.3)
+    ax.legend(fontsize=8)
+    return _save(fig, path)
+
+
+# ----------------------------------------------------------------------------- studies
+def plot_sweep(rows: list[dict], param: str, path: Path) -> str | None:
+    """Run-up error against the swept value, one line per case (PAPER.md Fig. 6); None when
+    the values are not numbers or no run measured a run-up."""
+    rows = [r for r in rows if r.get("R") not in (None, "")]
+    try:
+        values = sorted({float(r["value"]) for r in rows})
+    except ValueError:
+        return None
+    if len(values) < 2:
+        return None
+    plt = _pyplot()
+    fig, ax = plt.subplots(figsize=(6, 4))
+    for case in dict.fromkeys(r["case"] for r in rows):
+        pts = sorted((float(r["value"]), 100 * r["error_spm"], 100 * r["error_hunt"]) for r in rows if r["case"] == case)
+        x = [p[0] for p in pts]
+        ax.plot(x, [p[1] for p in pts], "o-", label=f"{case} vs SPM")
+        ax.plot(x, [p[2] for p in pts], "s--", ms=3, lw=1, label=f"{case} vs Hunt")
+    ax.axhline(0.0, color="k", lw=0.8)
+    ax.set_xlabel(param)
+    ax.set_ylabel("run-up error [%]")
+    ax.grid(alpha=0.3)
+    ax.legend(fontsize=8)
+    return _save(fig, path)
+
+
+def plot_runup_table(rows: list[dict], path: Path) -> str | None:
+    """Computed run-up against SPM and Hunt, one marker per swept value (PAPER.md Figs. 7-8)."""
+    rows = [r for r in rows if r.get("R") not in (None, "")]
+    if not rows:
+        return None
+    plt = _pyplot()
+    fig, axes = plt.subplots(1, 2, figsize=(10, 4.5))
+    top = max(max(r["R"], r["R_spm"], r["R_hunt"]) for r in rows) * 1.1
+    for ax, ref, name in ((axes[0], "R_spm", "SPM (ACES)"), (axes[1], "R_hunt", "Hunt (1959)")):
+        for k, value in enumerate(dict.fromkeys(r["value"] for r in rows)):
+            sel = [r for r in rows if r["value"] == value]
+            ax.plot([r[ref] for r in sel], [r["R"] for r in sel], "osd^v<>"[k % 7], label=f"{sel[0]['param']} = {value}")
+        ax.plot([0, top], [0, top], "k-", lw=0.8)
+        ax.set_xlim(0, top)
+        ax.set_ylim(0, top)
+        ax.set_aspect("equal")
+        ax.set_xlabel(f"R, {name} [m]")
+        ax.set_ylabel("R, tsph [m]")
+        ax.grid(alpha=0.3)
+        ax.legend(fontsize=8)
+    return _save(fig, path)
