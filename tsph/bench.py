@@ -33,15 +33,19 @@ def bench_case_dict(particles: int, h_over_dp: float) -> dict:
 
 def run_bench(particles: int = 21000, steps: int = 300, repeats: int = 5, warmup: int = 30,
               arch: str = "cpu", threads: int | None = None, allow_fallback: bool = False,
-              h_over_dp: float = math.sqrt(2.0), overrides: tuple[str, ...] = ()) -> dict:
+              h_over_dp: float = math.sqrt(2.0), overrides: tuple[str, ...] = (), case=None) -> dict:
+    """Median speed over `repeats` x `steps` steps after `warmup`; `case` (a Case) replaces the
+    bench dam break."""
     from .simulation import Simulation
 
-    case = case_from_dict(bench_case_dict(particles, h_over_dp), overrides)
+    if case is None:
+        case = case_from_dict(bench_case_dict(particles, h_over_dp), overrides)
     sim = Simulation(case, arch=arch, threads=threads, allow_fallback=allow_fallback, out_dir=False)
     solver = sim.solver
     for _ in range(warmup):  # JIT compilation and the first steps
         solver.step()
     rates, splits = [], []
+    t_start = solver.time
     for _ in range(repeats):
         before = dict(solver.stage_time)
         t0 = time.perf_counter()
@@ -49,7 +53,10 @@ def run_bench(particles: int = 21000, steps: int = 300, repeats: int = 5, warmup
             solver.step()
         wall = time.perf_counter() - t0
         rates.append(solver.n * steps / wall)
-        splits.append({k: (solver.stage_time[k] - before[k]) / steps for k in STAGES})
+        split = {k: (solver.stage_time[k] - before[k]) / steps for k in STAGES}
+        split["other"] = max(wall / steps - sum(split.values()), 0.0)  # launches, dt read-back
+        splits.append(split)
+    mean_dt = (solver.time - t_start) / (steps * repeats)
     median = statistics.median(rates)
     median_split = splits[rates.index(sorted(rates)[len(rates) // 2])]
     return {
@@ -58,6 +65,8 @@ def run_bench(particles: int = 21000, steps: int = 300, repeats: int = 5, warmup
         "steps_per_repeat": steps, "repeats": repeats,
         "particle_steps_per_s": {"median": median, "min": min(rates), "max": max(rates), "all": rates},
         "ms_per_step_median": solver.n / median * 1e3,
+        "mean_dt_s": mean_dt,
+        "wall_s_per_simulated_s": solver.n / median / mean_dt,
         "stage_ms_per_step": {k: v * 1e3 for k, v in median_split.items()},
         "ratio_to_dualsphysics_2threads": median / DSPH_REFERENCE,
     }

@@ -95,6 +95,12 @@ def _parser() -> argparse.ArgumentParser:
     bench.add_argument("--h-over-dp", type=float, default=2**0.5, help="h/dp (default sqrt 2, as DualSPHysics)")
     bench.add_argument("--set", dest="overrides", action="append", default=[], metavar="KEY=VALUE")
     bench.add_argument("--json", type=Path, default=None, help="also write the result as JSON")
+    bench.add_argument("--report", action="store_true",
+                       help="the performance report: arch comparison, stage split, scaling, feature costs, "
+                            "render overhead -> renders/bench/<time>/")
+    bench.add_argument("--accuracy", action="store_true",
+                       help="with --report: also run time against error (dam break, run-up case 1) and the Pareto plot")
+    bench.add_argument("--max-particles", type=int, default=1_000_000, help="--report: largest CPU scaling size")
     _add_arch_options(bench)
     return ap
 
@@ -172,6 +178,15 @@ def _cmd_bench(args) -> int:
     for name, value, lo in (("--particles", args.particles, 100), ("--steps", args.steps, 1), ("--repeats", args.repeats, 1)):
         if value < lo:
             raise CaseError(f"{name} {value}: must be >= {lo}")
+    if args.report:
+        from .report import SCALING, run_report
+
+        counts = [n for n in SCALING if n <= args.max_particles] or [args.max_particles]
+        run_report(particles=args.particles, steps=args.steps, repeats=args.repeats, counts=counts,
+                   accuracy_study=args.accuracy)
+        return 0
+    if args.accuracy:
+        raise CaseError("--accuracy: goes with --report")
     result = run_bench(args.particles, args.steps, args.repeats, arch=args.arch, threads=args.threads,
                        allow_fallback=args.allow_fallback, h_over_dp=args.h_over_dp, overrides=tuple(args.overrides))
     print(format_bench(result))

@@ -1,0 +1,31 @@
+"""`tsph bench --report` end to end on tiny sizes (correctness only: no timing assertions)."""
+import csv
+import json
+
+from tsph.plots import pareto_front
+from tsph.report import run_report
+
+
+def test_report_runs_every_section_and_writes_its_files(tmp_path):
+    lines = []
+    folder = run_report(tmp_path, particles=1500, steps=5, repeats=1, counts=(1000, 2000), accuracy_study=True,
+                        quick=True, log=lines.append)
+    report = json.loads((folder / "report.json").read_text())
+    arch = list(csv.DictReader(open(folder / "arch.csv")))
+    assert arch[0]["label"] == "cpu, 1 thread" and float(arch[0]["speedup_vs_1_thread"]) == 1.0
+    assert all(float(r["msteps_per_s"]) > 0 for r in arch)
+    pct = sum(float(arch[0][f"{k}_pct"]) for k in ("neighbours", "forces", "update", "other"))
+    assert abs(pct - 100.0) < 1e-3
+    assert [int(r["particles"]) for r in report["scaling"]][:2] == [r["particles"] for r in report["scaling"]][:2]
+    assert len(report["features"]) == 9 and all(r["msteps_per_s"] > 0 for r in report["features"])
+    assert report["render"]["frames"] > 0 and len(report["render"]["wall_with_render_s"]) == 1
+    assert [r["status"] for r in report["accuracy"]] == ["ok", "ok"]
+    assert all(r["error"] is not None for r in report["accuracy"])
+    for name in ("arch.png", "scaling.png", "pareto.png", "features.csv", "scaling.csv", "accuracy.csv"):
+        assert (folder / name).is_file(), name
+    assert any("render overhead" in line for line in lines)
+
+
+def test_pareto_front_keeps_only_undominated_points():
+    pts = [(10, 0.3), (20, 0.2), (15, 0.35), (40, 0.25), (80, 0.1)]
+    assert pareto_front(pts) == [(10, 0.3), (20, 0.2), (80, 0.1)]
