@@ -376,9 +376,13 @@ def load_case(name_or_path: str | Path, overrides: list[str] | tuple[str, ...] =
     """Load, override and validate a case: a bundled name (`dambreak`) or a TOML path."""
     path = resolve_case_path(name_or_path)
     try:
-        raw = tomllib.loads(path.read_text())
+        raw = tomllib.loads(path.read_text(encoding="utf-8"))
     except tomllib.TOMLDecodeError as err:
         raise CaseError(f"{path.name}: not valid TOML: {err}") from None
+    except UnicodeDecodeError:
+        raise CaseError(f"{path.name}: not a text (UTF-8) file") from None
+    except OSError as err:
+        raise CaseError(f"case file {str(path)!r}: cannot be read ({err.strerror or err})") from None
     wm = raw.get("wavemaker")
     if isinstance(wm, dict) and isinstance(wm.get("csv"), str) and wm["csv"] and not Path(wm["csv"]).is_absolute():
         wm["csv"] = str(path.parent / wm["csv"])  # a motion file lives beside its case file
@@ -402,6 +406,10 @@ def case_from_dict(raw: dict, overrides: list[str] | tuple[str, ...] = (), defau
         x0, y0, x1, y1 = w.box
         if not (x1 > x0 and y1 > y0):
             raise CaseError(f"geometry.water[{i}].box = {list(w.box)}: needs x1 > x0 and y1 > y0")
+    for name in ("view", "zoom"):
+        box = getattr(case.render, name)
+        if box is not None and not (box[2] > box[0] and box[3] > box[1]):
+            raise CaseError(f"render.{name} = {list(box)}: must be [x0, y0, x1, y1] with x1 > x0 and y1 > y0")
     return case
 
 

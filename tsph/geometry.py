@@ -158,6 +158,22 @@ def piston_particles(case: Case) -> np.ndarray:
     return xy[inside]
 
 
+def _check_stroke(case: Case, excursion: float, wall_xy: np.ndarray, fluid_xy: np.ndarray) -> None:
+    """The paddle's stroke must fit the flume: its back stroke stays over the bed, its forward
+    stroke inside the water."""
+    wm, dp = case.wavemaker, case.numerics.dp
+    back, front = wm.x0 - excursion, wm.x0 + excursion
+    bed_end = float(wall_xy[:, 0].min()) if len(wall_xy) else wm.x0
+    if back < bed_end + wm.layers * dp:
+        raise CaseError(f"wavemaker: the paddle's back stroke reaches x = {back:.4g} m, so the bed must reach "
+                        f"x <= {back - wm.layers * dp:.4g} m behind it (it ends at x = {bed_end:.4g} m); extend the bed "
+                        "or lower the wave height")
+    water_end = float(fluid_xy[:, 0].max())
+    if front > water_end - dp:
+        raise CaseError(f"wavemaker: the paddle's forward stroke reaches x = {front:.4g} m, beyond the water "
+                        f"(which ends at x = {water_end:.4g} m); the stroke is larger than the flume")
+
+
 def build_particles(case: Case, piston_excursion: float = 0.0) -> Particles:
     """The initial particles; `piston_excursion` (the paddle's largest |x_p|) widens the domain."""
     check_capacity(case)
@@ -197,6 +213,8 @@ def build_particles(case: Case, piston_excursion: float = 0.0) -> Particles:
     if len(fluid_xy) == 0:
         raise CaseError("geometry.water: the water blocks hold no particle at this dp")
     surface = np.concatenate(surfaces)
+    if len(piston_xy) and piston_excursion > 0.0:
+        _check_stroke(case, piston_excursion, wall_xy, fluid_xy)
 
     def hydrostatic_drho(depth):
         p = ph.rho0 * ph.gravity * np.clip(depth, 0.0, None)

@@ -254,7 +254,8 @@ class VideoSink:
             try:
                 if writer is None:
                     writer = imageio.get_writer(self.path, fps=self.fps, codec="libx264", pixelformat="yuv420p",
-                                                quality=7, macro_block_size=16, ffmpeg_log_level="error")
+                                                quality=7, macro_block_size=16, ffmpeg_log_level="error",
+                                                output_params=["-preset", "veryfast"])  # ~1/3 less CPU
                 writer.append_data(frame)
                 if self.png_frames:
                     (self.out_dir / "frames").mkdir(exist_ok=True)

@@ -191,7 +191,7 @@ def run_report(out_root: Path = Path("renders") / "bench", particles: int = 2100
     report["features"] = feature_costs(particles, steps, repeats, cores)
     _write_csv(folder / "features.csv", report["features"])
     log(_table("features (compile-time switches)", report["features"], ("particles", "msteps_per_s", "forces_ms")))
-    report["render"] = render_overhead(3 if not quick else 1, 0.25 if not quick else 0.02, cores,
+    report["render"] = render_overhead(3 if not quick else 1, 0.5 if not quick else 0.02, cores,
                                        () if not quick else ("numerics.dp=0.0073",))
     log(f"render overhead: {report['render']['overhead_pct']:+.1f} % ({report['render']['frames']} frames; "
         f"median {report['render']['median_with_s']:.2f} s with, {report['render']['median_without_s']:.2f} s without)")

@@ -15,7 +15,7 @@ import numpy as np
 
 from . import __version__
 from .arch import cpu_threads, current_arch, init_taichi
-from .case import Case
+from .case import Case, CaseError
 from .geometry import build_particles
 from .guard import BlowUp, check_state
 from .probes import make_probes, wave_height
@@ -39,6 +39,21 @@ def new_run_dir(case_name: str, root: Path = RENDERS) -> Path:
     raise RuntimeError(f"cannot create a run folder under {base}")
 
 
+def writable_dir(path: Path | None, case_name: str) -> Path:
+    """The run's output folder, created and tested for writing before any heavy work; a
+    folder that cannot be written is bad input (one line), not a traceback."""
+    try:
+        path = new_run_dir(case_name) if path is None else path
+        path.mkdir(parents=True, exist_ok=True)
+        probe = path / ".tsph-write-test"
+        probe.write_text("")
+        probe.unlink()
+    except OSError as err:
+        raise CaseError(f"output folder {str(path) if path else RENDERS / case_name}: cannot be written "
+                        f"({err.strerror or err})") from None
+    return path
+
+
 class Simulation:
     """Owns one run.  `out_dir=None` writes under renders/<case>/<timestamp>/; `out_dir=False`
     writes nothing (tests, benchmarks)."""
@@ -52,18 +67,15 @@ class Simulation:
         from .sph.solver import Solver  # after the case is valid; imports Taichi kernels
 
         self.case = case
-        self.arch_requested = arch
-        self.arch = current_arch() if arch is None else init_taichi(arch, threads, case.numerics.precision, allow_fallback)
-        self.threads = cpu_threads() if self.arch in ("x64", "arm64") else None
+        # everything that can reject the input comes before the output folder and Taichi
         self.motion = make_motion(case.wavemaker, case.paddle_depth, case.physics.gravity,
                                   case.end_time)
         self.particles = build_particles(case, self.motion.max_excursion if self.motion else 0.0)
+        self.out_dir = None if out_dir is False else writable_dir(Path(out_dir) if out_dir else None, case.name)
+        self.arch_requested = arch
+        self.arch = current_arch() if arch is None else init_taichi(arch, threads, case.numerics.precision, allow_fallback)
+        self.threads = cpu_threads() if self.arch in ("x64", "arm64") else None
         self.solver = Solver(case, self.particles, self.motion)
-        if out_dir is False:
-            self.out_dir = None
-        else:
-            self.out_dir = Path(out_dir) if out_dir else new_run_dir(case.name)
-            self.out_dir.mkdir(parents=True, exist_ok=True)
         self.probes = make_probes(case, self.out_dir)
         self.renderer = None
         if render and self.out_dir and case.render.enabled:

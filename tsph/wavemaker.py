@@ -145,15 +145,23 @@ def solitary_motion(height: float, depth: float, duration: float, g: float = 9.8
 
 def make_motion(spec, depth: float, g: float, end_time: float) -> PistonMotion | None:
     """The motion a case's [wavemaker] section asks for (None when there is no wave maker)."""
+    from .case import CaseError
+
     if spec.kind == "none":
         return None
     if spec.kind == "regular":
+        k = wavenumber(2.0 * math.pi / spec.period, depth, g)
+        limit = 0.142 * (2.0 * math.pi / k) * math.tanh(k * depth)  # Miche (1944): H/L <= 0.142 tanh kd
+        if spec.wave_height > limit:
+            raise CaseError(f"wavemaker.wave_height = {spec.wave_height:g}: no such regular wave at T = {spec.period:g} s "
+                            f"in d = {depth:g} m; it must be <= {limit:.3g} m (Miche's breaking limit)")
         return RegularMotion(spec.wave_height, spec.period, depth, g, spec.ramp_periods)
     if spec.kind == "solitary":
+        if spec.wave_height > 0.78 * depth:
+            raise CaseError(f"wavemaker.wave_height = {spec.wave_height:g}: a solitary wave in d = {depth:g} m "
+                            f"must be <= {0.78 * depth:.3g} m (H/d <= 0.78, the breaking limit)")
         return solitary_motion(spec.wave_height, depth, end_time, g)
     try:
         return TabulatedMotion.from_csv(spec.csv)
     except (OSError, ValueError, IndexError) as err:
-        from .case import CaseError
-
         raise CaseError(f"wavemaker.csv = {spec.csv!r}: not a 't, x' time series ({err})") from None
