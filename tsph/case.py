@@ -344,8 +344,11 @@ def apply_override(raw: dict, parts: list[str | int], value: Any) -> None:
             node = node.setdefault(part, {})
     last = parts[-1]
     if isinstance(last, int):
-        if not isinstance(node, list) or last >= len(node):
+        if not isinstance(node, list) or last > len(node):
             raise CaseError(f"--set {'.'.join(map(str, parts))}: index {last} does not exist")
+        if last == len(node):  # one past the end adds an entry: --set geometry.walls.3={...}
+            node.append(value)
+            return
     elif not isinstance(node, dict):
         raise CaseError(f"--set {'.'.join(map(str, parts))}: parent is not a table")
     node[last] = value
@@ -385,7 +388,7 @@ def load_case(name_or_path: str | Path, overrides: list[str] | tuple[str, ...] =
         raise CaseError(f"case file {str(path)!r}: cannot be read ({err.strerror or err})") from None
     wm = raw.get("wavemaker")
     if isinstance(wm, dict) and isinstance(wm.get("csv"), str) and wm["csv"] and not Path(wm["csv"]).is_absolute():
-        wm["csv"] = str(path.parent / wm["csv"])  # a motion file lives beside its case file
+        wm["csv"] = str((path.parent / wm["csv"]).resolve())  # a motion file lives beside its case file
     return case_from_dict(raw, overrides, default_name=path.stem)
 
 
@@ -411,6 +414,17 @@ def case_from_dict(raw: dict, overrides: list[str] | tuple[str, ...] = (), defau
         if box is not None and not (box[2] > box[0] and box[3] > box[1]):
             raise CaseError(f"render.{name} = {list(box)}: must be [x0, y0, x1, y1] with x1 > x0 and y1 > y0")
     return case
+
+
+def case_to_dict(obj: Any) -> Any:
+    """A Case as the plain tables `case_from_dict` reads (None fields left out): what a run
+    folder keeps as case.json, so `tsph run --resume` rebuilds exactly the same case."""
+    if dataclasses.is_dataclass(obj):
+        return {f.name: case_to_dict(getattr(obj, f.name)) for f in dataclasses.fields(obj)
+                if getattr(obj, f.name) is not None}
+    if isinstance(obj, tuple):
+        return [case_to_dict(v) for v in obj]
+    return obj
 
 
 def _deepcopy(obj: Any) -> Any:

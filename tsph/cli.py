@@ -61,6 +61,10 @@ def _parser() -> argparse.ArgumentParser:
                      help="override a case field, e.g. --set numerics.dp=0.005 (repeatable)")
     run.add_argument("--out", type=Path, default=None, help="output folder (default renders/<case>/<time>/)")
     run.add_argument("--quiet", action="store_true", help="no progress bar")
+    run.add_argument("--checkpoint-every", type=float, default=None, metavar="S",
+                     help="write checkpoint.npz every S simulated seconds (Ctrl-C / SIGTERM always write one)")
+    run.add_argument("--resume", type=Path, default=None, metavar="DIR",
+                     help="continue the run in DIR from its checkpoint (bitwise as if never stopped)")
     _add_arch_options(run)
     _add_render_options(run)
 
@@ -77,6 +81,11 @@ def _parser() -> argparse.ArgumentParser:
     _add_render_options(compare, window=False)
 
     sub.add_parser("cases", help="list the bundled cases")
+
+    stress = sub.add_parser("stress", help="the stability matrix: hard runs judged PASS/FAIL -> renders/stress/")
+    stress.add_argument("--quick", action="store_true", help="a short subset (seconds, as the test suite runs)")
+    stress.add_argument("--only", default=None, metavar="TEXT", help="only the runs whose name contains TEXT")
+    stress.add_argument("--threads", type=int, default=None, help="CPU threads (default: all cores)")
 
     sweep = sub.add_parser("sweep", help="one case field over several values, runs in parallel processes")
     sweep.add_argument("cases", nargs="+", help="bundled case names or .toml paths")
@@ -118,10 +127,18 @@ def _cmd_cases() -> int:
 def _cmd_run(args) -> int:
     from .simulation import Simulation
 
-    case = load_case(args.case, args.overrides)
     render = _render_options(args)
-    sim = Simulation(case, arch=args.arch, threads=args.threads, allow_fallback=args.allow_fallback, out_dir=args.out,
-                     render=render)
+    if args.resume is not None:
+        if args.overrides or args.out or args.case != DEFAULT_CASE:
+            raise CaseError("--resume: continues the run as it was; give no case, --set or --out with it")
+        sim = Simulation.resume(args.resume, arch=args.arch, threads=args.threads, allow_fallback=args.allow_fallback,
+                                render=render, checkpoint_every=args.checkpoint_every)
+        case = sim.case
+        print(f"tsph: resuming {args.resume} at step {sim.solver.steps:,}, t = {sim.t:.6g} s")
+    else:
+        case = load_case(args.case, args.overrides)
+        sim = Simulation(case, arch=args.arch, threads=args.threads, allow_fallback=args.allow_fallback,
+                         out_dir=args.out, render=render, checkpoint_every=args.checkpoint_every)
     p = sim.particles
     print(f"tsph: case {case.name!r}: {p.n:,} particles ({p.n_fluid:,} fluid, {p.n_boundary:,} boundary), "
           f"dp = {case.numerics.dp:g} m, h = {case.h:.4g} m, c0 = {case.c0:.3g} m/s, end {case.end_time:g} s")
@@ -246,6 +263,11 @@ def main(argv: list[str] | None = None) -> int:
             return _cmd_sweep(args)
         if args.command == "compare":
             return _cmd_compare(args)
+        if args.command == "stress":
+            from .stress import run_stress
+
+            _, rows = run_stress(quick=args.quick, threads=args.threads, only=args.only)
+            return 0 if rows and all(r["result"] == "PASS" for r in rows) else 1
         return _cmd_bench(args)
     except (CaseError, ArchError) as err:
         print(f"tsph: error: {err}", file=sys.stderr)

@@ -58,6 +58,16 @@ class Probe:
     def measure(self, snap: dict) -> tuple[float, ...]:
         raise NotImplementedError
 
+    def restore(self, table: np.ndarray) -> None:
+        """Continue from a checkpoint: these rows, and the CSV rewritten to hold exactly them
+        (rows measured after the checkpoint by a run that was then killed are dropped)."""
+        self.close()
+        self.rows = [tuple(float(x) for x in row) for row in table.reshape(-1, len(self.columns))]
+        if self.path:
+            with open(self.path, "w", newline="") as fh:
+                csv.writer(fh).writerow(self.columns)
+            self._write(self.rows)
+
     def close(self) -> None:
         if self._fh:
             self._fh.close()

@@ -7,6 +7,9 @@ from __future__ import annotations
 
 import json
 import math
+import os
+import signal
+import threading
 import time
 from datetime import datetime
 from pathlib import Path
@@ -15,7 +18,7 @@ import numpy as np
 
 from . import __version__
 from .arch import cpu_threads, current_arch, init_taichi
-from .case import Case, CaseError
+from .case import Case, CaseError, case_from_dict, case_to_dict
 from .geometry import build_particles
 from .guard import BlowUp, check_state
 from .probes import make_probes, wave_height
@@ -60,10 +63,15 @@ class Simulation:
 
     def __init__(self, case: Case, arch: str | None = "cpu", threads: int | None = None,
                  allow_fallback: bool = False, out_dir: Path | None | bool = None,
-                 render: bool | dict = True):
+                 render: bool | dict = True, checkpoint_every: float | None = None,
+                 _checkpoint: dict | None = None):
         """`arch=None` keeps the Taichi runtime already initialised (several runs side by side,
         as `tsph compare` does).  `render`: False for none, True for the case's [render]
-        settings, or a dict of FrameRenderer options (width, interval, png_frames, window)."""
+        settings, or a dict of FrameRenderer options (width, interval, png_frames, window).
+        `checkpoint_every` [simulated s]: write checkpoint.npz that often (and on Ctrl-C /
+        SIGTERM, always); `Simulation.resume(folder)` continues such a run."""
+        if checkpoint_every is not None and not checkpoint_every > 0:
+            raise CaseError(f"--checkpoint-every {checkpoint_every:g}: must be > 0 (simulated seconds)")
         from .sph.solver import Solver  # after the case is valid; imports Taichi kernels
 
         self.case = case
@@ -77,18 +85,78 @@ class Simulation:
         self.threads = cpu_threads() if self.arch in ("x64", "arm64") else None
         self.solver = Solver(case, self.particles, self.motion)
         self.probes = make_probes(case, self.out_dir)
-        self.renderer = None
-        if render and self.out_dir and case.render.enabled:
-            from .render import FrameRenderer, scene_view
-
-            options = render if isinstance(render, dict) else {}
-            self.renderer = FrameRenderer(case, [(self.solver, "")], self.out_dir,
-                                          [scene_view(case, self.particles)], **options)
         self.wall_time = 0.0
         self.status = "not run"
         self.error: str | None = None
         self._last_good: dict | None = None
         self._next_out = 0.0
+        self.checkpoint_every = checkpoint_every
+        self._next_checkpoint = checkpoint_every or math.inf
+        self._stop_signal: str | None = None
+        self.watchers: list = []  # more observers: f(t, snapshot) at every output
+        if _checkpoint is not None:
+            self._restore(_checkpoint)
+        elif self.out_dir:
+            (self.out_dir / "case.json").write_text(json.dumps(case_to_dict(case), indent=2) + "\n")
+        self.renderer = None
+        if render and self.out_dir and case.render.enabled:
+            from .render import FrameRenderer, scene_view
+
+            options = render if isinstance(render, dict) else {}
+            part = len(list(self.out_dir.glob("animation*.mp4"))) if _checkpoint is not None else 0
+            self.renderer = FrameRenderer(case, [(self.solver, "")], self.out_dir,
+                                          [scene_view(case, self.particles)],
+                                          video=f"animation-{part + 1}.mp4" if part else "animation.mp4", **options)
+            if _checkpoint is not None:
+                self.renderer.next_time = float(_checkpoint["next_frame"])
+
+    # ---------------------------------------------------------------- checkpoints
+    CHECKPOINT = "checkpoint.npz"
+
+    def checkpoint(self) -> Path | None:
+        """Write the full state atomically (a temporary file renamed over the old one, so a
+        kill at any moment leaves the previous checkpoint or the new one, never half of one)."""
+        if not self.out_dir:
+            return None
+        path = self.out_dir / self.CHECKPOINT
+        tmp = path.with_name(path.name + ".tmp")
+        extra = {f"probe_{i}": p.table() for i, p in enumerate(self.probes)}
+        with open(tmp, "wb") as fh:
+            np.savez(fh, **self.solver.state(), **extra, next_out=np.float64(self._next_out),
+                     next_checkpoint=np.float64(self._next_checkpoint), wall_time=np.float64(self.wall_time),
+                     next_frame=np.float64(self.renderer.next_time if self.renderer else 0.0),
+                     **{f"stage_{k}": np.float64(v) for k, v in self.solver.stage_time.items()})
+            fh.flush()
+            os.fsync(fh.fileno())
+        os.replace(tmp, path)
+        return path
+
+    def _restore(self, ck: dict) -> None:
+        self.solver.load_state(ck)
+        for i, probe in enumerate(self.probes):
+            probe.restore(ck[f"probe_{i}"])
+        self._next_out = float(ck["next_out"])
+        self.wall_time = float(ck["wall_time"])
+        self.solver.stage_time.update({k: float(ck[f"stage_{k}"]) for k in self.solver.stage_time})
+        if self.checkpoint_every is not None:  # on the old schedule where it had one
+            nxt = float(ck["next_checkpoint"])
+            self._next_checkpoint = nxt if math.isfinite(nxt) else self.t + self.checkpoint_every
+
+    @classmethod
+    def resume(cls, folder: Path, arch: str | None = "cpu", threads: int | None = None,
+               allow_fallback: bool = False, render: bool | dict = True,
+               checkpoint_every: float | None = None) -> "Simulation":
+        """The run in `folder` (its case.json and checkpoint.npz), ready to continue."""
+        folder = Path(folder)
+        try:
+            case = case_from_dict(json.loads((folder / "case.json").read_text()))
+            with np.load(folder / cls.CHECKPOINT) as data:
+                ck = {k: data[k] for k in data.files}
+        except (OSError, ValueError, KeyError, CaseError) as err:
+            raise CaseError(f"--resume {folder}: not a run folder with a checkpoint ({err})") from None
+        if float(ck["time"]) >= case.end_time - 1e-12:
+            raise CaseError(f"--resume {folder}: that run already reached its end time ({case.end_time:g} s)")
+        return cls(case, arch, threads, allow_fallback, folder, render, checkpoint_every, _checkpoint=ck)
 
     @property
     def t(self) -> float:
@@ -103,6 +171,8 @@ class Simulation:
                     self.particles.domain_lo, self.particles.domain_hi)
         for probe in self.probes:
             probe.record(self.t, snap)
+        for watch in self.watchers:
+            watch(self.t, snap)
         self._last_good = {**snap, "t": self.t, "step": self.solver.steps}
         return snap
 
@@ -125,8 +195,14 @@ class Simulation:
                 if self.renderer is not None and (self.renderer.due(self.t) or (
                         observe_end and at_end and self.renderer.last_t < self.t)):
                     self.renderer.capture(self.t)  # and the final state, for the poster
+                if self.t >= self._next_checkpoint - 1e-12:
+                    self.checkpoint()
+                    while self._next_checkpoint <= self.t + 1e-12:
+                        self._next_checkpoint += self.checkpoint_every
                 if at_end:
                     break
+                if self._stop_signal:  # Ctrl-C / SIGTERM take effect between two steps
+                    raise KeyboardInterrupt
                 self.solver.step()
         finally:
             self.wall_time += time.perf_counter() - start
@@ -135,6 +211,7 @@ class Simulation:
         """Run to `end_time` (default the case's), then write the outputs; returns the summary."""
         end = self.case.end_time if end_time is None else end_time
         bar = _Progress(end, self.particles.n) if progress else None
+        handlers = self._catch_signals()
         try:
             self.advance(end, bar, observe_end=True)
             self.status = "ok"
@@ -142,11 +219,29 @@ class Simulation:
             self.fail(err)
         except KeyboardInterrupt:
             self.status = "interrupted"
-            self.error = f"interrupted at step {self.solver.steps}, t = {self.t:.6g} s"
+            self.error = f"interrupted ({self._stop_signal or 'SIGINT'}) at step {self.solver.steps}, t = {self.t:.6g} s"
+            if self._stop_signal and self.checkpoint():  # a step boundary: the state is whole
+                self.error += f"; checkpoint written, continue with: tsph run --resume {self.out_dir}"
         finally:
+            for sig, old in handlers.items():
+                signal.signal(sig, old)
+            self._stop_signal = None
             if bar:
                 bar.close()
         return self.finish()
+
+    def _catch_signals(self) -> dict:
+        """SIGINT / SIGTERM ask the loop to stop at the next step boundary (a second one stops
+        at once).  Only the main thread can own signal handlers."""
+        if threading.current_thread() is not threading.main_thread():
+            return {}
+
+        def stop(signum, frame):
+            if self._stop_signal:
+                raise KeyboardInterrupt
+            self._stop_signal = signal.Signals(signum).name
+
+        return {sig: signal.signal(sig, stop) for sig in (signal.SIGINT, signal.SIGTERM)}
 
     def fail(self, err: BlowUp) -> None:
         self.status = "failed"
@@ -156,6 +251,8 @@ class Simulation:
         """Close the probes and the animation, write summary.json and the plots."""
         for probe in self.probes:
             probe.close()
+        if self.checkpoint_every is not None and self.status == "ok":
+            self.checkpoint()  # the final state, for a later extension of the run
         render = None
         if self.renderer is not None:  # a run continued after this is not rendered further
             render, self.renderer = self.renderer.close(), None

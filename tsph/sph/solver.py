@@ -347,6 +347,23 @@ class Solver:
             return 0.0, 0.0
         return self.motion.position(t), self.motion.velocity(t)
 
+    # ------------------------------------------------------------------ checkpoints
+    def state_fields(self) -> dict:
+        """Name -> field of everything a particle carries from step to step (the rest is
+        recomputed each step), in the order the fields hold it now."""
+        names = ["pos", "vel", "vel_prev", "pos_rest", "drho", "drho_prev", "kind", "pid"]
+        return {k: getattr(self, k) for k in names if hasattr(self, k)}
+
+    def state(self) -> dict[str, np.ndarray]:
+        """The full state between two steps, exactly (restoring it continues bit for bit)."""
+        return {**{k: f.to_numpy() for k, f in self.state_fields().items()},
+                "time": np.float64(self.time), "steps": np.int64(self.steps)}
+
+    def load_state(self, state: dict) -> None:
+        for k, f in self.state_fields().items():
+            f.from_numpy(state[k])
+        self.time, self.steps = float(state["time"]), int(state["steps"])
+
     # ------------------------------------------------------------------ host views
     def snapshot(self) -> dict[str, np.ndarray]:
         """Particle state on the host, in persistent-id order (the order of `Particles`)."""

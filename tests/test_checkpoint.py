@@ -1,0 +1,106 @@
+"""Checkpoints: a run killed (SIGKILL, any moment) or stopped (SIGTERM) and resumed gives results
+bitwise identical to a run never stopped; checkpoints are written atomically."""
+import json
+import signal
+import subprocess
+import sys
+import time
+
+import numpy as np
+import pytest
+
+from conftest import ROOT
+from tsph.case import case_from_dict, case_to_dict, load_case
+from tsph.cli import main
+
+SETS = ["numerics.dp=0.0073", "end_time=0.4", "output.interval=0.01"]
+
+
+def _tsph(*argv):
+    return [sys.executable, "-m", "tsph.cli", *argv]
+
+
+def _run(out, *extra):
+    return subprocess.run(_tsph("run", "--quiet", "--no-render", "--threads", "2", "--out", str(out),
+                                "--checkpoint-every", "0.05", *[f"--set={s}" for s in SETS], *extra),
+                          cwd=ROOT, capture_output=True, text=True)
+
+
+def _stop_after_checkpoint(out, sig):
+    """Start the run, wait for its first checkpoint and a little more, then send `sig`."""
+    proc = subprocess.Popen(_tsph("run", "--quiet", "--no-render", "--threads", "2", "--out", str(out),
+                                  "--checkpoint-every", "0.05", *[f"--set={s}" for s in SETS]),
+                            cwd=ROOT, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    deadline = time.time() + 120
+    while not (out / "checkpoint.npz").exists():
+        assert proc.poll() is None and time.time() < deadline, "the run ended before its first checkpoint"
+        time.sleep(0.05)
+    time.sleep(0.5)
+    proc.send_signal(sig)
+    _, err = proc.communicate(timeout=120)
+    return proc.returncode, err
+
+
+def _final(out):
+    with np.load(out / "checkpoint.npz") as ck:
+        return {k: ck[k] for k in ck.files if not k.startswith(("wall_time", "stage_"))}
+
+
+@pytest.fixture(scope="module")
+def uninterrupted(tmp_path_factory):
+    out = tmp_path_factory.mktemp("whole")
+    proc = _run(out)
+    assert proc.returncode == 0, proc.stderr
+    return out
+
+
+@pytest.mark.parametrize("sig", [signal.SIGKILL, signal.SIGTERM])
+def test_a_stopped_run_resumes_bitwise(tmp_path, uninterrupted, sig):
+    out = tmp_path / "run"
+    code, err = _stop_after_checkpoint(out, sig)
+    if sig == signal.SIGTERM:
+        assert code == 130 and "checkpoint written, continue with: tsph run --resume" in err
+    else:
+        assert code == -signal.SIGKILL
+    with np.load(out / "checkpoint.npz") as ck:
+        stopped_at = float(ck["time"])
+    assert 0.0 < stopped_at < 0.4
+    resumed = subprocess.run(_tsph("run", "--resume", str(out), "--quiet", "--no-render", "--threads", "2",
+                                   "--checkpoint-every", "0.05"), cwd=ROOT, capture_output=True, text=True)
+    assert resumed.returncode == 0, resumed.stderr
+    a, b = _final(uninterrupted), _final(out)
+    assert set(a) == set(b)
+    for k in a:
+        assert a[k].tobytes() == b[k].tobytes(), k
+    for csv in ("front.csv", "backwall_height.csv"):  # rows after the checkpoint were dropped, then redone
+        assert (out / csv).read_text() == (uninterrupted / csv).read_text()
+    summary = json.loads((out / "summary.json").read_text())
+    assert summary["status"] == "ok" and summary["steps"] == json.loads((uninterrupted / "summary.json").read_text())["steps"]
+
+
+def test_checkpoints_are_replaced_atomically(tmp_path, monkeypatch):
+    """A failure while writing leaves the previous checkpoint whole."""
+    from tsph.simulation import Simulation
+
+    sim = Simulation(load_case("dambreak", SETS), threads=2, out_dir=tmp_path, render=False, checkpoint_every=0.01)
+    sim.run(end_time=0.01)
+    before = (tmp_path / "checkpoint.npz").read_bytes()
+
+    def broken_savez(fh, **arrays):
+        fh.write(b"half a file")
+        raise OSError("disk full")
+
+    monkeypatch.setattr(np, "savez", broken_savez)
+    with pytest.raises(OSError):
+        sim.checkpoint()
+    assert (tmp_path / "checkpoint.npz").read_bytes() == before
+
+
+def test_case_round_trips_through_its_json_and_resume_refuses_nonsense(tmp_path, capsys):
+    for name in ("dambreak", "runup_case3"):
+        case = load_case(name)
+        assert case_from_dict(json.loads(json.dumps(case_to_dict(case)))) == case
+    assert main(["run", "--resume", str(tmp_path)]) == 2
+    assert "not a run folder with a checkpoint" in capsys.readouterr().err
+    assert main(["run", "--resume", str(tmp_path), "--set", "end_time=1"]) == 2
+    assert "give no case, --set or --out with it" in capsys.readouterr().err

@@ -1,0 +1,222 @@
+"""`tsph stress`: a matrix of hard runs, each judged automatically (PASS/FAIL, the failing
+quantity, wall time) into renders/stress/<time>/stress.csv.
+
+* a tank at rest for >= 100 000 steps: speed small and not growing, no particle in a wall,
+  bed pressure within 2 % of rho0 g H, total energy not growing;
+* the dam break and run-up case 4 with one setting at a time pushed to its limit: CFL 0.1 and
+  0.4, h/dp 1.0 and 2.0, f64, no density diffusion, coarse and fine dp, friction f = 1;
+* violent runs: the dam break onto a low obstacle, a steep high wave on the 1:3 slope;
+* total energy E = sum m (|v|^2 / 2 + g y + e(rho)) of closed runs, e the Tait EOS's elastic
+  energy per mass: it must not grow (viscosity and diffusion only take energy out).
+"""
+from __future__ import annotations
+
+import csv
+import math
+import time
+from collections import deque
+from dataclasses import dataclass, field
+from datetime import datetime
+from pathlib import Path
+
+import numpy as np
+
+from .case import case_from_dict, load_case
+from .geometry import FLUID
+
+A = 0.146  # dam-break column width [m]
+
+
+def elastic_energy(drho: np.ndarray, rho0: float, b: float, gamma: float) -> np.ndarray:
+    """Per unit mass, e(rho) = integral_{rho0}^{rho} P / rho'^2 drho' for the Tait EOS
+    P = B((rho/rho0)^gamma - 1):  (B/rho0) ((rho/rho0)^(gamma-1) - 1) / (gamma-1) + B (1/rho - 1/rho0)."""
+    r = 1.0 + drho.astype(np.float64) / rho0
+    return (b / rho0) * (r ** (gamma - 1.0) - 1.0) / (gamma - 1.0) + b * (1.0 / (rho0 * r) - 1.0 / rho0)
+
+
+def total_energy(snap: dict, mass: float, rho0: float, b: float, gamma: float, g: float) -> dict:
+    fluid = snap["kind"] == FLUID
+    v = snap["vel"][fluid].astype(np.float64)
+    kinetic = 0.5 * mass * float(np.sum(v * v))
+    potential = mass * g * float(np.sum(snap["pos"][fluid, 1].astype(np.float64)))
+    elastic = mass * float(np.sum(elastic_energy(snap["drho"][fluid], rho0, b, gamma)))
+    return {"kinetic": kinetic, "potential": potential, "elastic": elastic, "total": kinetic + potential + elastic}
+
+
+@dataclass
+class Record:
+    """What a judged run keeps from each output: time, energy, max fluid speed."""
+    t: list = field(default_factory=list)
+    energy: list = field(default_factory=list)
+    vmax: list = field(default_factory=list)
+    recent: deque = field(default_factory=lambda: deque(maxlen=50))  # the last snapshots
+
+    @property
+    def last(self) -> dict:
+        return self.recent[-1]
+
+
+def _watch(sim, rec: Record):
+    s = sim.solver
+
+    def watcher(t, snap):
+        rec.t.append(t)
+        rec.energy.append(total_energy(snap, s.mass, s.rho0, s.b_coef, s.gamma, sim.case.physics.gravity))
+        fluid = snap["kind"] == FLUID
+        rec.vmax.append(float(np.linalg.norm(snap["vel"][fluid], axis=1).max()))
+        rec.recent.append(snap)
+
+    return watcher
+
+
+# ----------------------------------------------------------------------------- judges
+def energy_does_not_grow(rec: Record, sim, tol: float = 0.005) -> str | None:
+    """E(t) - E(0) <= tol * (the energy scale: E(0) above its resting minimum is not known
+    beforehand, so the scale is the potential energy m g H of the water above the bed)."""
+    e = np.array([x["total"] for x in rec.energy])
+    scale = max(abs(rec.energy[0]["potential"]), 1e-12)
+    rise = float(np.max(e - e[0])) / scale
+    return None if rise <= tol else f"total energy grew by {100 * rise:.2f} % of m g y (limit {100 * tol:g} %)"
+
+
+def tank_still(rec: Record, sim) -> str | None:
+    """Speed below 1 % of sqrt(g H) and not growing, no particle inside a wall."""
+    depth, g, dp = sim.case.depth, sim.case.physics.gravity, sim.case.numerics.dp
+    v = np.array(rec.vmax)
+    half = len(v) // 2
+    if v[half:].max() > 0.01 * math.sqrt(g * depth):
+        return f"max speed {v[half:].max():.3g} m/s > 1 % of sqrt(g H)"
+    if v[3 * len(v) // 4:].max() > 1.5 * v[half:3 * len(v) // 4].max() + 1e-6:
+        return "speed still growing in the last quarter"
+    snap = rec.last
+    fluid = snap["kind"] == FLUID
+    pos = snap["pos"][fluid]
+    x1 = max(p[0] for w in sim.case.geometry.walls for p in w.points)
+    if pos[:, 1].min() < 0.25 * dp or pos[:, 0].min() < 0.25 * dp or pos[:, 0].max() > x1 - 0.25 * dp:
+        return "a particle penetrated a wall"
+    return None
+
+
+def tank_bed_pressure(rec: Record, sim) -> str | None:
+    """The interior pressure profile extrapolated to the bed within 2 % of rho0 g h."""
+    depth, g, dp = sim.case.depth, sim.case.physics.gravity, sim.case.numerics.dp
+    pos = rec.last["pos"][rec.last["kind"] == FLUID]
+    # the interior pressure profile extrapolated to the bed, averaged over the last outputs
+    # (one snapshot carries the residual acoustic oscillation of the tank)
+    p_bed = float(np.mean([_bed_pressure(s, sim, depth, dp) for s in rec.recent]))
+    # against the water column as it stands (measured from its top particles)
+    top = pos[:, 1] > pos[:, 1].max() - 0.5 * dp
+    height = float(np.mean(pos[top, 1])) + 0.5 * dp
+    expected = sim.case.physics.rho0 * g * height
+    if abs(p_bed / expected - 1) > 0.02:
+        return (f"bed pressure {p_bed:.1f} Pa is {100 * (p_bed / expected - 1):+.1f} % off rho0 g h "
+                f"(h = {height:.4g} m)")
+    return None
+
+
+def _bed_pressure(snap: dict, sim, depth: float, dp: float) -> float:
+    fluid = snap["kind"] == FLUID
+    pos, p = snap["pos"][fluid], sim.solver.pressure(snap["drho"][fluid])
+    interior = (pos[:, 1] > 3 * dp) & (pos[:, 1] < depth - 3 * dp)
+    return float(np.polyfit(pos[interior, 1], p[interior], 1)[1])
+
+
+def runup_measured(rec: Record, sim) -> str | None:
+    tab = next((p.table() for p in sim.probes if p.spec.kind == "runup"), None)
+    if tab is None or not np.isfinite(tab[:, 1]).any():
+        return "no run-up measured"
+    return None
+
+
+# ----------------------------------------------------------------------------- the matrix
+def tank_case(depth=0.2, width=0.4, dp=0.01, steps=100_000) -> dict:
+    h, c0, cfl = math.sqrt(2.0) * dp, 10.0 * math.sqrt(9.81 * depth), 0.2
+    end = steps * cfl * h / c0 * 1.02  # the acoustic step bounds dt: at least `steps` steps
+    return {"name": "stress_tank", "end_time": end, "numerics": {"dp": dp},
+            "geometry": {"walls": [{"name": "tank", "points": [[0, 2 * depth], [0, 0], [width, 0], [width, 2 * depth]]}],
+                         "water": [{"box": [0, 0, width, depth]}]},
+            "output": {"interval": end / 200}, "render": {"enabled": False}}
+
+
+OBSTACLE = "geometry.walls.3={name='obstacle', points=[[0.292, 0], [0.292, 0.048], [0.316, 0.048], [0.316, 0]]}"
+
+
+def matrix(quick: bool = False) -> list[dict]:
+    """The runs: name, case (bundled name or a dict), overrides, judges."""
+    dam = [f"numerics.dp={A / 40:.10g}"] + (["end_time=0.1"] if quick else [])
+    flume = ["numerics.dp=0.1", f"end_time={1.0 if quick else 16.0}", "output.interval=0.05"]
+    closed = [energy_does_not_grow]
+    runs = [{"name": "tank at rest, 100 000 steps" if not quick else "tank at rest, 8 000 steps",
+             "case": tank_case(steps=8_000 if quick else 100_000), "overrides": [], "judges": [tank_still, tank_bed_pressure, energy_does_not_grow]}]
+    dam_variants = [("default", []), ("cfl 0.1", ["numerics.cfl=0.1"]), ("cfl 0.4", ["numerics.cfl=0.4"]),
+                    ("h/dp 1.0", ["numerics.h_over_dp=1.0"]), ("h/dp 2.0", ["numerics.h_over_dp=2.0"]),
+                    ("f64", ["numerics.precision=f64"]), ("no density diffusion", ["physics.density_diffusion=false"]),
+                    ("coarse dp a/20", [f"numerics.dp={A / 20:.10g}"]), ("fine dp a/60", [f"numerics.dp={A / 60:.10g}"]),
+                    ("friction smoothed f=1", ["friction.method=smoothed", "friction.f=1"]),
+                    ("friction stepped f=1", ["friction.method=stepped", "friction.f=1"]),
+                    ("onto a low obstacle", [OBSTACLE])]
+    flume_variants = [("default", []), ("cfl 0.4", ["numerics.cfl=0.4"]), ("h/dp 2.0", ["numerics.h_over_dp=2.0"]),
+                      ("no density diffusion", ["physics.density_diffusion=false"]),
+                      ("friction smoothed f=1", ["friction.method=smoothed", "friction.f=1"]),
+                      ("steep high wave H=1.5 m", ["wavemaker.wave_height=1.5"])]
+    if quick:
+        dam_variants, flume_variants = dam_variants[:1] + dam_variants[-1:], flume_variants[:1]
+    runs += [{"name": f"dam break, {label}", "case": "dambreak", "overrides": dam + extra, "judges": closed}
+             for label, extra in dam_variants]
+    runs += [{"name": f"run-up case 4, {label}", "case": "runup_case4", "overrides": flume + extra,
+              "judges": [runup_measured]} for label, extra in flume_variants]
+    return runs
+
+
+def judge(run: dict, threads: int | None = None) -> dict:
+    """One run to its end (or its failure) and its verdict; never raises."""
+    from .simulation import Simulation
+
+    row = {"run": run["name"], "settings": " ".join(run["overrides"][-2:]) or "defaults"}
+    start = time.perf_counter()
+    try:
+        overrides = [*run["overrides"], "render.enabled=false"]
+        case = (case_from_dict(run["case"], overrides) if isinstance(run["case"], dict)
+                else load_case(run["case"], overrides))
+        sim = Simulation(case, threads=threads, out_dir=False)
+        rec = Record()
+        sim.watchers.append(_watch(sim, rec))
+        s = sim.run()
+        row.update(particles=s["particles"]["total"], steps=s["steps"], simulated_s=round(s["simulated_time_s"], 4))
+        if s["status"] != "ok":
+            failure = s["error"]
+        else:
+            failure = "; ".join(f for f in (j(rec, sim) for j in run["judges"]) if f) or None
+        e = [x["total"] for x in rec.energy]
+        if len(e) > 1 and rec.energy[0]["potential"]:
+            row["energy_change_pct_of_mgy"] = round(100 * (e[-1] - e[0]) / abs(rec.energy[0]["potential"]), 4)
+    except Exception as err:  # a crash is a failure of the matrix, reported like the others
+        failure = f"{type(err).__name__}: {str(err).splitlines()[0] if str(err) else ''}"
+    row.update(result="FAIL" if failure else "PASS", failure=failure or "",
+               wall_time_s=round(time.perf_counter() - start, 1))
+    return row
+
+
+COLUMNS = ("run", "settings", "result", "failure", "particles", "steps", "simulated_s",
+           "energy_change_pct_of_mgy", "wall_time_s")
+
+
+def run_stress(out_root: Path = Path("renders") / "stress", quick: bool = False, threads: int | None = None,
+               only: str | None = None, log=print) -> tuple[Path, list[dict]]:
+    folder = out_root / datetime.now().strftime("%Y%m%d-%H%M%S")
+    folder.mkdir(parents=True, exist_ok=True)
+    rows = []
+    with open(folder / "stress.csv", "w", newline="") as fh:
+        writer = csv.DictWriter(fh, fieldnames=COLUMNS)
+        writer.writeheader()
+        for run in matrix(quick):
+            if only and only not in run["name"]:
+                continue
+            row = judge(run, threads)
+            rows.append(row)
+            writer.writerow({k: row.get(k, "") for k in COLUMNS})
+            fh.flush()  # a long matrix keeps every verdict so far
+            log(f"{row['result']:4s}  {row['run']:42s} {row['wall_time_s']:7.1f} s  {row['failure']}")
+    passed = sum(r["result"] == "PASS" for r in rows)
+    log(f"tsph stress: {passed} of {len(rows)} passed; table in {folder}/stress.csv")
+    return folder, rows
