@@ -96,6 +96,8 @@ def _parser() -> argparse.ArgumentParser:
     sweep.add_argument("--workers", type=int, default=None, help="parallel runs (default: one per core)")
     sweep.add_argument("--arch", default="cpu", choices=ARCHES)
     sweep.add_argument("--render", action="store_true", help="also write each run's animation (off by default)")
+    sweep.add_argument("--reuse", type=Path, action="append", default=[], metavar="DIR",
+                       help="take runs an earlier sweep folder already made identically instead of rerunning them")
 
     bench = sub.add_parser("bench", help="solver speed: particle-steps/s and stage split")
     bench.add_argument("--particles", type=int, default=21000, help="approximate particle count (default 21000)")
@@ -222,7 +224,7 @@ def _cmd_sweep(args) -> int:
     if args.workers is not None and args.workers < 1:
         raise CaseError(f"--workers {args.workers}: must be >= 1")
     folder = run_sweep(args.cases, args.param, values, tuple(args.overrides), args.workers, args.arch,
-                       render=args.render)
+                       render=args.render, reuse=args.reuse)
     print((folder / "sweep.csv").read_text(), end="")
     print(f"tsph: sweep table in {folder}/sweep.csv (each run's outputs beside it)")
     return 0

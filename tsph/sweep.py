@@ -14,9 +14,9 @@ import os
 from datetime import datetime
 from pathlib import Path
 
-from .case import load_case
+from .case import CaseError, case_to_dict, load_case
 
-COLUMNS = ("case", "param", "value", "status", "particles", "steps", "wall_time_s", "particle_steps_per_s",
+COLUMNS = ("case", "param", "value", "reused", "status", "particles", "steps", "wall_time_s", "particle_steps_per_s",
            "R", "R_over_H", "R_hunt", "R_spm", "error_hunt", "error_spm",
            "front_rms_no_shift", "front_rms_gate_shift", "run_dir", "error")
 
@@ -45,13 +45,45 @@ def _run_one(job: dict) -> dict:
     return row
 
 
+def fingerprint(case) -> str:
+    """What a case computes, as text: its fields without the names, the animation settings,
+    and with each wall's friction written as what it does (a method with f = 0, or f with
+    method none, is no friction).  Equal fingerprints give identical runs."""
+    d = case_to_dict(case)
+    for key in ("name", "description", "render"):
+        d.pop(key, None)
+    d.pop("friction", None)
+    for wall, raw in zip(case.geometry.walls, d["geometry"]["walls"]):
+        method, f = case.wall_friction(wall)
+        raw["friction"] = ["none", 0.0] if method == "none" or f == 0 else [method, f]
+    return json.dumps(d, sort_keys=True)
+
+
+def finished_runs(folders: list[Path]) -> dict[str, dict]:
+    """Fingerprint -> table row of every successful run in earlier sweep folders."""
+    found = {}
+    for folder in folders:
+        try:
+            info = json.loads((Path(folder) / "sweep.json").read_text())
+        except (OSError, ValueError) as err:
+            raise CaseError(f"--reuse {folder}: not a sweep folder ({err})") from None
+        for row in info["runs"]:
+            if row.get("status") == "ok":
+                case = load_case(row["case"], [*info["overrides"], f"{info['param']}={row['value']}"])
+                found[fingerprint(case)] = row
+    return found
+
+
 def run_sweep(cases: list[str], param: str, values: list[str], overrides: tuple[str, ...] = (),
               workers: int | None = None, arch: str = "cpu", out_root: Path = Path("renders") / "sweep",
-              render: bool = False) -> Path:
-    """Run every (case, value); returns the folder holding sweep.csv and each run's outputs."""
+              render: bool = False, reuse: list[Path] = ()) -> Path:
+    """Run every (case, value); returns the folder holding sweep.csv and each run's outputs.
+    A (case, value) that an earlier sweep in `reuse` already ran identically is taken from it."""
+    prints = {}
     for name in cases:  # validate every combination before starting anything
         for value in values:
-            load_case(name, [*overrides, f"{param}={value}"])
+            prints[(name, value)] = fingerprint(load_case(name, [*overrides, f"{param}={value}"]))
+    done = finished_runs(list(reuse))
     cores = os.cpu_count() or 1
     workers = max(1, min(workers or cores, len(cases) * len(values)))
     threads = max(1, cores // workers) if arch == "cpu" else None
@@ -59,9 +91,15 @@ def run_sweep(cases: list[str], param: str, values: list[str], overrides: tuple[
     folder.mkdir(parents=True, exist_ok=True)
     jobs = [{"case": c, "param": param, "value": v, "overrides": [*overrides, f"{param}={v}"], "arch": arch,
              "threads": threads, "render": render, "out_dir": str(folder / f"{Path(c).stem}_{param}={v}")}
-            for c in cases for v in values]
+            for c in cases for v in values if prints[(c, v)] not in done]
     with mp.get_context("spawn").Pool(workers) as pool:
-        rows = pool.map(_run_one, jobs, chunksize=1)
+        fresh = iter(pool.map(_run_one, jobs, chunksize=1)) if jobs else iter(())
+    rows = []
+    for c in cases:
+        for v in values:
+            old = done.get(prints[(c, v)])
+            rows.append({**old, "case": c, "param": param, "value": v, "reused": "yes"} if old else
+                        {**next(fresh), "reused": ""})
     with open(folder / "sweep.csv", "w", newline="") as fh:
         writer = csv.DictWriter(fh, fieldnames=COLUMNS)
         writer.writeheader()
