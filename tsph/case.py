@@ -49,6 +49,8 @@ class Physics:
                                doc="speed of sound [m/s]; overrides coefsound when given")
     gamma: float = _opt(7.0, lo=1.0, hi=10.0, doc="Tait exponent")
     alpha: float = _opt(0.01, lo=0.0, hi=2.0, doc="Monaghan artificial viscosity coefficient")
+    wall_viscosity: bool = _opt(True, doc="artificial viscosity also between fluid and walls (as DualSPHysics); "
+                                          "false: walls drag only through the bed friction model")
     density_diffusion: bool = _opt(True, doc="delta-SPH density diffusion (Fourtakas et al. 2019)")
     delta: float = _opt(0.1, lo=0.0, hi=1.0, doc="density diffusion coefficient")
 

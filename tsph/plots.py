@@ -21,6 +21,14 @@ def _pyplot():
     return plt
 
 
+def _label(ax, xlabel: str, ylabel: str, legend: bool = True) -> None:
+    ax.set_xlabel(xlabel)
+    ax.set_ylabel(ylabel)
+    ax.grid(alpha=0.3)
+    if legend:
+        ax.legend(fontsize=8)
+
+
 def _save(fig, path: Path) -> str:
     fig.tight_layout()
     fig.savefig(path, dpi=120)
@@ -71,13 +79,9 @@ def _front(sim, summary, probes) -> str:
         if isinstance(err, dict) and err.get("no_shift", {}).get("rms_Z") is not None:
             ax.set_title(f"surge front: RMS {err['no_shift']['rms_Z']:.3f} a (no shift), "
                          f"{err['gate_shift']['rms_Z']:.3f} a (shifted)", fontsize=9)
-        ax.set_xlabel("T = t sqrt(2g/a)")
-        ax.set_ylabel("Z = x_front / a")
+        _label(ax, "T = t sqrt(2g/a)", "Z = x_front / a")
     else:
-        ax.set_xlabel("t [s]")
-        ax.set_ylabel("x_front [m]")
-    ax.grid(alpha=0.3)
-    ax.legend(fontsize=8)
+        _label(ax, "t [s]", "x_front [m]")
     return _save(fig, sim.out_dir / "front.png")
 
 
@@ -87,10 +91,7 @@ def _heights(sim, summary, probes) -> str:
     for probe in probes:
         tab = probe.table()
         ax.plot(tab[:, 0], tab[:, 1], label=f"{probe.name} (x = {probe.spec.x:g} m)")
-    ax.set_xlabel("t [s]")
-    ax.set_ylabel("water height [m]")
-    ax.grid(alpha=0.3)
-    ax.legend(fontsize=8)
+    _label(ax, "t [s]", "water height [m]")
     return _save(fig, sim.out_dir / "water_height.png")
 
 
@@ -129,10 +130,7 @@ def _runup(sim, summary, probes) -> str:
             ax.axvline(info["from_t"], color="0.5", ls=":", lw=1)
             if info.get("R") is not None:
                 ax.axhline(info["R"], color="C1", lw=1, label=f"R = {info['R']:.3f} m (mean of {info['waves']} waves)")
-    ax.set_xlabel("t [s]")
-    ax.set_ylabel("run-up above still water [m]")
-    ax.grid(alpha=0.3)
-    ax.legend(fontsize=8)
+    _label(ax, "t [s]", "run-up above still water [m]")
     return _save(fig, sim.out_dir / "runup.png")
 
 
@@ -176,10 +174,7 @@ def plot_sweep(rows: list[dict], param: str, path: Path) -> str | None:
         ax.plot(x, [p[1] for p in pts], "o-", label=f"{case} vs SPM")
         ax.plot(x, [p[2] for p in pts], "s--", ms=3, lw=1, label=f"{case} vs Hunt")
     ax.axhline(0.0, color="k", lw=0.8)
-    ax.set_xlabel(param)
-    ax.set_ylabel("run-up error [%]")
-    ax.grid(alpha=0.3)
-    ax.legend(fontsize=8)
+    _label(ax, param, "run-up error [%]")
     return _save(fig, path)
 
 
@@ -199,10 +194,7 @@ def plot_runup_table(rows: list[dict], path: Path) -> str | None:
         ax.set_xlim(0, top)
         ax.set_ylim(0, top)
         ax.set_aspect("equal")
-        ax.set_xlabel(f"R, {name} [m]")
-        ax.set_ylabel("R, tsph [m]")
-        ax.grid(alpha=0.3)
-        ax.legend(fontsize=8)
+        _label(ax, f"R, {name} [m]", "R, tsph [m]")
     return _save(fig, path)
 
 

@@ -40,6 +40,7 @@ class Solver:
         self.mass = particles.mass
         self.alpha = ph.alpha
         self.use_viscosity = ph.alpha > 0.0
+        self.wall_viscosity = ph.wall_viscosity
         self.use_diffusion = ph.density_diffusion and ph.delta > 0.0
         self.diffusion_coef = 2.0 * ph.delta * self.h * self.c0
         self.gravity = ti.Vector([0.0, -ph.gravity])
@@ -159,6 +160,8 @@ class Solver:
                 if ti.static(self.use_viscosity):
                     mu = eq.monaghan_mu(self.h, v_ij.dot(r_ij), r2, self.eta2)
                     visc = eq.artificial_viscosity(self.alpha, self.c0, mu, 0.5 * (irho_i + self.inv_rho[j]))
+                    if ti.static(not self.wall_viscosity):  # mu still bounds the time step
+                        visc = ti.select(fluid_j, visc, 0.0)
                 acc = eq.momentum(self.mass, pr_i, self.pr[j], visc, f_ij, r_ij)
                 if ti.static(self.use_diffusion):
                     if fluid_j:  # fluid-fluid only (Fourtakas et al. 2019)
