@@ -114,3 +114,14 @@ def test_compare_stacks_the_variants_in_one_animation(tmp_path, monkeypatch, cap
         assert (folder / f"friction.method={value}" / "summary.json").is_file()
     assert (folder / "poster.png").is_file() and (folder / "velocity_profiles.png").is_file()
     assert "comparison in" in capsys.readouterr().out
+
+
+def test_a_failing_encoder_never_stops_or_blocks_the_run(tmp_path, monkeypatch):
+    def no_ffmpeg(*args, **kwargs):
+        raise RuntimeError("no ffmpeg here")
+
+    monkeypatch.setattr(imageio, "get_writer", no_ffmpeg)
+    summary = Simulation(load_case("dambreak", SMALL + ["render.interval=0.001"]), threads=2, out_dir=tmp_path).run()
+    assert summary["status"] == "ok" and summary["render"]["error"] == "MP4 not written: no ffmpeg here"
+    assert not (tmp_path / "animation.mp4").exists() and (tmp_path / "poster.png").is_file()
+    assert (tmp_path / "front.csv").is_file() and (tmp_path / "summary.json").is_file()

@@ -189,6 +189,9 @@ def _print_summary(s: dict, out_dir: Path | None) -> None:
             print(f"tsph: warning: {render['error']}", file=sys.stderr)
     if out_dir:
         print(f"tsph: outputs in {out_dir}/: summary.json, " + ", ".join(s["outputs"]))
+        shown = [name for name in s["outputs"] if name.endswith((".mp4", ".png"))]
+        if shown:
+            print("tsph: look at: " + "  ".join(str(out_dir / name) for name in shown[:4]))
 
 
 def _cmd_bench(args) -> int:

@@ -52,7 +52,7 @@ def run_compare(case_name: str, param: str, values: list[str], overrides: tuple[
             frames.capture(t)
             if progress:
                 print(f"\rtsph compare: t = {t:.3f} / {end:g} s", end="", flush=True)
-            if t >= end - 1e-12:
+            if t >= end - 1e-12 or not running:
                 break
             t = min(frames.next_time, end)
         for sim in running:

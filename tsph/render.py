@@ -241,8 +241,8 @@ class VideoSink:
             self._queue.put(frame)
 
     def _work(self) -> None:
-        import imageio.v2 as imageio
-
+        """Consume the queue until its end marker, whatever fails (the producer must never
+        block on a dead consumer)."""
         writer = None
         while True:
             frame = self._queue.get()
@@ -252,6 +252,8 @@ class VideoSink:
                 continue
             start = time.perf_counter()
             try:
+                import imageio.v2 as imageio
+
                 if writer is None:
                     writer = imageio.get_writer(self.path, fps=self.fps, codec="libx264", pixelformat="yuv420p",
                                                 quality=7, macro_block_size=16, ffmpeg_log_level="error",
@@ -262,7 +264,8 @@ class VideoSink:
                     imageio.imwrite(self.out_dir / "frames" / f"frame_{self.frames:05d}.png", frame)
                 self.frames += 1
             except Exception as err:  # ffmpeg missing, disk full, ...: keep the run going
-                self.error = f"MP4 not written: {str(err).strip().splitlines()[0] if str(err).strip() else type(err).__name__}"
+                text = str(err).strip().splitlines()[0] if str(err).strip() else type(err).__name__
+                self.error = f"MP4 not written: {text}"
             self.encode_s += time.perf_counter() - start
         if writer is not None:
             try:
