@@ -124,7 +124,7 @@ def _accuracy_runs(quick: bool) -> list[tuple[str, str, tuple[str, ...], bool]]:
         return [("dam break a/20", "dambreak", ("numerics.dp=0.0073", *short), False),
                 ("dam break a/20, f64", "dambreak", ("numerics.dp=0.0073", "numerics.precision=f64", *short), False)]
     a = 0.146
-    runs = [(f"dam break a/{k}", "dambreak", (f"numerics.dp={a / k:.10g}",), k == 60) for k in (30, 40, 60, 80)]
+    runs = [(f"dam break a/{k}", "dambreak", (f"numerics.dp={a / k:.10g}",), k == 60) for k in (30, 40, 60)]
     at40 = f"numerics.dp={a / 40:.10g}"
     runs += [("dam break a/40, h/dp 1.2", "dambreak", (at40, "numerics.h_over_dp=1.2"), False),
              ("dam break a/40, h/dp 1.7", "dambreak", (at40, "numerics.h_over_dp=1.7"), False),
