@@ -32,7 +32,8 @@ def _run_one(job: dict) -> dict:
                          render=job["render"])
         s = sim.run()
     except Exception as err:  # a bad value must not take the other runs down
-        return {**row, "status": "error", "error": str(err).splitlines()[0] if str(err) else type(err).__name__}
+        lines = [ln for ln in str(err).splitlines() if ln.strip()]
+        return {**row, "status": "error", "error": f"{type(err).__name__}: {lines[-1] if lines else ''}"}
     row.update(status=s["status"], particles=s["particles"]["total"], steps=s["steps"],
                wall_time_s=round(s["wall_time_s"], 2), particle_steps_per_s=s["particle_steps_per_s"],
                run_dir=str(sim.out_dir), error=s["error"] or "")
@@ -92,7 +93,10 @@ def run_sweep(cases: list[str], param: str, values: list[str], overrides: tuple[
     jobs = [{"case": c, "param": param, "value": v, "overrides": [*overrides, f"{param}={v}"], "arch": arch,
              "threads": threads, "render": render, "out_dir": str(folder / f"{Path(c).stem}_{param}={v}")}
             for c in cases for v in values if prints[(c, v)] not in done]
-    with mp.get_context("spawn").Pool(workers) as pool:
+    # one fresh process per run: its own Taichi runtime, and the code as it is when the run
+    # starts (Taichi compiles kernels from the source files, so a worker kept from an earlier
+    # run would compile an edited file against the code it loaded before)
+    with mp.get_context("spawn").Pool(workers, maxtasksperchild=1) as pool:
         fresh = iter(pool.map(_run_one, jobs, chunksize=1)) if jobs else iter(())
     rows = []
     for c in cases:
