@@ -158,7 +158,8 @@ def matrix(quick: bool = False) -> list[dict]:
     flume_variants = [("default", []), ("cfl 0.4", ["numerics.cfl=0.4"]), ("h/dp 2.0", ["numerics.h_over_dp=2.0"]),
                       ("no density diffusion", ["physics.density_diffusion=false"]),
                       ("friction smoothed f=1", ["friction.method=smoothed", "friction.f=1"]),
-                      ("steep high wave H=1.5 m", ["wavemaker.wave_height=1.5"])]
+                      ("steep high wave H=1.5 m", ["geometry.walls.0.points=[[-2.6, 0], [6, 0]]",  # room for its stroke
+                                                   "wavemaker.wave_height=1.5"])]
     if quick:
         dam_variants, flume_variants = dam_variants[:1] + dam_variants[-1:], flume_variants[:1]
     runs += [{"name": f"dam break, {label}", "case": "dambreak", "overrides": dam + extra, "judges": closed}
@@ -182,6 +183,8 @@ def judge(run: dict, threads: int | None = None) -> dict:
         rec = Record()
         sim.watchers.append(_watch(sim, rec))
         s = sim.run()
+        if s["status"] == "interrupted":  # Ctrl-C / SIGTERM stop the matrix, not just this run
+            raise KeyboardInterrupt
         row.update(particles=s["particles"]["total"], steps=s["steps"], simulated_s=round(s["simulated_time_s"], 4))
         if s["status"] != "ok":
             failure = s["error"]
@@ -190,6 +193,8 @@ def judge(run: dict, threads: int | None = None) -> dict:
         e = [x["total"] for x in rec.energy]
         if len(e) > 1 and rec.energy[0]["potential"]:
             row["energy_change_pct_of_mgy"] = round(100 * (e[-1] - e[0]) / abs(rec.energy[0]["potential"]), 4)
+    except KeyboardInterrupt:
+        raise
     except Exception as err:  # a crash is a failure of the matrix, reported like the others
         failure = f"{type(err).__name__}: {str(err).splitlines()[0] if str(err) else ''}"
     row.update(result="FAIL" if failure else "PASS", failure=failure or "",
