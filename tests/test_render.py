@@ -125,3 +125,11 @@ def test_a_failing_encoder_never_stops_or_blocks_the_run(tmp_path, monkeypatch):
     assert summary["status"] == "ok" and summary["render"]["error"] == "MP4 not written: no ffmpeg here"
     assert not (tmp_path / "animation.mp4").exists() and (tmp_path / "poster.png").is_file()
     assert (tmp_path / "front.csv").is_file() and (tmp_path / "summary.json").is_file()
+
+
+def test_window_without_a_display_is_one_line(tmp_path, monkeypatch, capsys):
+    monkeypatch.delenv("DISPLAY", raising=False)
+    monkeypatch.delenv("WAYLAND_DISPLAY", raising=False)
+    assert main(["run", "--window", "--quiet", "--out", str(tmp_path / "run")] + [f"--set={s}" for s in SMALL]) == 2
+    err = capsys.readouterr().err.strip()
+    assert err.startswith("tsph: error: --window: no display here") and "\n" not in err

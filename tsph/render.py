@@ -315,8 +315,8 @@ class FrameRenderer:
     the panels are every view of every source, stacked; one colour scale and one legend."""
 
     def __init__(self, case, sources: list[tuple], out_dir: Path, views: list,
-                 width: int | None = None, height: int | None = None, interval: float | None = None, png_frames: bool | None = None,
-                 window: bool = False, title: str | None = None, video: str = "animation.mp4"):
+                 width: int | None = None, height: int | None = None, interval: float | None = None,
+                 png_frames: bool | None = None, window: bool = False, title: str | None = None, video: str = "animation.mp4"):
         rc = case.render
         self.case = case
         self.speed_max = rc.speed_max if rc.speed_max > 0 else default_speed_max(case)
@@ -328,16 +328,16 @@ class FrameRenderer:
         self.sources = sources
         self.rasters = [Raster(v, k, case.numerics.dp, self.speed_max, self.lut) for v, k in zip(views, scales)]
         self.title = title or case.name
-        self.sink = VideoSink(out_dir, rc.fps, rc.png_frames if png_frames is None else png_frames, video)
         self.next_time, self.last_t = 0.0, -math.inf
         self.capture_s = 0.0
         self.window = None
         per_row = len(sources) if self.side_by_side else 1
         self.frame_width = max(max(r.width for r in self.rasters) * per_row, 320)
-        if window:
+        if window:  # before the encoder thread starts: a missing display is bad input
             size = self._compose([np.zeros((r.height, r.width, 3), np.uint8) for r in self.rasters for _ in sources],
                                  0.0).shape
             self.window = LiveWindow(size[1], size[0], self.title)
+        self.sink = VideoSink(out_dir, rc.fps, rc.png_frames if png_frames is None else png_frames, video)
 
     def due(self, t: float) -> bool:
         return t >= self.next_time - 1e-12
