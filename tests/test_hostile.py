@@ -5,7 +5,7 @@ import math
 import typing
 
 import pytest
-from hypothesis import HealthCheck, given, settings
+from hypothesis import HealthCheck, example, given, settings
 from hypothesis import strategies as st
 
 from conftest import tank_case
@@ -127,8 +127,11 @@ def _load_and_build(raw: dict) -> None:
         assert str(err) and "\n" not in str(err)
 
 
-@settings(max_examples=300, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@settings(max_examples=300, deadline=None, derandomize=True,  # CI: the same examples each run
+          suppress_health_check=[HealthCheck.too_slow])
 @given(st.lists(st.tuples(st.sampled_from(PATHS), VALUES), min_size=1, max_size=3))
+@example([("physics.gravity", 0)])  # found by this test: the dispersion relation divided by g = 0
+@example([("physics.gravity", 1e-300)])
 def test_fuzzed_case_fields_never_crash_the_loader(mutations):
     raw = tank_case(dp=0.02, end_time=0.1)
     raw["wavemaker"] = {"kind": "regular", "x0": 0.05, "height": 0.3, "wave_height": 0.02, "period": 1.0}
@@ -139,7 +142,7 @@ def test_fuzzed_case_fields_never_crash_the_loader(mutations):
     _load_and_build(raw)
 
 
-@settings(max_examples=200, deadline=None)
+@settings(max_examples=200, deadline=None, derandomize=True)
 @given(st.text(max_size=200))
 def test_fuzzed_toml_text_never_crashes_the_loader(tmp_path_factory, text):
     path = tmp_path_factory.mktemp("fuzz") / "case.toml"

@@ -42,7 +42,7 @@ Point = tuple[float, float]
 @dataclass(frozen=True)
 class Physics:
     rho0: float = _opt(1000.0, lo=1.0, hi=1e5, doc="reference density [kg/m^3]")
-    gravity: float = _opt(9.81, lo=0.0, hi=100.0, doc="gravitational acceleration [m/s^2], acts along -y")
+    gravity: float = _opt(9.81, lo=0.0, lo_open=True, hi=100.0, doc="gravitational acceleration [m/s^2], acts along -y")
     coefsound: float = _opt(10.0, lo=1.0, hi=200.0,
                             doc="c0 = coefsound * sqrt(g * depth), depth = deepest water (PAPER 1)")
     c0: Optional[float] = _opt(None, lo=0.0, lo_open=True, hi=1e4,

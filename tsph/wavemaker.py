@@ -147,6 +147,16 @@ def make_motion(spec, depth: float, g: float, end_time: float) -> PistonMotion |
     """The motion a case's [wavemaker] section asks for (None when there is no wave maker)."""
     from .case import CaseError
 
+    try:
+        return _make_motion(spec, depth, g, end_time)
+    except (ZeroDivisionError, OverflowError, FloatingPointError) as err:  # extreme but in-range values
+        raise CaseError(f"wavemaker: no {spec.kind} wave for H = {spec.wave_height:g} m, T = {spec.period:g} s, "
+                        f"d = {depth:g} m, g = {g:g} m/s^2 ({err})") from None
+
+
+def _make_motion(spec, depth: float, g: float, end_time: float) -> PistonMotion | None:
+    from .case import CaseError
+
     if spec.kind == "none":
         return None
     if spec.kind == "regular":
