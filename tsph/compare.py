@@ -29,13 +29,14 @@ def run_compare(case_name: str, param: str, values: list[str], overrides: tuple[
     cases = [load_case(case_name, [*overrides, f"{param}={v}"]) for v in values]
     if len({c.numerics.precision for c in cases}) > 1:
         raise CaseError(f"--param {param}: variants must share numerics.precision (one Taichi runtime runs them all)")
-    views = [scene_view(cases[0], _particles(cases[0]))]
+    zooms = []
     if zoom is not None or cases[0].render.zoom is not None:
-        views.append(check_view("--zoom" if zoom is not None else "render.zoom", zoom or cases[0].render.zoom))
+        zooms.append(check_view("--zoom" if zoom is not None else "render.zoom", zoom or cases[0].render.zoom))
     init_taichi(arch, threads, cases[0].numerics.precision, allow_fallback)
     folder = out_root / cases[0].name / ("compare-" + datetime.now().strftime("%Y%m%d-%H%M%S"))
     folder.mkdir(parents=True, exist_ok=True)
     sims = [Simulation(c, arch=None, out_dir=folder / f"{param}={v}", render=False) for c, v in zip(cases, values)]
+    views = [scene_view(cases[0], sims[0].particles), *zooms]
     frames = FrameRenderer(cases[0], [(s.solver, f"{param} = {v}") for s, v in zip(sims, values)], folder, views,
                            title=f"{cases[0].name}: {param}", video="comparison.mp4", **(render or {}))
     end = max(c.end_time for c in cases)
@@ -81,11 +82,3 @@ def run_compare(case_name: str, param: str, values: list[str], overrides: tuple[
                      for sim, v, s in zip(sims, values, summaries)]}, indent=2) + "\n")
     return folder, summaries
 
-
-def _particles(case):
-    """The initial particles, for the default view (before Taichi is initialised)."""
-    from .geometry import build_particles
-    from .wavemaker import make_motion
-
-    motion = make_motion(case.wavemaker, case.paddle_depth, case.physics.gravity, case.end_time)
-    return build_particles(case, motion.max_excursion if motion else 0.0)
