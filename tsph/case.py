@@ -149,6 +149,8 @@ class Probe:
 @dataclass(frozen=True)
 class Output:
     interval: float = _opt(0.01, lo=0.0, lo_open=True, hi=1e4, doc="probe/guard interval [s]")
+    snapshot_interval: float = _opt(0.0, lo=0.0, hi=1e4, doc="save the particles every this many simulated "
+                                    "seconds (snapshots/, for tsph reanalyse); 0: never")
     probes: tuple[Probe, ...] = _opt(factory=tuple)
 
 
@@ -402,6 +404,9 @@ def case_from_dict(raw: dict, overrides: list[str] | tuple[str, ...] = (), defau
     case = build(Case, raw)
     if case.output.interval > case.end_time:
         raise CaseError(f"output.interval = {case.output.interval:g}: must be <= end_time ({case.end_time:g})")
+    if 0 < case.output.snapshot_interval < case.output.interval - 1e-12:
+        raise CaseError(f"output.snapshot_interval = {case.output.snapshot_interval:g}: must be 0 or >= "
+                        f"output.interval ({case.output.interval:g}); snapshots are taken at outputs")
     wm = case.wavemaker
     if wm.kind == "csv" and not Path(wm.csv).is_file():
         raise CaseError(f"wavemaker.csv = {wm.csv!r}: no such file")

@@ -82,6 +82,12 @@ def _parser() -> argparse.ArgumentParser:
 
     sub.add_parser("cases", help="list the bundled cases")
 
+    re = sub.add_parser("reanalyse", help="measure a finished run's probes again on its saved snapshots")
+    re.add_argument("run_dir", type=Path, help="a run folder with snapshots/ (output.snapshot_interval > 0)")
+    re.add_argument("--set", dest="overrides", action="append", default=[], metavar="KEY=VALUE",
+                    help="change a probe setting first, e.g. --set output.probes.2.layer=1.5 (repeatable)")
+    re.add_argument("--out", type=Path, default=None, help="output folder (default RUN_DIR/reanalysis/)")
+
     stress = sub.add_parser("stress", help="the stability matrix: hard runs judged PASS/FAIL -> renders/stress/")
     stress.add_argument("--quick", action="store_true", help="a short subset (seconds, as the test suite runs)")
     stress.add_argument("--only", default=None, metavar="TEXT", help="only the runs whose name contains TEXT")
@@ -163,6 +169,23 @@ def _print_summary(s: dict, out_dir: Path | None) -> None:
     print(f"tsph: {s['status']}: {s['steps']:,} steps to t = {s['simulated_time_s']:.4g} s in {s['wall_time_s']:.1f} s "
           f"({rate / 1e6:.2f} M particle-steps/s)")
     print("tsph: stages: " + ", ".join(f"{k} {v:.2f} s ({100 * v / total:.0f} %)" for k, v in st.items()))
+    _print_validation(s)
+    render = s.get("render")
+    if render:
+        print(f"tsph: animation: {render['frames']} frames {render['size'][0]}x{render['size'][1]} at {render['fps']} fps, "
+              f"one per {render['interval_s']:.4g} s, colour scale 0-{render['speed_max_m_s']:.3g} m/s; "
+              f"drawing {render['capture_s']:.1f} s on the run's thread, encoding {render['encode_s']:.1f} s beside it"
+              if render["size"] else "tsph: animation: no frame drawn")
+        if render["error"]:
+            print(f"tsph: warning: {render['error']}", file=sys.stderr)
+    if out_dir:
+        print(f"tsph: outputs in {out_dir}/: summary.json, " + ", ".join(s["outputs"]))
+        shown = [name for name in s["outputs"] if name.endswith((".mp4", ".png"))]
+        if shown:
+            print("tsph: look at: " + "  ".join(str(out_dir / name) for name in shown[:4]))
+
+
+def _print_validation(s: dict) -> None:
     fe = s.get("validation", {}).get("front_error")
     if isinstance(fe, dict):
         parts = [f"{label.replace('_', ' ')} {fe[label]['rms_Z']:.3f}" for label in ("no_shift", "gate_shift")
@@ -179,19 +202,6 @@ def _print_summary(s: dict, out_dir: Path | None) -> None:
             continue
         print(f"tsph: run-up {name}: R = {r['R']:.3f} m (R/H = {r['R_over_H']:.2f}, {r['waves']} waves); "
               f"Hunt {r['R_hunt']:.3f} m ({100 * r['error_hunt']:+.0f} %), SPM {r['R_spm']:.3f} m ({100 * r['error_spm']:+.0f} %)")
-    render = s.get("render")
-    if render:
-        print(f"tsph: animation: {render['frames']} frames {render['size'][0]}x{render['size'][1]} at {render['fps']} fps, "
-              f"one per {render['interval_s']:.4g} s, colour scale 0-{render['speed_max_m_s']:.3g} m/s; "
-              f"drawing {render['capture_s']:.1f} s on the run's thread, encoding {render['encode_s']:.1f} s beside it"
-              if render["size"] else "tsph: animation: no frame drawn")
-        if render["error"]:
-            print(f"tsph: warning: {render['error']}", file=sys.stderr)
-    if out_dir:
-        print(f"tsph: outputs in {out_dir}/: summary.json, " + ", ".join(s["outputs"]))
-        shown = [name for name in s["outputs"] if name.endswith((".mp4", ".png"))]
-        if shown:
-            print("tsph: look at: " + "  ".join(str(out_dir / name) for name in shown[:4]))
 
 
 def _cmd_bench(args) -> int:
@@ -233,6 +243,17 @@ def _cmd_sweep(args) -> int:
     return 0
 
 
+def _cmd_reanalyse(args) -> int:
+    from .snapshots import reanalyse
+
+    summary = reanalyse(args.run_dir, tuple(args.overrides), args.out)
+    print(f"tsph: {summary['snapshots']} snapshots of {args.run_dir} measured again")
+    _print_validation(summary)
+    out = args.out or args.run_dir / "reanalysis"
+    print(f"tsph: outputs in {out}/: summary.json, " + ", ".join(summary["outputs"]))
+    return 0
+
+
 def _cmd_compare(args) -> int:
     from .compare import run_compare
 
@@ -268,6 +289,8 @@ def main(argv: list[str] | None = None) -> int:
             return _cmd_sweep(args)
         if args.command == "compare":
             return _cmd_compare(args)
+        if args.command == "reanalyse":
+            return _cmd_reanalyse(args)
         if args.command == "stress":
             from .stress import run_stress
 

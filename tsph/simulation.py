@@ -21,9 +21,9 @@ from .arch import cpu_threads, current_arch, init_taichi
 from .case import Case, CaseError, case_from_dict, case_to_dict
 from .geometry import build_particles
 from .guard import BlowUp, check_state
-from .probes import make_probes, wave_height
-from .runup import runup_summary, slope_travel_time, travel_time
-from .validation import martin_moyce_front_error
+from .probes import make_probes
+from .snapshots import SnapshotWriter
+from .validation import validate
 from .wavemaker import make_motion
 
 RENDERS = Path("renders")
@@ -94,10 +94,13 @@ class Simulation:
         self._next_checkpoint = checkpoint_every or math.inf
         self._stop_signal: str | None = None
         self.watchers: list = []  # more observers: f(t, snapshot) at every output
+        self.snapshots = None
         if _checkpoint is not None:
             self._restore(_checkpoint)
         elif self.out_dir:
             (self.out_dir / "case.json").write_text(json.dumps(case_to_dict(case), indent=2) + "\n")
+        if self.out_dir and case.output.snapshot_interval > 0:
+            self.snapshots = SnapshotWriter(self.out_dir, case.output.snapshot_interval, self.t)
         self.renderer = None
         if render and self.out_dir and case.render.enabled:
             from .render import FrameRenderer, scene_view
@@ -173,6 +176,8 @@ class Simulation:
             probe.record(self.t, snap)
         for watch in self.watchers:
             watch(self.t, snap)
+        if self.snapshots:
+            self.snapshots(self.t, snap, self.solver.steps)
         self._last_good = {**snap, "t": self.t, "step": self.solver.steps}
         return snap
 
@@ -269,46 +274,7 @@ class Simulation:
 
     # ---------------------------------------------------------------- outputs
     def validation(self) -> dict:
-        out = self._runup_validation()
-        v = self.case.validation
-        if v.reference != "martin_moyce_1952":
-            return out
-        front = next((p for p in self.probes if p.spec.kind == "surge_front"), None)
-        if front is None or len(front.rows) < 2:
-            return {"front_error": "no surge_front probe data"}
-        tab = front.table()
-        x_max = max(pt[0] for w in self.case.geometry.walls for pt in w.points)
-        return {**out, "front_error": martin_moyce_front_error(
-            tab[:, 0], tab[:, 1], v.column_width, self.case.physics.gravity, x_max, v.gate_shift)}
-
-    def _runup_validation(self) -> dict:
-        """Run-up against Hunt and SPM for regular waves, and the gauges' measured wave heights.
-        Each record is analysed from when fully developed waves can be there: the ramp-in, the
-        travel from the paddle (group velocity over the flat bed, then integral dx / sqrt(g h)
-        = 2 L_slope / sqrt(g d) up a plane slope to the shoreline); a gauge waits one more
-        period, for the first full wave to pass it whole."""
-        wm, out = self.case.wavemaker, {}
-        if wm.kind != "regular":
-            return out
-        g, depth = self.case.physics.gravity, self.case.paddle_depth
-        t_ramp = wm.ramp_periods * wm.period
-        for probe in self.probes:
-            tab = probe.table()
-            if probe.spec.kind == "wave_gauge" and len(tab):
-                t_from = t_ramp + travel_time(wm.x0, probe.spec.x, wm.period, depth, g) + wm.period
-                out.setdefault("wave_height", {})[probe.name] = {
-                    "H_measured": wave_height(tab[:, 0], tab[:, 1], t_from), "H_target": wm.wave_height,
-                    "from_t": t_from}
-            if probe.spec.kind == "runup" and len(tab):
-                (x0, y0), (x1, y1) = probe.points[0], probe.points[-1]
-                slope = (y1 - y0) / (x1 - x0)
-                x_shore = x0 + (probe.still_level - y0) / slope
-                t_from = (t_ramp + travel_time(wm.x0, x0, wm.period, depth, g)
-                          + slope_travel_time(x0, x_shore, depth, g))
-                out.setdefault("runup", {})[probe.name] = {
-                    **runup_summary(tab[:, 0], tab[:, 1], wm.wave_height, wm.period, depth, slope, t_from, g),
-                    "from_t": t_from}
-        return out
+        return validate(self.case, self.probes)
 
     def summary(self) -> dict:
         s, p = self.solver, self.particles

@@ -6,6 +6,9 @@ from importlib import resources
 
 import numpy as np
 
+from .probes import wave_height
+from .runup import runup_summary, slope_travel_time, travel_time
+
 
 def load_reference(name: str) -> np.ndarray:
     """A reference table from tsph/data/<name>.csv ('#' lines are its citation)."""
@@ -34,4 +37,50 @@ def martin_moyce_front_error(t: np.ndarray, x_front: np.ndarray, a: float, g: fl
         dz = np.interp(T_ref[use], T_sim, Z_sim) - Z_ref[use]
         out[label] = {"rms_Z": float(np.sqrt(np.mean(dz**2))), "max_abs_Z": float(np.max(np.abs(dz))),
                       "points": int(use.sum()), "shift_T": shift}
+    return out
+
+
+def validate(case, probes) -> dict:
+    """What a run's probe records say against the references its case names: the surge front
+    against Martin & Moyce, run-up against Hunt and SPM, the gauges' wave heights."""
+    out = _runup_validation(case, probes)
+    v = case.validation
+    if v.reference != "martin_moyce_1952":
+        return out
+    front = next((p for p in probes if p.spec.kind == "surge_front"), None)
+    if front is None or len(front.rows) < 2:
+        return {"front_error": "no surge_front probe data"}
+    tab = front.table()
+    x_max = max(pt[0] for w in case.geometry.walls for pt in w.points)
+    return {**out, "front_error": martin_moyce_front_error(
+        tab[:, 0], tab[:, 1], v.column_width, case.physics.gravity, x_max, v.gate_shift)}
+
+
+def _runup_validation(case, probes) -> dict:
+    """Run-up against Hunt and SPM for regular waves, and the gauges' measured wave heights.
+    Each record is analysed from when fully developed waves can be there: the ramp-in, the
+    travel from the paddle (group velocity over the flat bed, then integral dx / sqrt(g h)
+    = 2 L_slope / sqrt(g d) up a plane slope to the shoreline); a gauge waits one more
+    period, for the first full wave to pass it whole."""
+    wm, out = case.wavemaker, {}
+    if wm.kind != "regular":
+        return out
+    g, depth = case.physics.gravity, case.paddle_depth
+    t_ramp = wm.ramp_periods * wm.period
+    for probe in probes:
+        tab = probe.table()
+        if probe.spec.kind == "wave_gauge" and len(tab):
+            t_from = t_ramp + travel_time(wm.x0, probe.spec.x, wm.period, depth, g) + wm.period
+            out.setdefault("wave_height", {})[probe.name] = {
+                "H_measured": wave_height(tab[:, 0], tab[:, 1], t_from), "H_target": wm.wave_height,
+                "from_t": t_from}
+        if probe.spec.kind == "runup" and len(tab):
+            (x0, y0), (x1, y1) = probe.points[0], probe.points[-1]
+            slope = (y1 - y0) / (x1 - x0)
+            x_shore = x0 + (probe.still_level - y0) / slope
+            t_from = (t_ramp + travel_time(wm.x0, x0, wm.period, depth, g)
+                      + slope_travel_time(x0, x_shore, depth, g))
+            out.setdefault("runup", {})[probe.name] = {
+                **runup_summary(tab[:, 0], tab[:, 1], wm.wave_height, wm.period, depth, slope, t_from, g),
+                "from_t": t_from}
     return out

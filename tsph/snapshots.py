@@ -1,0 +1,83 @@
+"""Particle snapshots of a run, and re-running its probes on them afterwards.
+
+With `output.snapshot_interval = S` a run saves the particle state every S simulated seconds
+as `snapshots/snap_<step>.npz` (time, step, positions, velocities, density deviation, kind;
+f32, compressed).  `tsph reanalyse DIR` then measures the case's probes again on those files,
+as they are now defined (a new gauge, other probe settings with `--set`), without recomputing
+the run: `DIR/reanalysis/` gets the probe CSVs and a summary.json with the validation.
+"""
+from __future__ import annotations
+
+import json
+import math
+from pathlib import Path
+
+import numpy as np
+
+from .case import CaseError, case_from_dict
+
+FOLDER = "snapshots"
+
+
+class SnapshotWriter:
+    """An observer f(t, snapshot) that saves every `interval` simulated seconds."""
+
+    def __init__(self, out_dir: Path, interval: float, t_start: float = 0.0):
+        self.folder = Path(out_dir) / FOLDER
+        self.folder.mkdir(exist_ok=True)
+        self.interval = interval
+        # on the fixed schedule 0, S, 2S, ... (a resumed run continues it)
+        self.next_time = math.ceil(t_start / interval - 1e-9) * interval
+        self.count = 0
+
+    def __call__(self, t: float, snap: dict, step: int = 0) -> None:
+        if t < self.next_time - 1e-12:
+            return
+        np.savez_compressed(self.folder / f"snap_{step:09d}.npz", t=np.float64(t), step=np.int64(step),
+                            pos=snap["pos"].astype(np.float32), vel=snap["vel"].astype(np.float32),
+                            drho=snap["drho"].astype(np.float32), kind=snap["kind"].astype(np.int8))
+        self.count += 1
+        while self.next_time <= t + 1e-12:
+            self.next_time += self.interval
+
+
+def snapshot_files(folder: Path) -> list[Path]:
+    return sorted((Path(folder) / FOLDER).glob("snap_*.npz"))
+
+
+def load_snapshot(path: Path) -> tuple[float, dict]:
+    with np.load(path) as data:
+        snap = {k: data[k] for k in ("pos", "vel", "drho", "kind")}
+        snap["pos"], snap["vel"] = snap["pos"].astype(np.float64), snap["vel"].astype(np.float64)
+        return float(data["t"]), snap
+
+
+def reanalyse(folder: Path, overrides: list[str] = (), out_dir: Path | None = None) -> dict:
+    """Run the probes of the run in `folder` (its case.json, with `overrides` applied) over its
+    snapshots; returns the summary written to `out_dir` (default folder/reanalysis)."""
+    from .probes import make_probes
+    from .validation import validate
+
+    folder = Path(folder)
+    try:
+        raw = json.loads((folder / "case.json").read_text())
+    except (OSError, ValueError) as err:
+        raise CaseError(f"reanalyse {folder}: not a run folder (no readable case.json: {err})") from None
+    case = case_from_dict(raw, overrides)
+    files = snapshot_files(folder)
+    if not files:
+        raise CaseError(f"reanalyse {folder}: no snapshots (run with output.snapshot_interval > 0)")
+    out_dir = Path(out_dir) if out_dir else folder / "reanalysis"
+    out_dir.mkdir(parents=True, exist_ok=True)
+    probes = make_probes(case, out_dir)
+    for path in files:
+        t, snap = load_snapshot(path)
+        for probe in probes:
+            probe.record(t, snap)
+    for probe in probes:
+        probe.close()
+    summary = {"case": case.name, "run": str(folder), "snapshots": len(files),
+               "overrides": list(overrides), "validation": validate(case, probes),
+               "outputs": [p.path.name for p in probes if p.path]}
+    (out_dir / "summary.json").write_text(json.dumps(summary, indent=2) + "\n")
+    return summary
