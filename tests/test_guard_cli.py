@@ -7,6 +7,7 @@ import numpy as np
 import pytest
 
 from tsph.cli import main
+from tsph.geometry import EXCLUDED, FLUID
 from tsph.guard import BlowUp, check_state
 from tsph.simulation import Simulation
 from tsph import load_case
@@ -31,9 +32,39 @@ def test_check_state_names_what_and_where():
     with pytest.raises(BlowUp, match=r"density rho/rho0 = 1.1500 outside 1 \+/- 0.1 for fluid particle 1"):
         check_state(s, 1000.0, 0.1, (0, 0), (1, 1))
     s = snap()
-    s["pos"][3] = (2.0, 0.5)
-    with pytest.raises(BlowUp, match=r"1 particles left the domain, first: fluid particle 3 at \(2, 0.5\)"):
+    s["pos"][3] = (2.0, 0.5)  # outside, but the solver did not take it out
+    with pytest.raises(BlowUp, match=r"1 particles outside the domain, first: fluid particle 3 at \(2, 0.5\)"):
         check_state(s, 1000.0, 0.1, (0, 0), (1, 1))
+    s["kind"][3] = EXCLUDED  # taken out: counted, and fatal only beyond the allowed fraction
+    s["drho"][3] = 900.0  # an excluded particle's density is no longer checked
+    assert check_state(s, 1000.0, 0.1, (0, 0), (1, 1), max_excluded=0.25) == 1
+    with pytest.raises(BlowUp, match=r"1 fluid particles \(25 %\) left the domain, more than "
+                                     r"numerics.max_excluded = 0.2 allows; first: excluded fluid particle 3"):
+        check_state(s, 1000.0, 0.1, (0, 0), (1, 1), max_excluded=0.2)
+
+
+def test_particles_leaving_the_domain_are_taken_out_and_counted(tmp_path):
+    """A dam break whose domain ends inside the tank: the surge runs out of the right side.  The
+    particles that leave are excluded (out of the grid, at rest), counted with when and where,
+    and the run goes on; the rest of the water is untouched by them."""
+    over = SMALL[:1] + ["end_time=0.3", "output.interval=0.01", "domain.max=[0.35, 0.6]", "domain.min=[-0.02, -0.02]",
+                        "numerics.max_excluded=0.5"]
+    sim = Simulation(load_case("dambreak", over), threads=2, out_dir=tmp_path / "run", render=False)
+    summary = sim.run()
+    assert summary["status"] == "ok", summary["error"]
+    out = summary["excluded"]
+    assert out["count"] > 10 and out["first"][0]["x"] > 0.35 and 0.15 < out["first"][0]["t"] < 0.3
+    snap = sim.solver.snapshot()
+    gone = snap["kind"] == EXCLUDED
+    assert gone.sum() == out["count"] and np.all(snap["vel"][gone] == 0.0)
+    inside = snap["kind"] == FLUID
+    assert np.all(snap["pos"][inside, 0] <= 0.35)
+    # the grid keeps them after every cell: no cell's range reaches them
+    start = sim.solver.grid.cell_start.to_numpy()
+    assert start[sim.solver.grid.ncells] == sim.solver.n - out["count"]
+    # too many leaving stops the run, naming the limit
+    sim = Simulation(load_case("dambreak", over[:-1] + ["numerics.max_excluded=0.001"]), threads=2, out_dir=False)
+    assert sim.run()["status"] == "failed" and "numerics.max_excluded = 0.001 allows" in sim.error
 
 
 def test_blow_up_stops_cleanly_and_keeps_outputs(tmp_path):

@@ -64,8 +64,12 @@ class Numerics:
     integrator: str = _opt("verlet", choices=("verlet", "symplectic"))
     verlet_euler_every: int = _opt(40, lo=1, hi=10000, doc="Verlet: one Euler step every N steps")
     precision: str = _opt("f32", choices=("f32", "f64"))
-    density_band: float = _opt(0.2, lo=0.0, lo_open=True, hi=10.0,
-                               doc="blow-up guard: fail when |rho/rho0 - 1| exceeds this")
+    density_band: float = _opt(0.3, lo=0.0, lo_open=True, hi=10.0,
+                               doc="blow-up guard: fail when |rho/rho0 - 1| exceeds this (0.3: "
+                                   "DualSPHysics' valid range 700-1300 kg/m^3)")
+    max_excluded: float = _opt(0.01, lo=0.0, hi=1.0,
+                               doc="fraction of the fluid particles that may leave the domain (they are "
+                                   "taken out and counted); more stops the run (DualSPHysics PartsOutMax)")
 
 
 FRICTION_METHODS = ("none", "stepped", "smoothed")

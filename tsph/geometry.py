@@ -22,13 +22,14 @@ import numpy as np
 from .case import Case, CaseError
 
 FLUID, WALL, PISTON = 0, 1, 2
+EXCLUDED = 3  # a fluid particle that left the domain: out of the grid and the physics, counted
 BYTES_PER_PARTICLE = 400  # device fields (~200 B at f32, twice at f64) + host copies; generous
 
 
 @dataclass
 class Particles:
     pos: np.ndarray  # (n, 2) float64
-    kind: np.ndarray  # (n,) int32: FLUID or WALL
+    kind: np.ndarray  # (n,) int32: FLUID, WALL or PISTON
     drho: np.ndarray  # (n,) float64: rho - rho0
     mass: float
     domain_lo: tuple[float, float]

@@ -22,7 +22,7 @@ import numpy as np
 import taichi as ti
 
 from .case import CaseError
-from .geometry import FLUID, PISTON
+from .geometry import EXCLUDED, FLUID, PISTON
 
 BACKGROUND = (255, 255, 255)
 WALL_GREY = (150, 150, 150)
@@ -92,7 +92,9 @@ class Raster:
         for p in range(n):  # one colour code per particle, splatted as a disk
             k = kind[p]
             code = _WALL_CODE
-            if k == PISTON:
+            if k == EXCLUDED:
+                code = 0  # out of the simulation: not drawn
+            elif k == PISTON:
                 code = _PADDLE_CODE
             elif k == FLUID:
                 level = ti.min(vel[p].norm() * inv_vmax, 1.0)

@@ -19,7 +19,7 @@ import numpy as np
 from . import __version__
 from .arch import cpu_threads, current_arch, init_taichi
 from .case import Case, CaseError, case_from_dict, case_to_dict
-from .geometry import build_particles
+from .geometry import EXCLUDED, build_particles
 from .guard import BlowUp, check_state
 from .probes import make_probes
 from .snapshots import SnapshotWriter
@@ -95,6 +95,7 @@ class Simulation:
         self._stop_signal: str | None = None
         self.watchers: list = []  # more observers: f(t, snapshot) at every output
         self.snapshots = None
+        self.excluded = np.zeros((0, 4))  # fluid particles that left the domain: id, t, x, y (as seen)
         if _checkpoint is not None:
             self._restore(_checkpoint)
         elif self.out_dir:
@@ -124,6 +125,7 @@ class Simulation:
         path = self.out_dir / self.CHECKPOINT
         tmp = path.with_name(path.name + ".tmp")
         extra = {f"probe_{i}": p.table() for i, p in enumerate(self.probes)}
+        extra["excluded"] = self.excluded
         with open(tmp, "wb") as fh:
             np.savez(fh, **self.solver.state(), **extra, next_out=np.float64(self._next_out),
                      next_checkpoint=np.float64(self._next_checkpoint), wall_time=np.float64(self.wall_time),
@@ -139,6 +141,7 @@ class Simulation:
         for i, probe in enumerate(self.probes):
             probe.restore(ck[f"probe_{i}"])
         self._next_out = float(ck["next_out"])
+        self.excluded = ck["excluded"].reshape(-1, 4)
         self.wall_time = float(ck["wall_time"])
         self.solver.stage_time.update({k: float(ck[f"stage_{k}"]) for k in self.solver.stage_time})
         if self.checkpoint_every is not None:  # on the old schedule where it had one
@@ -170,8 +173,10 @@ class Simulation:
     def observe(self) -> dict:
         """Guard + probes at the current time; returns the snapshot (checked good)."""
         snap = self.solver.snapshot()
-        check_state(snap, self.solver.rho0, self.case.numerics.density_band,
-                    self.particles.domain_lo, self.particles.domain_hi)
+        n_out = check_state(snap, self.solver.rho0, self.case.numerics.density_band,
+                            self.particles.domain_lo, self.particles.domain_hi, self.case.numerics.max_excluded)
+        if n_out > len(self.excluded):
+            self._note_excluded(snap)
         for probe in self.probes:
             probe.record(self.t, snap)
         for watch in self.watchers:
@@ -180,6 +185,12 @@ class Simulation:
             self.snapshots(self.t, snap, self.solver.steps)
         self._last_good = {**snap, "t": self.t, "step": self.solver.steps}
         return snap
+
+    def _note_excluded(self, snap: dict) -> None:
+        """Record the particles excluded since the last output (id, when first seen, where)."""
+        ids = np.setdiff1d(np.nonzero(snap["kind"] == EXCLUDED)[0], self.excluded[:, 0].astype(int))
+        rows = np.column_stack([ids, np.full(len(ids), self.t), snap["pos"][ids]])
+        self.excluded = np.vstack([self.excluded, rows])
 
     # ---------------------------------------------------------------- the loop
     def advance(self, end: float, bar=None, observe_end: bool = False) -> None:
@@ -299,6 +310,8 @@ class Simulation:
             "friction": {"default": {"method": self.case.friction.method, "f": self.case.friction.f},
                          "walls": {w.name: dict(zip(("method", "f"), self.case.wall_friction(w)))
                                    for w in self.case.geometry.walls}},
+            "excluded": {"count": len(self.excluded), "allowed_fraction": self.case.numerics.max_excluded,
+                         "first": [{"particle": int(i), "t": t, "x": x, "y": y} for i, t, x, y in self.excluded[:10]]},
             "steps": s.steps,
             "simulated_time_s": self.t,
             "wall_time_s": self.wall_time,

@@ -11,6 +11,9 @@
      and flag the cells that hold fluid (boundary particles far from fluid skip the force pass);
   6. (done by the solver) gather particle data into the new order.
 
+Particles that left the domain (kind EXCLUDED) go to one extra bucket after the last cell: they
+sit at the end of the order, where no cell's row range reaches them.
+
 Cells are numbered row-major (c = cy * ncx + cx), so after reordering the three x-adjacent
 cells of a row form one contiguous index range: `row_range` returns it.
 """
@@ -18,7 +21,7 @@ import math
 
 import taichi as ti
 
-from ..geometry import FLUID
+from ..geometry import EXCLUDED, FLUID
 
 SCAN_BLOCK = 512
 
@@ -33,19 +36,27 @@ class NeighbourGrid:
         self.ncx = max(1, math.ceil((hi[0] - lo[0]) / cell))
         self.ncy = max(1, math.ceil((hi[1] - lo[1]) / cell))
         self.ncells = self.ncx * self.ncy
-        self.nblocks = (self.ncells + SCAN_BLOCK - 1) // SCAN_BLOCK
+        self.nbuckets = self.ncells + 1  # the cells, then the excluded particles
+        self.nblocks = (self.nbuckets + SCAN_BLOCK - 1) // SCAN_BLOCK
         self.pos, self.pid, self.kind = pos, pid, kind
-        self.count = ti.field(ti.i32, self.ncells)
-        self.cell_start = ti.field(ti.i32, self.ncells + 1)
+        self.count = ti.field(ti.i32, self.nbuckets)
+        self.cell_start = ti.field(ti.i32, self.nbuckets + 1)
         self.block_sum = ti.field(ti.i32, self.nblocks)
         self.order = ti.field(ti.i32, n)  # order[new index] = old index
-        self.has_fluid = ti.field(ti.i32, self.ncells)  # 1 where a cell holds a fluid particle
+        self.has_fluid = ti.field(ti.i32, self.nbuckets)  # 1 where a cell holds a fluid particle
 
     @ti.func
     def cell_coords(self, p):
-        """Integer cell of position p, clamped into the grid (the guard reports strays)."""
+        """Integer cell of position p, clamped into the grid (a fluid particle that left the
+        domain is excluded by the solver's update, before the next build)."""
         c = ti.cast(ti.floor((p - self.lo) * self.inv_cell), ti.i32)
         return ti.Vector([ti.min(ti.max(c[0], 0), self.ncx - 1), ti.min(ti.max(c[1], 0), self.ncy - 1)])
+
+    @ti.func
+    def bucket(self, i):
+        """The cell of particle i, or the excluded particles' bucket after the last cell."""
+        cc = self.cell_coords(self.pos[i])
+        return ti.select(self.kind[i] == EXCLUDED, self.ncells, cc[1] * self.ncx + cc[0])
 
     @ti.func
     def row_range(self, cx, row):
@@ -68,12 +79,11 @@ class NeighbourGrid:
     def build(self):
         # 1-2. count particles per cell (`count` is all zero on entry: the scan re-zeroes it)
         for i in range(self.n):
-            cc = self.cell_coords(self.pos[i])
-            ti.atomic_add(self.count[cc[1] * self.ncx + cc[0]], 1)
+            ti.atomic_add(self.count[self.bucket(i)], 1)
         # 3. exclusive scan: per-block sums, serial scan of the block sums, per-block offsets
         for b in range(self.nblocks):
             s = 0
-            for c in range(b * SCAN_BLOCK, ti.min((b + 1) * SCAN_BLOCK, self.ncells)):
+            for c in range(b * SCAN_BLOCK, ti.min((b + 1) * SCAN_BLOCK, self.nbuckets)):
                 s += self.count[c]
             self.block_sum[b] = s
         for _ in range(1):
@@ -82,21 +92,20 @@ class NeighbourGrid:
                 s = self.block_sum[b]
                 self.block_sum[b] = acc
                 acc += s
-            self.cell_start[self.ncells] = acc
+            self.cell_start[self.nbuckets] = acc
         for b in range(self.nblocks):
             acc = self.block_sum[b]
-            for c in range(b * SCAN_BLOCK, ti.min((b + 1) * SCAN_BLOCK, self.ncells)):
+            for c in range(b * SCAN_BLOCK, ti.min((b + 1) * SCAN_BLOCK, self.nbuckets)):
                 self.cell_start[c] = acc
                 acc += self.count[c]
                 self.count[c] = 0  # becomes the per-cell fill cursor of the scatter
         # 4. scatter (slot order within a cell is racy) ...
         for i in range(self.n):
-            cc = self.cell_coords(self.pos[i])
-            c = cc[1] * self.ncx + cc[0]
+            c = self.bucket(i)
             self.order[self.cell_start[c] + ti.atomic_add(self.count[c], 1)] = i
         # 5. ... so sort each cell by persistent id (insertion sort: cells hold a few particles);
         # flag cells holding fluid, and re-zero the counts for the next build
-        for c in range(self.ncells):
+        for c in range(self.nbuckets):
             begin, end = self.cell_start[c], self.cell_start[c + 1]
             self.count[c] = 0
             fluid = 0

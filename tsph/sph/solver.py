@@ -9,6 +9,8 @@ Fluid and dynamic boundary particles (DBC, Crespo et al. 2007) share the arrays;
 particle evolves its density by the continuity equation (fluid neighbours only) and gets its
 pressure from the EOS, but its velocity is prescribed (zero for fixed walls).
 Density is stored as drho = rho - rho0 so f32 keeps its increments (rho's f32 ULP is 6e-5).
+A fluid particle that leaves the domain is excluded (kind EXCLUDED): at rest, out of the
+neighbour grid and the physics from then on; the run counts them (tsph.guard).
 """
 
 import time
@@ -17,7 +19,7 @@ import numpy as np
 import taichi as ti
 
 from ..arch import host_real
-from ..geometry import FLUID, PISTON, Particles
+from ..geometry import EXCLUDED, FLUID, PISTON, Particles
 from . import equations as eq
 from .friction import NONE, FrictionBeds, FrictionField
 from .grid import NeighbourGrid
@@ -91,6 +93,8 @@ class Solver:
         self.use_friction = beds.n > 0
         self.friction = FrictionField(beds, n, self.h, self.dp, self.rho0) if self.use_friction else None
 
+        self.domain_lo = ti.Vector([float(v) for v in particles.domain_lo])
+        self.domain_hi = ti.Vector([float(v) for v in particles.domain_hi])
         self.grid = NeighbourGrid(n, particles.domain_lo, particles.domain_hi, 2.0 * self.h, self.pos, self.pid, self.kind)
 
         self.pos.from_numpy(particles.pos.astype(host_real()))
@@ -209,8 +213,9 @@ class Solver:
             batch = ti.Vector([0] * NEIGHBOUR_BATCH, ti.i32)
             count = 0
             cc = self.grid.cell_coords(p_i)
-            # a boundary particle with no fluid in reach has nothing to compute (DBC)
-            active = fluid_i or self.grid.fluid_near(cc)
+            # a boundary particle with no fluid in reach has nothing to compute (DBC), nor has
+            # an excluded particle
+            active = fluid_i or (self.kind[i] != EXCLUDED and self.grid.fluid_near(cc))
             for dy in ti.static(range(-1, 2)):
                 row = cc[1] + dy
                 if active and 0 <= row < self.grid.ncy:
@@ -267,6 +272,17 @@ class Solver:
                 self.pos[i] = self.pos_rest[i] + ti.Vector([xp, 0.0])
                 self.vel[i] = ti.Vector([up, 0.0])
 
+    @ti.func
+    def _exclude_if_out(self, i):
+        """A fluid particle outside the domain leaves the simulation: kind EXCLUDED, at rest."""
+        p = self.pos[i]
+        lo, hi = self.domain_lo, self.domain_hi
+        if p[0] < lo[0] or p[1] < lo[1] or p[0] > hi[0] or p[1] > hi[1]:
+            self.kind[i] = EXCLUDED
+            self.vel[i] = ti.Vector([0.0, 0.0])
+            if ti.static(self.verlet):
+                self.vel_prev[i] = ti.Vector([0.0, 0.0])
+
     @ti.kernel
     def _verlet(self, dt: float, euler: ti.i32, xp: float, up: float):
         """Verlet (Monaghan 1989): v+ = v- + 2dt a, r+ = r + dt v + dt^2/2 a, rho+ = rho- + 2dt D;
@@ -282,6 +298,7 @@ class Solver:
                 self.vel[i] = (v if euler else self.vel_prev[i]) + (1.0 if euler else 2.0) * dt * a
                 self.vel_prev[i] = v
                 self.drho[i] = new_d
+                self._exclude_if_out(i)
             else:
                 self.drho[i] = ti.max(new_d, 0.0)  # DBC: boundary density never below rho0
                 self._move_solid(i, xp, up)
@@ -311,6 +328,7 @@ class Solver:
                 self.pos[i] = self.pos0[i] + 0.5 * dt * (self.vel0[i] + v_new)
                 self.vel[i] = v_new
                 self.drho[i] = d
+                self._exclude_if_out(i)
             else:
                 self.drho[i] = ti.max(d, 0.0)
                 self._move_solid(i, xp, up)
