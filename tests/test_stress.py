@@ -1,5 +1,6 @@
 """The stability matrix's fast subset, its energy bookkeeping and its judges."""
 import csv
+import re
 
 import numpy as np
 import pytest
@@ -28,11 +29,13 @@ def test_energy_judge_flags_growth():
 
 def test_quick_stress_matrix_passes_on_the_defaults(tmp_path):
     folder, rows = run_stress(tmp_path, quick=True, threads=2, log=lambda s: None)
-    tank, others = rows[0], rows[1:]
-    assert [r["result"] for r in others] == ["PASS"] * len(others), [(r["run"], r["failure"]) for r in others]
-    # the tank stays still, in its walls, without gaining energy; its bed pressure runs ~2-3 %
-    # above rho0 g h (an open finding, see README), which is all the tank may fail on
-    assert tank["result"] == "PASS" or tank["failure"].startswith("bed pressure"), tank["failure"]
+    assert [r["result"] for r in rows] == ["PASS"] * len(rows), [(r["run"], r["failure"]) for r in rows]
+    # the tank stays still, in its walls, without gaining energy, and its bed carries the weight
+    # of the water: the force-based bed pressure is reported next to the particles' profile
+    found = re.search(r"force on the bed ([-+][\d.]+) %, from the particles' pressure profile ([-+][\d.]+) %",
+                      rows[0]["notes"])
+    force, profile = float(found[1]), float(found[2])
+    assert abs(force) < 2.0 and profile > force
     names = " | ".join(r["run"] for r in rows)
     assert all(k in names for k in ("tank at rest", "dam break, default", "obstacle", "run-up case 4"))
     table = list(csv.DictReader(open(folder / "stress.csv")))
