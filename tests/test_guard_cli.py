@@ -38,7 +38,7 @@ def test_check_state_names_what_and_where():
     s["kind"][3] = EXCLUDED  # taken out: counted, and fatal only beyond the allowed fraction
     s["drho"][3] = 900.0  # an excluded particle's density is no longer checked
     assert check_state(s, 1000.0, 0.1, (0, 0), (1, 1), max_excluded=0.25) == 1
-    with pytest.raises(BlowUp, match=r"1 fluid particles \(25 %\) left the domain, more than "
+    with pytest.raises(BlowUp, match=r"1 fluid particles \(25 %\) left the domain or the density band, more than "
                                      r"numerics.max_excluded = 0.2 allows; first: excluded fluid particle 3"):
         check_state(s, 1000.0, 0.1, (0, 0), (1, 1), max_excluded=0.2)
 
@@ -62,6 +62,14 @@ def test_particles_leaving_the_domain_are_taken_out_and_counted(tmp_path):
     # the grid keeps them after every cell: no cell's range reaches them
     start = sim.solver.grid.cell_start.to_numpy()
     assert start[sim.solver.grid.ncells] == sim.solver.n - out["count"]
+    # a fluid particle whose density leaves the band is taken out the same way
+    sim = Simulation(load_case("dambreak", SMALL), threads=2, out_dir=False)
+    sim.run(end_time=0.005)
+    drho = sim.solver.drho.to_numpy()
+    drho[np.argmax(sim.solver.kind.to_numpy() == FLUID)] = -0.5 * sim.solver.rho0
+    sim.solver.drho.from_numpy(drho)
+    summary = sim.run()
+    assert summary["status"] == "ok" and summary["excluded"]["count"] == 1
     # too many leaving stops the run, naming the limit
     sim = Simulation(load_case("dambreak", over[:-1] + ["numerics.max_excluded=0.001"]), threads=2, out_dir=False)
     assert sim.run()["status"] == "failed" and "numerics.max_excluded = 0.001 allows" in sim.error

@@ -33,25 +33,55 @@ def test_wave_height_of_a_sampled_sine():
     assert wave_height(t, eta, t_from=8.0) == pytest.approx(0.5, rel=1e-3)
 
 
-def test_runup_gauge_finds_the_edge_and_ignores_a_splash():
-    dp, slope = 0.02, 0.2
+def _beach_gauge(method, dp=0.02):
     case = case_from_dict({
         "name": "beach", "end_time": 1.0, "numerics": {"dp": dp},
         "geometry": {"walls": [{"name": "beach", "points": [[0.0, 0.0], [10.0, 2.0]]}],
                      "water": [{"box": [0.0, 0.0, 5.0, 1.0], "clip": True}]},
-        "output": {"probes": [{"kind": "runup", "wall": "beach", "layer": 2.0}]},
+        "output": {"probes": [{"kind": "runup", "wall": "beach", "layer": 2.0, "method": method}]},
     })
-    probe = RunupGauge(case.output.probes[0], case, None)
-    # water on the slope up to y = 1.3: a thin sheet of three particle layers above the surface
-    xs = np.arange(0.0, 6.5, dp)
-    sheet = [(x, slope * x + (k + 0.5) * dp * 1.02) for x in xs for k in range(3)]
-    pos = np.array([p for p in sheet if p[1] <= 1.3 + 1e-9])
+    return RunupGauge(case.output.probes[0], case, None)
+
+
+def _on_slope(x_from, x_to, layers, dp, slope=0.2):
+    """Particle layers (1.02 dp apart normal-ish, as DBC holds them) on the 1:5 slope."""
+    return [(x, slope * x + (k + 0.5) * dp * 1.02) for x in np.arange(x_from, x_to, dp) for k in range(layers)]
+
+
+@pytest.mark.parametrize("method", ["edge", "top_particle"])
+def test_runup_gauge_finds_the_edge_and_ignores_a_splash(method):
+    dp, slope = 0.02, 0.2
+    probe = _beach_gauge(method, dp)
+    # water on the slope up to y = 1.3: a tongue of three particle layers above the surface
+    pos = np.array([p for p in _on_slope(0.0, 6.5, 3, dp) if p[1] <= 1.3 + 1e-9])
     splash = np.array([[7.5, slope * 7.5 + 0.5 * dp]])  # a lone particle higher up, on the surface
     snap = {"pos": np.vstack([pos, splash]), "kind": np.zeros(len(pos) + 1, int)}
     r = probe.measure(snap)[0]
     top = pos[(pos[:, 1] - slope * pos[:, 0]) < 2 * dp * 1.02, 1].max()  # highest in the layer
     assert r == pytest.approx(top + 0.5 * dp - 1.0, abs=2 * dp)
     assert r < splash[0, 1] - 1.0 - 0.1
+
+
+def test_edge_gauge_ignores_the_backwash_sheet_the_top_particle_gauge_reads():
+    """Still water up to y = 1.0 (the still level, shoreline x = 5) and, above it, a sheet one
+    particle thick up to x = 6.5 (y = 1.3), as backwash leaves on a slope: the edge gauge reads
+    the water's edge (R ~ 0), the top-particle gauge the sheet's top (R ~ 0.3)."""
+    dp = 0.02
+    body = [(x, y) for x in np.arange(0.5 * dp, 5.0, dp) for y in np.arange(0.5 * dp, 1.0, dp) if y > 0.2 * x + dp]
+    sheet = [p for p in _on_slope(5.0, 6.5, 1, dp)]
+    pos = np.array(body + sheet)
+    snap = {"pos": pos, "kind": np.zeros(len(pos), int)}
+    assert _beach_gauge("edge", dp).measure(snap)[0] == pytest.approx(0.0, abs=3 * dp)
+    assert _beach_gauge("top_particle", dp).measure(snap)[0] == pytest.approx(0.3, abs=2 * dp)
+    # a one-bin gap in the body is bridged; a longer dry stretch ends the water
+    # a tongue of three layers beyond the shoreline counts; a one-bin gap in it (2 dp along the
+    # slope) is bridged, a longer dry stretch ends the water
+    tongue = _on_slope(4.5, 6.5, 3, dp)  # over the still wedge's thin end, as an uprush covers it
+    along = lambda p: (p[0] + 0.2 * p[1]) / np.hypot(1.0, 0.2)  # noqa: E731  arc length of p's foot
+    for cut, x_end in ((0.0, 6.5), (1.8 * dp, 6.5), (0.2, 5.6)):
+        pos = np.array(body + [p for p in tongue if not 5.6 <= along(p) < 5.6 + cut])
+        r = _beach_gauge("edge", dp).measure({"pos": pos, "kind": np.zeros(len(pos), int)})[0]
+        assert r == pytest.approx(0.2 * x_end + 3 * dp - 1.0, abs=2 * dp), cut
 
 
 @pytest.mark.parametrize("n, T, s, H, d", PAPER_CASES)

@@ -51,6 +51,9 @@ class Physics:
     alpha: float = _opt(0.01, lo=0.0, hi=2.0, doc="Monaghan artificial viscosity coefficient")
     wall_viscosity: bool = _opt(True, doc="artificial viscosity also between fluid and walls (as DualSPHysics); "
                                           "false: walls drag only through the bed friction model")
+    boundary: str = _opt("dbc", choices=("dbc", "adami"),
+                         doc="wall particles' pressure: 'dbc' by the continuity equation (Crespo et al. 2007), "
+                             "'adami' from the fluid around them each step (Adami et al. 2012)")
     density_diffusion: bool = _opt(True, doc="delta-SPH density diffusion (Fourtakas et al. 2019)")
     delta: float = _opt(0.1, lo=0.0, hi=1.0, doc="density diffusion coefficient")
 
@@ -65,11 +68,11 @@ class Numerics:
     verlet_euler_every: int = _opt(40, lo=1, hi=10000, doc="Verlet: one Euler step every N steps")
     precision: str = _opt("f32", choices=("f32", "f64"))
     density_band: float = _opt(0.3, lo=0.0, lo_open=True, hi=10.0,
-                               doc="blow-up guard: fail when |rho/rho0 - 1| exceeds this (0.3: "
-                                   "DualSPHysics' valid range 700-1300 kg/m^3)")
+                               doc="|rho/rho0 - 1| above this takes a fluid particle out (counted) and stops the "
+                                   "run for a wall particle (0.3: DualSPHysics' valid range 700-1300 kg/m^3)")
     max_excluded: float = _opt(0.01, lo=0.0, hi=1.0,
-                               doc="fraction of the fluid particles that may leave the domain (they are "
-                                   "taken out and counted); more stops the run (DualSPHysics PartsOutMax)")
+                               doc="fraction of the fluid particles that may leave the domain or the density "
+                                   "band (they are taken out and counted); more stops the run (DualSPHysics PartsOutMax)")
 
 
 FRICTION_METHODS = ("none", "stepped", "smoothed")
@@ -147,7 +150,11 @@ class Probe:
     layer: float = _opt(3.0, lo=0.5, hi=50.0, doc="thickness of the sampled layer [dp]")
     still_level: Optional[float] = _opt(None, doc="wave_gauge, runup: still water level [m]; default: the top of the water")
     wall: str = _opt("", doc="runup: name of the wall (the slope) the water runs up")
-    min_neighbours: int = _opt(3, lo=0, hi=100, doc="runup: fluid neighbours within 2h a particle needs to count")
+    method: str = _opt("edge", choices=("edge", "top_particle"),
+                       doc="runup: 'edge' the up-slope end of the water at least min_depth deep; "
+                           "'top_particle' the highest attached particle near the slope")
+    min_depth: float = _opt(1.5, lo=0.1, hi=50.0, doc="runup edge: shallower water [dp] is not counted")
+    min_neighbours: int = _opt(3, lo=0, hi=100, doc="runup top_particle: fluid neighbours within 2h a particle needs")
 
 
 @dataclass(frozen=True)

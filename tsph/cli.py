@@ -171,7 +171,7 @@ def _print_summary(s: dict, out_dir: Path | None) -> None:
     print("tsph: stages: " + ", ".join(f"{k} {v:.2f} s ({100 * v / total:.0f} %)" for k, v in st.items()))
     if s["excluded"]["count"]:
         first = s["excluded"]["first"][0]
-        print(f"tsph: warning: {s['excluded']['count']} fluid particles left the domain and were taken out "
+        print(f"tsph: warning: {s['excluded']['count']} fluid particles left the domain or the density band and were taken out "
               f"(first: particle {first['particle']} at t = {first['t']:.4g} s, ({first['x']:.4g}, {first['y']:.4g}))",
               file=sys.stderr)
     _print_validation(s)

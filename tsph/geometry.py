@@ -22,7 +22,7 @@ import numpy as np
 from .case import Case, CaseError
 
 FLUID, WALL, PISTON = 0, 1, 2
-EXCLUDED = 3  # a fluid particle that left the domain: out of the grid and the physics, counted
+EXCLUDED = 3  # a fluid particle that left the domain or the density band: out of the physics, counted
 BYTES_PER_PARTICLE = 400  # device fields (~200 B at f32, twice at f64) + host copies; generous
 
 
@@ -57,6 +57,12 @@ def _segments(points) -> tuple[np.ndarray, np.ndarray]:
 def polyline_distance(points, xy: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """Distance of each point in xy (N, 2) to the polyline, the signed side (+1 solid = right of
     travel, -1 fluid = left) and whether the nearest point lies beyond an open end."""
+    dist, side, beyond, _ = polyline_projection(points, xy)
+    return dist, side, beyond
+
+
+def polyline_projection(points, xy: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """`polyline_distance`, and the arc length along the polyline of each point's nearest point."""
     a, b = _segments(points)
     d = b - a
     length2 = np.einsum("ij,ij->i", d, d)
@@ -81,7 +87,16 @@ def polyline_distance(points, xy: np.ndarray) -> tuple[np.ndarray, np.ndarray, n
     pn[inner_end] += normal[k[inner_end] + 1]
     side = np.sign(np.einsum("nk,nk->n", xy - near[rows, k], pn))
     beyond = (at_start & (k == 0)) | (at_end & (k == s - 1))
-    return np.sqrt(dist2[rows, k]), side, beyond
+    seg_length = np.sqrt(length2)
+    arc = np.concatenate([[0.0], np.cumsum(seg_length)])[k] + tc[rows, k] * seg_length[k]
+    return np.sqrt(dist2[rows, k]), side, beyond, arc
+
+
+def polyline_point(points, arc: float) -> np.ndarray:
+    """The point at arc length `arc` along the polyline (clamped to its ends)."""
+    pts = np.asarray(points, dtype=float)
+    cum = np.concatenate([[0.0], np.cumsum(np.linalg.norm(np.diff(pts, axis=0), axis=1))])
+    return np.array([np.interp(arc, cum, pts[:, 0]), np.interp(arc, cum, pts[:, 1])])
 
 
 def _lattice(x0: float, y0: float, x1: float, y1: float, dp: float) -> np.ndarray:

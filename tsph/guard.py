@@ -1,8 +1,9 @@
 """Blow-up guard: checks a host snapshot for the ways a WCSPH run goes wrong.
 
-Fluid particles that left the domain were already taken out by the solver (kind EXCLUDED);
-they are counted, and only too many of them stop the run (more than `max_excluded` of the
-fluid, as DualSPHysics' PartsOutMax)."""
+Fluid particles that left the domain or the density band were already taken out by the solver
+(kind EXCLUDED, as DualSPHysics excludes them); they are counted, and only too many of them
+stop the run (more than `max_excluded` of the fluid, as DualSPHysics' PartsOutMax).  A
+boundary particle outside the density band stops the run at once."""
 from __future__ import annotations
 
 import numpy as np
@@ -38,6 +39,7 @@ def check_state(snap: dict, rho0: float, band: float, lo, hi, max_excluded: floa
         raise BlowUp(f"{int(out.sum())} particles outside the domain, first: {where(int(np.argmax(out)))}")
     n_out, n_fluid = int(excluded.sum()), int(np.count_nonzero(excluded | (kind == FLUID)))
     if n_out > max_excluded * n_fluid:
-        raise BlowUp(f"{n_out} fluid particles ({100 * n_out / max(n_fluid, 1):.2g} %) left the domain, more than "
+        raise BlowUp(f"{n_out} fluid particles ({100 * n_out / max(n_fluid, 1):.2g} %) left the domain or the "
+                     f"density band, more than "
                      f"numerics.max_excluded = {max_excluded:g} allows; first: {where(int(np.argmax(excluded)))}")
     return n_out

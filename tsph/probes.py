@@ -11,7 +11,7 @@ from pathlib import Path
 import numpy as np
 
 from .case import CaseError
-from .geometry import FLUID, polyline_distance
+from .geometry import FLUID, polyline_distance, polyline_projection
 
 
 def coherent_max(values: np.ndarray, gap: float) -> float:
@@ -130,12 +130,27 @@ class WaveGauge(WaterHeight):
         return (super().measure(snap)[0] - self.still_level,)
 
 
+TOUCH = 2.5  # [dp] water touches the slope within this (DBC keeps fluid ~1-2 dp off the surface)
+
+
 class RunupGauge(Probe):
-    """Run-up on a slope: the highest elevation above the still level reached by the water's
-    edge.  Counted are fluid particles within `layer` dp of the named wall's surface (on the
-    fluid side) that have at least `min_neighbours` fluid particles within 2h, so a single
-    splashed particle or a detached drop does not count.  R is the particle's y + dp/2 minus
-    the still level; NaN while no particle qualifies."""
+    """Run-up on a slope: the elevation above the still level of the water's edge on the named
+    wall (NaN while there is none).  Two definitions (`method`):
+
+    * `edge` (default): the up-slope end of the water body at least `min_depth` dp deep.  The
+      fluid whose nearest wall point lies on the slope is binned along the slope in bins of
+      2 dp; a bin's depth normal to the slope is its particles' area (n dp^2) per bin length,
+      and it is wet at `min_depth` or more with a particle within 2.5 dp of the surface.
+      From the first wet bin at the slope's foot the gauge walks up while bins are wet (one
+      dry bin is bridged); R is the water surface in the last wet bin (its highest particle +
+      dp/2) minus the still level: where a horizontal surface at that level meets the slope, so
+      still water reads 0 whatever min_depth (the true edge of a tongue thinner than min_depth
+      lies a little higher: R errs low by less than min_depth dp).  The thin sheet that backwash
+      leaves on the slope (one particle layer, ~1 dp) and splashed drops do not count, so the
+      record falls in the rundown and each wave's maximum is its own.
+    * `top_particle`: the highest fluid particle within `layer` dp of the slope with at least
+      `min_neighbours` fluid particles within 2h (y + dp/2 minus the still level).  It ignores
+      drops but reads the backwash sheet: its record cannot fall below the sheet's top."""
     columns = ("t", "runup")
 
     def __init__(self, spec, case, out_dir):
@@ -149,13 +164,36 @@ class RunupGauge(Probe):
 
     def measure(self, snap):
         pos = snap["pos"][snap["kind"] == FLUID]
+        return (self._edge(pos) if self.spec.method == "edge" else self._top_particle(pos),)
+
+    def _edge(self, pos: np.ndarray) -> float:
+        dist, side, beyond, arc = polyline_projection(self.points, pos)
+        on = (side < 0) & ~beyond
+        if not np.any(on):
+            return float("nan")
+        arc, dist, y = arc[on], dist[on], pos[on, 1]
+        width = 2.0 * self.dp
+        bins = np.floor(arc / width).astype(int)
+        depth = np.bincount(bins) * self.dp**2 / width
+        # water on the slope touches it: a jet flying over a bin is no water there
+        touching = np.bincount(bins, weights=dist < TOUCH * self.dp) > 0
+        wet = (depth >= self.spec.min_depth * self.dp) & touching
+        if not np.any(wet):
+            return float("nan")
+        k = last = int(np.argmax(wet))  # the foot of the wet slope
+        while k + 1 < len(wet) and (wet[k + 1] or (k + 2 < len(wet) and wet[k + 2])):
+            k += 1
+            last = k if wet[k] else last
+        return float(y[bins == last].max()) + 0.5 * self.dp - self.still_level
+
+    def _top_particle(self, pos: np.ndarray) -> float:
         dist, side, beyond = polyline_distance(self.points, pos)
         near = np.nonzero((dist < self.spec.layer * self.dp) & ~beyond)[0]
         for i in near[np.argsort(-pos[near, 1])]:  # from the top down: the first attached one
             close = np.sum(np.sum((pos - pos[i]) ** 2, axis=1) < self.radius**2) - 1
             if close >= self.spec.min_neighbours:
-                return (float(pos[i, 1]) + 0.5 * self.dp - self.still_level,)
-        return (float("nan"),)
+                return float(pos[i, 1]) + 0.5 * self.dp - self.still_level
+        return float("nan")
 
 
 PROBES = {"surge_front": SurgeFront, "water_height": WaterHeight, "velocity_profile": VelocityProfile,

@@ -95,7 +95,7 @@ class Simulation:
         self._stop_signal: str | None = None
         self.watchers: list = []  # more observers: f(t, snapshot) at every output
         self.snapshots = None
-        self.excluded = np.zeros((0, 4))  # fluid particles that left the domain: id, t, x, y (as seen)
+        self.excluded = np.zeros((0, 4))  # fluid particles taken out (tsph.guard): id, t, x, y (as seen)
         if _checkpoint is not None:
             self._restore(_checkpoint)
         elif self.out_dir:

@@ -43,6 +43,14 @@ def density_diffusion(coef, drho_a, drho_b, hydro_ab, f_ab, volume_b):
 
 
 @ti.func
+def wall_pressure_term(p_b, rho_b, g, r_ab, w_ab):
+    """Adami et al. (2012), eq. 27 with a wall at rest: a wall particle a takes the pressure of
+    its fluid neighbours b, hydrostatically extrapolated, P_a = sum_b (P_b + rho_b g.r_ab) W_ab
+    / sum_b W_ab; this is one term of the numerator (g the gravity vector)."""
+    return (p_b + rho_b * g.dot(r_ab)) * w_ab
+
+
+@ti.func
 def momentum(m, pr_a, pr_b, visc, f_ab, r_ab):
     """Momentum equation term: dv_a/dt += -m_b (P_a/rho_a^2 + P_b/rho_b^2 + Pi_ab) grad_a W_ab."""
     return -m * (pr_a + pr_b + visc) * f_ab * r_ab

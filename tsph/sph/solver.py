@@ -5,12 +5,17 @@ One step (PAPER.md section 1, the three stages the paper times):
   II.  forces: one fused neighbour walk computing d rho/dt and dv/dt together;
   III. update: the CFL time step and the Verlet (or symplectic) integration.
 
-Fluid and dynamic boundary particles (DBC, Crespo et al. 2007) share the arrays; a boundary
-particle evolves its density by the continuity equation (fluid neighbours only) and gets its
-pressure from the EOS, but its velocity is prescribed (zero for fixed walls).
+Fluid and boundary particles share the arrays; a boundary particle's velocity is prescribed
+(zero for fixed walls) and its pressure comes, by `physics.boundary`, from its density evolved
+by the continuity equation with the fluid near it (dynamic boundary particles, DBC, Crespo et
+al. 2007), or from the pressure of the fluid around it, hydrostatically extrapolated (Adami et
+al. 2012), as density through the EOS.  DBC keeps a wall particle's density once the water has
+left it (its continuity sum is zero without fluid motion), so a drying slope holds pressure
+patches that pin a thin backwash sheet; Adami's follows the water.
 Density is stored as drho = rho - rho0 so f32 keeps its increments (rho's f32 ULP is 6e-5).
-A fluid particle that leaves the domain is excluded (kind EXCLUDED): at rest, out of the
-neighbour grid and the physics from then on; the run counts them (tsph.guard).
+A fluid particle that leaves the domain or the density band (|rho/rho0 - 1| > density_band,
+as DualSPHysics' RhopOut) is excluded (kind EXCLUDED): at rest, out of the neighbour grid and
+the physics from then on; the run counts them (tsph.guard).
 """
 
 import time
@@ -23,7 +28,7 @@ from ..geometry import EXCLUDED, FLUID, PISTON, Particles
 from . import equations as eq
 from .friction import NONE, FrictionBeds, FrictionField
 from .grid import NeighbourGrid
-from .kernel import alpha_d, wendland_f
+from .kernel import alpha_d, wendland_f, wendland_w
 
 STAGES = ("neighbours", "forces", "update")
 NEIGHBOUR_BATCH = 32  # neighbours filtered per batch in the force pass
@@ -44,6 +49,7 @@ class Solver:
         self.use_viscosity = ph.alpha > 0.0
         self.wall_viscosity = ph.wall_viscosity
         self.use_diffusion = ph.density_diffusion and ph.delta > 0.0
+        self.adami = ph.boundary == "adami"
         self.diffusion_coef = 2.0 * ph.delta * self.h * self.c0
         self.gravity = ti.Vector([0.0, -ph.gravity])
         self.hydro_coef = self.rho0 / self.c0**2  # (rho_a - rho_b)^H = rho0 g.r_ab / c0^2
@@ -54,6 +60,7 @@ class Solver:
         self.inv_h = 1.0 / self.h
         self.eta2 = 0.01 * self.h * self.h
         self.kernel_fac = -5.0 * alpha_d(self.h) / (self.h * self.h)
+        self.kernel_ad = alpha_d(self.h)
 
         vec = lambda: ti.Vector.field(2, float, n)  # noqa: E731
         scal = lambda: ti.field(float, n)  # noqa: E731
@@ -93,6 +100,7 @@ class Solver:
         self.use_friction = beds.n > 0
         self.friction = FrictionField(beds, n, self.h, self.dp, self.rho0) if self.use_friction else None
 
+        self.drho_band = nu.density_band * self.rho0
         self.domain_lo = ti.Vector([float(v) for v in particles.domain_lo])
         self.domain_hi = ti.Vector([float(v) for v in particles.domain_hi])
         self.grid = NeighbourGrid(n, particles.domain_lo, particles.domain_hi, 2.0 * self.h, self.pos, self.pid, self.kind)
@@ -145,16 +153,18 @@ class Solver:
     @ti.func
     def _pair(self, j, p_i, v_i, diff_i, pr_i, irho_i, fluid_i, bed_i):
         """Contributions of neighbour j to particle i: (dv/dt, d rho/dt, mu_ij, friction column
-        weight of j)."""
+        weight of j, (W_ij, Adami pressure term) of a wall particle i)."""
         r_ij = p_i - self.pos[j]
         r2 = r_ij.dot(r_ij)
-        f_ij = wendland_f(ti.sqrt(r2) * self.inv_h, self.kernel_fac)
+        q = ti.sqrt(r2) * self.inv_h
+        f_ij = wendland_f(q, self.kernel_fac)
         v_ij = v_i - self.vel[j]
         fluid_j = self.kind[j] == FLUID
         acc = ti.Vector([0.0, 0.0])
         ddt = 0.0
         mu = 0.0
         column = 0.0
+        wall = ti.Vector([0.0, 0.0])
         # DBC: boundary particles interact with fluid only.  The pair j == i needs no test:
         # with r_ij = v_ij = 0 every term is exactly zero.
         if fluid_i or fluid_j:
@@ -175,7 +185,11 @@ class Solver:
                 if ti.static(self.use_friction):
                     if fluid_j and bed_i[3] != NONE:
                         column = self.friction.column_weight(bed_i, -r_ij)
-        return acc, ddt, mu, column
+            elif ti.static(self.adami):  # a wall particle i, fluid j
+                w_ij = wendland_w(q, self.kernel_ad)
+                rho_j = 1.0 / self.inv_rho[j]
+                wall = ti.Vector([w_ij, eq.wall_pressure_term(self.pr[j] * rho_j * rho_j, rho_j, self.gravity, r_ij, w_ij)])
+        return acc, ddt, mu, column, wall
 
     @ti.func
     def _batch(self, batch, count, p_i, v_i, diff_i, pr_i, irho_i, fluid_i, bed_i):
@@ -184,13 +198,15 @@ class Solver:
         ddt = 0.0
         mu_min = 0.0
         column = 0.0
+        wall = ti.Vector([0.0, 0.0])
         for k in range(count):
-            a, d, mu, c = self._pair(batch[k], p_i, v_i, diff_i, pr_i, irho_i, fluid_i, bed_i)
+            a, d, mu, c, w = self._pair(batch[k], p_i, v_i, diff_i, pr_i, irho_i, fluid_i, bed_i)
             acc += a
             ddt += d
             mu_min = ti.min(mu_min, mu)
             column += c
-        return acc, ddt, mu_min, column
+            wall += w
+        return acc, ddt, mu_min, column, wall
 
     @ti.kernel
     def forces(self):
@@ -206,6 +222,7 @@ class Solver:
             ddt = 0.0
             mu_min = 0.0  # most negative mu_ij (approach rate)
             column = 0.0  # friction: sum of the weights of i's column over the bed
+            wall = ti.Vector([0.0, 0.0])  # Adami: sum W, sum (P + rho g.r) W over the fluid
             bed = ti.Vector([0.0, 1.0, 0.0, NONE, 0.0])  # friction: where i stands (friction.locate)
             if ti.static(self.use_friction):
                 if fluid_i:
@@ -225,11 +242,14 @@ class Solver:
                         batch[count] = j
                         count += ti.select(r_ij.dot(r_ij) < self.support2, 1, 0)
                         if count == NEIGHBOUR_BATCH:
-                            a, d, mu, c = self._batch(batch, count, p_i, v_i, diff_i, pr_i, irho_i, fluid_i, bed)
-                            acc, ddt, mu_min, column = acc + a, ddt + d, ti.min(mu_min, mu), column + c
+                            a, d, mu, c, w = self._batch(batch, count, p_i, v_i, diff_i, pr_i, irho_i, fluid_i, bed)
+                            acc, ddt, mu_min, column, wall = acc + a, ddt + d, ti.min(mu_min, mu), column + c, wall + w
                             count = 0
-            a, d, mu, c = self._batch(batch, count, p_i, v_i, diff_i, pr_i, irho_i, fluid_i, bed)
-            acc, ddt, mu_min, column = acc + a, ddt + d, ti.min(mu_min, mu), column + c
+            a, d, mu, c, w = self._batch(batch, count, p_i, v_i, diff_i, pr_i, irho_i, fluid_i, bed)
+            acc, ddt, mu_min, column, wall = acc + a, ddt + d, ti.min(mu_min, mu), column + c, wall + w
+            if ti.static(self.adami):
+                if not fluid_i:  # the wall particle's new density (held in drho_dt), from the fluid's pressure
+                    ddt = self._wall_drho(wall)
             self.drho_dt[i] = ddt
             acc = acc + self.gravity if fluid_i else ti.Vector([0.0, 0.0])  # walls do not move
             self.acc[i] = acc
@@ -242,6 +262,24 @@ class Solver:
             # 1-D field they stayed global compare-and-swap loops: ~40 % of this pass)
             ti.atomic_max(self.max_acc2[None], acc.dot(acc))
             ti.atomic_max(self.max_mu[None], -mu_min)
+
+    @ti.func
+    def _wall_drho(self, wall):
+        """Adami et al. (2012): P = sum (P_b + rho_b g.r) W / sum W (no tension: P >= 0, and 0
+        with no fluid in reach), as a density deviation through the inverse Tait EOS."""
+        p = 0.0
+        if wall[0] > 0.0:
+            p = ti.max(wall[1] / wall[0], 0.0)
+        return self.rho0 * (ti.pow(1.0 + p / self.b_coef, 1.0 / self.gamma) - 1.0)
+
+    @ti.func
+    def _wall_density(self, i, new_d):
+        """The density deviation a boundary particle moves to: DBC's continuity update (never
+        below rho0), or Adami's value from the force pass."""
+        d = ti.max(new_d, 0.0)
+        if ti.static(self.adami):
+            d = self.drho_dt[i]
+        return d
 
     # ------------------------------------------------------------------ stage III: update
     @ti.func
@@ -274,10 +312,11 @@ class Solver:
 
     @ti.func
     def _exclude_if_out(self, i):
-        """A fluid particle outside the domain leaves the simulation: kind EXCLUDED, at rest."""
+        """A fluid particle outside the domain or the density band leaves the simulation: kind
+        EXCLUDED, at rest."""
         p = self.pos[i]
         lo, hi = self.domain_lo, self.domain_hi
-        if p[0] < lo[0] or p[1] < lo[1] or p[0] > hi[0] or p[1] > hi[1]:
+        if p[0] < lo[0] or p[1] < lo[1] or p[0] > hi[0] or p[1] > hi[1] or ti.abs(self.drho[i]) > self.drho_band:
             self.kind[i] = EXCLUDED
             self.vel[i] = ti.Vector([0.0, 0.0])
             if ti.static(self.verlet):
@@ -300,7 +339,7 @@ class Solver:
                 self.drho[i] = new_d
                 self._exclude_if_out(i)
             else:
-                self.drho[i] = ti.max(new_d, 0.0)  # DBC: boundary density never below rho0
+                self.drho[i] = self._wall_density(i, new_d)  # DBC: never below rho0
                 self._move_solid(i, xp, up)
 
     @ti.kernel
@@ -314,7 +353,7 @@ class Solver:
                 self.vel[i] += 0.5 * dt * self._acceleration(i, 0.5 * dt)
                 self.drho[i] = d
             else:
-                self.drho[i] = ti.max(d, 0.0)
+                self.drho[i] = self._wall_density(i, d)
                 self._move_solid(i, xp, up)
             self._derive(i)
 
@@ -330,7 +369,7 @@ class Solver:
                 self.drho[i] = d
                 self._exclude_if_out(i)
             else:
-                self.drho[i] = ti.max(d, 0.0)
+                self.drho[i] = self._wall_density(i, d)
                 self._move_solid(i, xp, up)
 
     # ------------------------------------------------------------------ the step
