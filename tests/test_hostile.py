@@ -12,7 +12,7 @@ from conftest import tank_case
 from tsph.case import Case, CaseError, case_from_dict, load_case
 from tsph.cli import main
 from tsph.geometry import build_particles
-from tsph.wavemaker import make_motion
+from tsph.wavemaker import motion_for
 
 TANK = ("name = 'x'\nend_time = 0.1\n[numerics]\ndp = 0.02\n[[geometry.walls]]\n"
         "points = [[0, 1], [0, 0], [1, 0], [1, 1]]\n")
@@ -53,7 +53,7 @@ def test_a_broken_motion_file_is_named(tmp_path):
                  "[wavemaker]\nkind = 'csv'\nx0 = 0.1\ncsv = 'motion.csv'\n")
     with pytest.raises(CaseError, match=r"wavemaker.csv = .*motion.csv.*not a 't, x' time series"):
         case = load_case(path)
-        make_motion(case.wavemaker, case.paddle_depth, 9.81, case.end_time)
+        motion_for(case)
 
 
 @pytest.mark.parametrize("overrides, expected", [
@@ -120,7 +120,7 @@ def _load_and_build(raw: dict) -> None:
     """The loader and everything before the solver: only CaseError may come out."""
     try:
         case = case_from_dict(raw)
-        motion = make_motion(case.wavemaker, case.paddle_depth, case.physics.gravity, case.end_time)
+        motion = motion_for(case)
         if case.numerics.dp >= 0.004:  # keeps each example small; capacity is checked first anyway
             build_particles(case, motion.max_excursion if motion else 0.0)
     except CaseError as err:

@@ -24,7 +24,7 @@ from .guard import BlowUp, check_state
 from .probes import make_probes
 from .snapshots import SnapshotWriter
 from .validation import validate
-from .wavemaker import make_motion
+from .wavemaker import motion_for
 
 RENDERS = Path("renders")
 
@@ -76,8 +76,7 @@ class Simulation:
 
         self.case = case
         # everything that can reject the input comes before the output folder and Taichi
-        self.motion = make_motion(case.wavemaker, case.paddle_depth, case.physics.gravity,
-                                  case.end_time)
+        self.motion = motion_for(case)
         self.particles = build_particles(case, self.motion.max_excursion if self.motion else 0.0)
         self.out_dir = None if out_dir is False else writable_dir(Path(out_dir) if out_dir else None, case.name)
         self.arch_requested = arch

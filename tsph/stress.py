@@ -161,13 +161,22 @@ def runup_measured(rec: Record, sim) -> str | None:
 
 
 # ----------------------------------------------------------------------------- the matrix
-def tank_case(depth=0.2, width=0.4, dp=0.01, steps=100_000) -> dict:
-    h, c0, cfl = math.sqrt(2.0) * dp, 10.0 * math.sqrt(9.81 * depth), 0.2
-    end = steps * cfl * h / c0 * 1.02  # the acoustic step bounds dt: at least `steps` steps
-    return {"name": "stress_tank", "end_time": end, "numerics": {"dp": dp},
-            "geometry": {"walls": [{"name": "tank", "points": [[0, 2 * depth], [0, 0], [width, 0], [width, 2 * depth]]}],
-                         "water": [{"box": [0, 0, width, depth]}]},
-            "output": {"interval": end / 200}, "render": {"enabled": False}}
+def tank_case(depth=0.2, width=0.4, dp=0.01, steps=100_000, end_time=None, water_width=None,
+              interval=None, **sections) -> dict:
+    """A tank of `width` (walls 2 depth + 0.1 high) with water `depth` deep over `water_width`
+    from its left wall, for `end_time` or, by default, long enough for at least `steps` steps;
+    `sections` update the case's sections (e.g. numerics={"integrator": "symplectic"})."""
+    if end_time is None:
+        h, c0, cfl = math.sqrt(2.0) * dp, 10.0 * math.sqrt(9.81 * depth), 0.2
+        end_time = steps * cfl * h / c0 * 1.02  # the acoustic step bounds dt: at least `steps` steps
+    wall = 2 * depth + 0.1
+    raw = {"name": "tank", "end_time": end_time, "numerics": {"dp": dp},
+           "geometry": {"walls": [{"name": "tank", "points": [[0, wall], [0, 0], [width, 0], [width, wall]]}],
+                        "water": [{"box": [0, 0, water_width or width, depth]}]},
+           "output": {"interval": interval or end_time / 200}, "render": {"enabled": False}}
+    for key, value in sections.items():
+        raw.setdefault(key, {}).update(value)
+    return raw
 
 
 OBSTACLE = "geometry.walls.3={name='obstacle', points=[[0.292, 0], [0.292, 0.048], [0.316, 0.048], [0.316, 0]]}"

@@ -143,6 +143,11 @@ def solitary_motion(height: float, depth: float, duration: float, g: float = 9.8
     return TabulatedMotion(t, x - 0.5 * stroke)  # centred on the rest position
 
 
+def motion_for(case) -> PistonMotion | None:
+    """The paddle motion of a validated case (its wave maker, the still depth at the paddle)."""
+    return make_motion(case.wavemaker, case.paddle_depth, case.physics.gravity, case.end_time)
+
+
 def make_motion(spec, depth: float, g: float, end_time: float) -> PistonMotion | None:
     """The motion a case's [wavemaker] section asks for (None when there is no wave maker)."""
     from .case import CaseError
