@@ -153,7 +153,7 @@ class Probe:
     method: str = _opt("edge", choices=("edge", "top_particle"),
                        doc="runup: 'edge' the up-slope end of the water at least min_depth deep; "
                            "'top_particle' the highest attached particle near the slope")
-    min_depth: float = _opt(1.5, lo=0.1, hi=50.0, doc="runup edge: shallower water [dp] is not counted")
+    min_depth: float = _opt(2.0, lo=0.1, hi=50.0, doc="runup edge: shallower water [dp] is not counted")
     min_neighbours: int = _opt(3, lo=0, hi=100, doc="runup top_particle: fluid neighbours within 2h a particle needs")
 
 

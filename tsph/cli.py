@@ -83,7 +83,8 @@ def _parser() -> argparse.ArgumentParser:
     sub.add_parser("cases", help="list the bundled cases")
 
     re = sub.add_parser("reanalyse", help="measure a finished run's probes again on its saved snapshots")
-    re.add_argument("run_dir", type=Path, help="a run folder with snapshots/ (output.snapshot_interval > 0)")
+    re.add_argument("run_dir", type=Path, help="a run folder with snapshots/ (output.snapshot_interval > 0), "
+                                               "or a sweep folder (all its runs, and its tables)")
     re.add_argument("--set", dest="overrides", action="append", default=[], metavar="KEY=VALUE",
                     help="change a probe setting first, e.g. --set output.probes.2.layer=1.5 (repeatable)")
     re.add_argument("--out", type=Path, default=None, help="output folder (default RUN_DIR/reanalysis/)")
@@ -251,6 +252,15 @@ def _cmd_sweep(args) -> int:
 def _cmd_reanalyse(args) -> int:
     from .snapshots import reanalyse
 
+    if (args.run_dir / "sweep.json").is_file():  # a sweep: every run, then the tables again
+        from .sweep import reanalyse_sweep
+
+        if args.out:
+            raise CaseError("--out: a sweep is measured again into its own reanalysis/ folder")
+        out = reanalyse_sweep(args.run_dir, tuple(args.overrides))
+        print((out / "sweep.csv").read_text(), end="")
+        print(f"tsph: sweep measured again: {out}/sweep.csv, runup_table.csv and the plots")
+        return 0
     summary = reanalyse(args.run_dir, tuple(args.overrides), args.out)
     print(f"tsph: {summary['snapshots']} snapshots of {args.run_dir} measured again")
     _print_validation(summary)

@@ -6,12 +6,13 @@ its CSV as it goes (flushed each row), so a run that stops early keeps everythin
 from __future__ import annotations
 
 import csv
+import math
 from pathlib import Path
 
 import numpy as np
 
 from .case import CaseError
-from .geometry import FLUID, polyline_distance, polyline_projection
+from .geometry import FLUID, polyline_distance, polyline_point, polyline_projection
 
 
 def coherent_max(values: np.ndarray, gap: float) -> float:
@@ -142,12 +143,13 @@ class RunupGauge(Probe):
       2 dp; a bin's depth normal to the slope is its particles' area (n dp^2) per bin length,
       and it is wet at `min_depth` or more with a particle within 2.5 dp of the surface.
       From the first wet bin at the slope's foot the gauge walks up while bins are wet (one
-      dry bin is bridged); R is the water surface in the last wet bin (its highest particle +
-      dp/2) minus the still level: where a horizontal surface at that level meets the slope, so
-      still water reads 0 whatever min_depth (the true edge of a tongue thinner than min_depth
-      lies a little higher: R errs low by less than min_depth dp).  The thin sheet that backwash
-      leaves on the slope (one particle layer, ~1 dp) and splashed drops do not count, so the
-      record falls in the rundown and each wave's maximum is its own.
+      dry bin is bridged) to the edge (the last wet bin's highest foot point + dp/2).  R is the
+      bed's elevation there + min_depth dp / cos(beta), minus the still level: where still water
+      of depth min_depth would stand, so still water reads 0 whatever min_depth (a tongue that
+      thins along the slope ends higher: R errs low by up to min_depth dp).  The sheet that
+      backwash leaves on the slope (one or two particle layers, 1-2 dp, which the wall
+      particles' frozen DBC pressures can pin for many seconds) and splashed drops do not
+      count, so the record falls in the rundown and each wave's maximum is its own.
     * `top_particle`: the highest fluid particle within `layer` dp of the slope with at least
       `min_neighbours` fluid particles within 2h (y + dp/2 minus the still level).  It ignores
       drops but reads the backwash sheet: its record cannot fall below the sheet's top."""
@@ -171,7 +173,7 @@ class RunupGauge(Probe):
         on = (side < 0) & ~beyond
         if not np.any(on):
             return float("nan")
-        arc, dist, y = arc[on], dist[on], pos[on, 1]
+        arc, dist = arc[on], dist[on]
         width = 2.0 * self.dp
         bins = np.floor(arc / width).astype(int)
         depth = np.bincount(bins) * self.dp**2 / width
@@ -184,7 +186,12 @@ class RunupGauge(Probe):
         while k + 1 < len(wet) and (wet[k + 1] or (k + 2 < len(wet) and wet[k + 2])):
             k += 1
             last = k if wet[k] else last
-        return float(y[bins == last].max()) + 0.5 * self.dp - self.still_level
+        edge = float(arc[bins == last].max()) + 0.5 * self.dp
+        (x0, y0), (x1, y1) = polyline_point(self.points, edge - self.dp), polyline_point(self.points, edge + self.dp)
+        cos_beta = abs(x1 - x0) / max(math.hypot(x1 - x0, y1 - y0), 1e-30)
+        # still water of depth D normal to the slope stands D / cos(beta) above the bed
+        surface = float(polyline_point(self.points, edge)[1]) + self.spec.min_depth * self.dp / max(cos_beta, 1e-6)
+        return surface - self.still_level
 
     def _top_particle(self, pos: np.ndarray) -> float:
         dist, side, beyond = polyline_distance(self.points, pos)

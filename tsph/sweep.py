@@ -37,13 +37,22 @@ def _run_one(job: dict) -> dict:
     row.update(status=s["status"], particles=s["particles"]["total"], steps=s["steps"],
                wall_time_s=round(s["wall_time_s"], 2), particle_steps_per_s=s["particle_steps_per_s"],
                run_dir=str(sim.out_dir), error=s["error"] or "")
-    runup = next(iter(s["validation"].get("runup", {}).values()), None)
+    return {**row, **validation_columns(s["validation"])}
+
+
+RESULT_COLUMNS = ("R", "R_over_H", "R_hunt", "R_spm", "error_hunt", "error_spm")
+
+
+def validation_columns(validation: dict) -> dict:
+    """A run's table columns from its validation (tsph.validation.validate)."""
+    out = {}
+    runup = next(iter(validation.get("runup", {}).values()), None)
     if runup and runup.get("R") is not None:
-        row.update({k: runup[k] for k in ("R", "R_over_H", "R_hunt", "R_spm", "error_hunt", "error_spm")})
-    front = s["validation"].get("front_error")
+        out.update({k: runup[k] for k in RESULT_COLUMNS})
+    front = validation.get("front_error")
     if isinstance(front, dict):
-        row.update(front_rms_no_shift=front["no_shift"]["rms_Z"], front_rms_gate_shift=front["gate_shift"]["rms_Z"])
-    return row
+        out.update(front_rms_no_shift=front["no_shift"]["rms_Z"], front_rms_gate_shift=front["gate_shift"]["rms_Z"])
+    return out
 
 
 def fingerprint(case) -> str:
@@ -104,6 +113,13 @@ def run_sweep(cases: list[str], param: str, values: list[str], overrides: tuple[
             old = done.get(prints[(c, v)])
             rows.append({**old, "case": c, "param": param, "value": v, "reused": "yes"} if old else
                         {**next(fresh), "reused": ""})
+    write_tables(folder, rows, {"param": param, "values": values, "overrides": list(overrides),
+                                "workers": workers, "threads_per_worker": threads})
+    return folder
+
+
+def write_tables(folder: Path, rows: list[dict], info: dict) -> None:
+    """sweep.csv, runup_table.csv (when run-up was measured), the plots and sweep.json."""
     with open(folder / "sweep.csv", "w", newline="") as fh:
         writer = csv.DictWriter(fh, fieldnames=COLUMNS)
         writer.writeheader()
@@ -115,12 +131,36 @@ def run_sweep(cases: list[str], param: str, values: list[str], overrides: tuple[
             csv.writer(fh).writerows(table)
     from .plots import plot_runup_table, plot_sweep
 
-    plots = [p for p in (plot_sweep(rows, param, folder / "sweep.png"),
+    plots = [p for p in (plot_sweep(rows, info["param"], folder / "sweep.png"),
                          plot_runup_table(rows, folder / "runup_table.png")) if p]
-    (folder / "sweep.json").write_text(json.dumps({"param": param, "values": values, "overrides": list(overrides),
-                                                   "workers": workers, "threads_per_worker": threads,
-                                                   "plots": plots, "runs": rows}, indent=2) + "\n")
-    return folder
+    (folder / "sweep.json").write_text(json.dumps({**info, "plots": plots, "runs": rows}, indent=2) + "\n")
+
+
+def reanalyse_sweep(folder: Path, overrides: tuple[str, ...] = ()) -> Path:
+    """Every run of a sweep measured again on its snapshots (tsph.snapshots.reanalyse), and the
+    sweep's tables and plots rebuilt from them, into folder/reanalysis/."""
+    from .snapshots import reanalyse, snapshot_files
+
+    folder = Path(folder)
+    try:
+        info = json.loads((folder / "sweep.json").read_text())
+    except (OSError, ValueError) as err:
+        raise CaseError(f"reanalyse {folder}: not a sweep folder ({err})") from None
+    out = folder / "reanalysis"
+    out.mkdir(exist_ok=True)
+    rows = []
+    for row in info["runs"]:
+        run_dir = folder / Path(row.get("run_dir") or "-").name
+        row = {k: v for k, v in row.items() if k not in RESULT_COLUMNS}
+        if row.get("status") == "ok" and snapshot_files(run_dir):
+            s = reanalyse(run_dir, overrides, out / run_dir.name)
+            row.update(validation_columns(s["validation"]), run_dir=str(out / run_dir.name))
+        else:
+            row["error"] = row.get("error") or "no snapshots to measure again"
+        rows.append(row)
+    write_tables(out, rows, {**{k: v for k, v in info.items() if k not in ("plots", "runs")},
+                             "reanalysed_from": str(folder), "reanalysis_overrides": list(overrides)})
+    return out
 
 
 def _fmt(value):
