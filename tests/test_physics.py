@@ -5,6 +5,7 @@ import sys
 import numpy as np
 import pytest
 
+from tsph import stress
 from tsph.case import case_from_dict, load_case
 from tsph.geometry import FLUID
 from tsph.simulation import Simulation
@@ -12,24 +13,30 @@ from tsph.simulation import Simulation
 from conftest import ROOT, tank_case
 
 
-def test_hydrostatic_tank_stays_at_rest_with_hydrostatic_pressure():
+@pytest.mark.parametrize("boundary", ["dbc", "adami"])
+def test_hydrostatic_tank_stays_at_rest_with_hydrostatic_pressure(boundary):
     H, W, dp = 0.2, 0.4, 0.01
-    sim = Simulation(case_from_dict(tank_case(width=W, depth=H, dp=dp, end_time=1.5)), threads=2, out_dir=False)
-    vmax = []
+    raw = tank_case(width=W, depth=H, dp=dp, end_time=1.5, physics={"boundary": boundary})
+    sim = Simulation(case_from_dict(raw), threads=2, out_dir=False)
+    vmax, bed = [], []
     for k in range(15):
         summary = sim.run(end_time=0.1 * (k + 1))
         assert summary["status"] == "ok"
         snap = sim.solver.snapshot()
         vmax.append(np.linalg.norm(snap["vel"][snap["kind"] == FLUID], axis=1).max())
+        bed.append(stress._bed_force_pressure(snap, sim, 0.25 * W, 0.75 * W))
     fluid = snap["kind"] == FLUID
     pos, p = snap["pos"][fluid], sim.solver.pressure(snap["drho"][fluid])
     # no particle inside a wall
     assert pos[:, 1].min() > 0.25 * dp and pos[:, 0].min() > 0.25 * dp and pos[:, 0].max() < W - 0.25 * dp
-    # the bed pressure (the pressure profile away from the kernel-truncated top and bottom
-    # layers, extrapolated to the bed) is within 2 % of rho0 g H
+    # the bed pressure, as the force of the water on the middle half of the bed per length
+    # (averaged over the residual +/-2 % acoustic oscillation), is rho0 g H, the weight per
+    # length; the particles' own pressure profile extrapolated to the bed is within 3 % (2-3 %
+    # high: see tsph.stress.tank_bed_pressure)
+    assert np.mean(bed[5:]) == pytest.approx(1000.0 * 9.81 * H, rel=0.01)
     interior = (pos[:, 1] > 3 * dp) & (pos[:, 1] < H - 3 * dp)
     slope, p_bed = np.polyfit(pos[interior, 1], p[interior], 1)
-    assert p_bed == pytest.approx(1000.0 * 9.81 * H, rel=0.02)
+    assert p_bed == pytest.approx(1000.0 * 9.81 * H, rel=0.03)
     # still: max speed small (< 1 % of sqrt(g H)) and not growing (the residual lattice
     # noise fluctuates; an instability would grow from one third of the run to the next)
     assert max(vmax[5:]) < 0.01 * np.sqrt(9.81 * H)
