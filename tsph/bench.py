@@ -44,18 +44,26 @@ def run_bench(particles: int = 21000, steps: int = 300, repeats: int = 5, warmup
     solver = sim.solver
     for _ in range(warmup):  # JIT compilation and the first steps
         solver.step()
-    rates, splits = [], []
     t_start = solver.time
-    for _ in range(repeats):
-        before = dict(solver.stage_time)
-        t0 = time.perf_counter()
-        for _ in range(steps):
-            solver.step()
-        wall = time.perf_counter() - t0
-        rates.append(solver.n * steps / wall)
-        split = {k: (solver.stage_time[k] - before[k]) / steps for k in STAGES}
-        split["other"] = max(wall / steps - sum(split.values()), 0.0)  # launches, dt read-back
-        splits.append(split)
+    rates, splits = zip(*(time_steps(solver, steps) for _ in range(repeats)))
+    return bench_result(sim, case, list(rates), list(splits), steps, t_start)
+
+
+def time_steps(solver, steps: int) -> tuple[float, dict]:
+    """Particle-steps/s over `steps` steps, and the time per step of each stage [s]."""
+    before = dict(solver.stage_time)
+    t0 = time.perf_counter()
+    for _ in range(steps):
+        solver.step()
+    wall = time.perf_counter() - t0
+    split = {k: (solver.stage_time[k] - before[k]) / steps for k in STAGES}
+    split["other"] = max(wall / steps - sum(split.values()), 0.0)  # launches, dt read-back
+    return solver.n * steps / wall, split
+
+
+def bench_result(sim, case, rates: list[float], splits: list[dict], steps: int, t_start: float) -> dict:
+    """The medians of repeated `time_steps` of one simulation, as `tsph bench` reports them."""
+    solver, repeats = sim.solver, len(rates)
     mean_dt = (solver.time - t_start) / (steps * repeats)
     median = statistics.median(rates)
     median_split = splits[rates.index(sorted(rates)[len(rates) // 2])]

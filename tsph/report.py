@@ -83,13 +83,35 @@ FEATURES = (  # (label, case, overrides): the bench dam break, then run-up case 
 
 
 def feature_costs(particles: int, steps: int, repeats: int, threads: int | None) -> list[dict]:
-    rows = []
+    """Every FEATURES variant built in one Taichi runtime, then timed in turn, repeat by repeat
+    (A B C ... A B C ...), so the machine's noise falls on all of them alike; each row also
+    gives its speed relative to the first variant of its group (the default scene)."""
+    from .arch import init_taichi
+    from .bench import bench_result, time_steps
+    from .simulation import Simulation
+
+    init_taichi("cpu", threads)
+    sims = []
     for label, name, overrides in FEATURES:
         if name == "bench":
             case = case_from_dict(bench_case_dict(particles, 2**0.5), overrides)
         else:
             case = load_case(name, [*overrides, "render.enabled=false"])
-        rows.append(_row(label, run_bench(steps=steps, repeats=repeats, threads=threads, case=case)))
+        sim = Simulation(case, arch=None, out_dir=False)
+        for _ in range(30):  # JIT compilation and the first steps
+            sim.solver.step()
+        sims.append((label, case, sim, sim.solver.time))
+    timed = {label: [] for label, *_ in sims}
+    for _ in range(repeats):
+        for label, case, sim, _t in sims:
+            timed[label].append(time_steps(sim.solver, steps))
+    rows, base = [], None
+    for label, case, sim, t_start in sims:
+        rates, splits = zip(*timed[label])
+        row = _row(label, bench_result(sim, case, list(rates), list(splits), steps, t_start))
+        base = row if not label.startswith(" ") else base
+        row["vs_default"] = row["msteps_per_s"] / base["msteps_per_s"]
+        rows.append(row)
     return rows
 
 
@@ -190,7 +212,8 @@ def run_report(out_root: Path = Path("renders") / "bench", particles: int = 2100
     log(_table("scaling", report["scaling"], ("particles", "msteps_per_s", "ns_per_particle_step")))
     report["features"] = feature_costs(particles, steps, repeats, cores)
     _write_csv(folder / "features.csv", report["features"])
-    log(_table("features (compile-time switches)", report["features"], ("particles", "msteps_per_s", "forces_ms")))
+    log(_table("features (compile-time switches, interleaved repeats)", report["features"],
+               ("particles", "msteps_per_s", "vs_default", "forces_ms")))
     report["render"] = render_overhead(3 if not quick else 1, 0.5 if not quick else 0.02, cores,
                                        () if not quick else ("numerics.dp=0.0073",))
     log(f"render overhead: {report['render']['overhead_pct']:+.1f} % ({report['render']['frames']} frames; "
