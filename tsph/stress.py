@@ -8,6 +8,8 @@ quantity, wall time) into renders/stress/<time>/stress.csv.
 * violent runs: the dam break onto a low obstacle, a steep high wave on the 1:3 slope;
 * total energy E = sum m (|v|^2 / 2 + g y + e(rho)) of closed runs, e the Tait EOS's elastic
   energy per mass: it must not grow (viscosity and diffusion only take energy out).
+Each row also counts the fluid particles the run took out (left the domain or the density band;
+a run passes with up to numerics.max_excluded of them).
 """
 from __future__ import annotations
 
@@ -226,7 +228,8 @@ def judge(run: dict, threads: int | None = None) -> dict:
         s = sim.run()
         if s["status"] == "interrupted":  # Ctrl-C / SIGTERM stop the matrix, not just this run
             raise KeyboardInterrupt
-        row.update(particles=s["particles"]["total"], steps=s["steps"], simulated_s=round(s["simulated_time_s"], 4))
+        row.update(particles=s["particles"]["total"], steps=s["steps"], simulated_s=round(s["simulated_time_s"], 4),
+                   excluded=s["excluded"]["count"])
         if s["status"] != "ok":
             failure = s["error"]
         else:
@@ -243,7 +246,7 @@ def judge(run: dict, threads: int | None = None) -> dict:
     return row
 
 
-COLUMNS = ("run", "settings", "result", "failure", "particles", "steps", "simulated_s",
+COLUMNS = ("run", "settings", "result", "failure", "particles", "excluded", "steps", "simulated_s",
            "energy_change_pct_of_mgy", "wall_time_s", "notes")
 
 
