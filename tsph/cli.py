@@ -255,9 +255,7 @@ def _cmd_reanalyse(args) -> int:
     if (args.run_dir / "sweep.json").is_file():  # a sweep: every run, then the tables again
         from .sweep import reanalyse_sweep
 
-        if args.out:
-            raise CaseError("--out: a sweep is measured again into its own reanalysis/ folder")
-        out = reanalyse_sweep(args.run_dir, tuple(args.overrides))
+        out = reanalyse_sweep(args.run_dir, tuple(args.overrides), args.out)
         print((out / "sweep.csv").read_text(), end="")
         print(f"tsph: sweep measured again: {out}/sweep.csv, runup_table.csv and the plots")
         return 0

@@ -136,9 +136,9 @@ def write_tables(folder: Path, rows: list[dict], info: dict) -> None:
     (folder / "sweep.json").write_text(json.dumps({**info, "plots": plots, "runs": rows}, indent=2) + "\n")
 
 
-def reanalyse_sweep(folder: Path, overrides: tuple[str, ...] = ()) -> Path:
+def reanalyse_sweep(folder: Path, overrides: tuple[str, ...] = (), out: Path | None = None) -> Path:
     """Every run of a sweep measured again on its snapshots (tsph.snapshots.reanalyse), and the
-    sweep's tables and plots rebuilt from them, into folder/reanalysis/."""
+    sweep's tables and plots rebuilt from them, into `out` (default folder/reanalysis/)."""
     from .snapshots import reanalyse, snapshot_files
 
     folder = Path(folder)
@@ -146,8 +146,8 @@ def reanalyse_sweep(folder: Path, overrides: tuple[str, ...] = ()) -> Path:
         info = json.loads((folder / "sweep.json").read_text())
     except (OSError, ValueError) as err:
         raise CaseError(f"reanalyse {folder}: not a sweep folder ({err})") from None
-    out = folder / "reanalysis"
-    out.mkdir(exist_ok=True)
+    out = Path(out) if out else folder / "reanalysis"
+    out.mkdir(parents=True, exist_ok=True)
     rows = []
     for row in info["runs"]:
         run_dir = folder / Path(row.get("run_dir") or "-").name
