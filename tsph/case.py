@@ -150,9 +150,9 @@ class Probe:
     layer: float = _opt(3.0, lo=0.5, hi=50.0, doc="thickness of the sampled layer [dp]")
     still_level: Optional[float] = _opt(None, doc="wave_gauge, runup: still water level [m]; default: the top of the water")
     wall: str = _opt("", doc="runup: name of the wall (the slope) the water runs up")
-    method: str = _opt("edge", choices=("edge", "top_particle"),
-                       doc="runup: 'edge' the up-slope end of the water at least min_depth deep; "
-                           "'top_particle' the highest attached particle near the slope")
+    method: str = _opt("top_particle", choices=("top_particle", "edge"),
+                       doc="runup: 'top_particle' the highest attached particle near the slope; "
+                           "'edge' the up-slope end of the water at least min_depth deep")
     min_depth: float = _opt(2.0, lo=0.1, hi=50.0, doc="runup edge: shallower water [dp] is not counted")
     min_neighbours: int = _opt(3, lo=0, hi=100, doc="runup top_particle: fluid neighbours within 2h a particle needs")
 

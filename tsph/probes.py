@@ -138,7 +138,11 @@ class RunupGauge(Probe):
     """Run-up on a slope: the elevation above the still level of the water's edge on the named
     wall (NaN while there is none).  Two definitions (`method`):
 
-    * `edge` (default): the up-slope end of the water body at least `min_depth` dp deep.  The
+    * `top_particle` (default): the highest fluid particle within `layer` dp of the slope with at
+      least `min_neighbours` fluid particles within 2h (y + dp/2 minus the still level): the
+      definition the issue asks for and, as far as the paper says, the one it read.  It ignores
+      drops but reads the backwash sheet: its record cannot fall below the sheet's top.
+    * `edge`: the up-slope end of the water body at least `min_depth` dp deep.  The
       fluid whose nearest wall point lies on the slope is binned along the slope in bins of
       2 dp; a bin's depth normal to the slope is its particles' area (n dp^2) per bin length,
       and it is wet at `min_depth` or more with a particle within 2.5 dp of the surface.
@@ -149,10 +153,9 @@ class RunupGauge(Probe):
       thins along the slope ends higher: R errs low by up to min_depth dp).  The sheet that
       backwash leaves on the slope (one or two particle layers, 1-2 dp, which the wall
       particles' frozen DBC pressures can pin for many seconds) and splashed drops do not
-      count, so the record falls in the rundown and each wave's maximum is its own.
-    * `top_particle`: the highest fluid particle within `layer` dp of the slope with at least
-      `min_neighbours` fluid particles within 2h (y + dp/2 minus the still level).  It ignores
-      drops but reads the backwash sheet: its record cannot fall below the sheet's top."""
+      count, so the record falls in the rundown and each wave's maximum is its own; but neither
+      does a swash tongue thinner than min_depth, which at coarse dp can be most of the uprush
+      (run-up case 3 at dp = d/40: 1.19 m against 2.74 m for `top_particle`)."""
     columns = ("t", "runup")
 
     def __init__(self, spec, case, out_dir):
