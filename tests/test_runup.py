@@ -152,6 +152,8 @@ def test_runup_table_and_fit_statistics():
     rmse_hunt = table[5]
     assert rmse_hunt[0] == "rmse vs hunt" and float(rmse_hunt[3]) > float(rmse_hunt[6])  # friction closer
     assert runup_table([{"case": "x", "R": None}]) == []
+    rows[0]["status"] = "failed"  # a stopped run's partial R is left out of the table
+    assert runup_table(rows)[1][3] == ""
 
 
 def test_regular_wave_flume_makes_the_target_height():

@@ -156,10 +156,15 @@ def plot_velocity_profiles(tables: dict[str, np.ndarray], path: Path, title: str
 
 
 # ----------------------------------------------------------------------------- studies
+def finished_runup(rows: list[dict]) -> list[dict]:
+    """The sweep rows that measured a run-up and finished (a stopped run's R is partial)."""
+    return [r for r in rows if r.get("R") not in (None, "") and r.get("status", "ok") == "ok"]
+
+
 def plot_sweep(rows: list[dict], param: str, path: Path) -> str | None:
     """Run-up error against the swept value, one line per case (PAPER.md Fig. 6); None when
     the values are not numbers or no run measured a run-up."""
-    rows = [r for r in rows if r.get("R") not in (None, "")]
+    rows = finished_runup(rows)
     try:
         values = sorted({float(r["value"]) for r in rows})
     except ValueError:
@@ -180,7 +185,7 @@ def plot_sweep(rows: list[dict], param: str, path: Path) -> str | None:
 
 def plot_runup_table(rows: list[dict], path: Path) -> str | None:
     """Computed run-up against SPM and Hunt, one marker per swept value (PAPER.md Figs. 7-8)."""
-    rows = [r for r in rows if r.get("R") not in (None, "")]
+    rows = finished_runup(rows)
     if not rows:
         return None
     plt = _pyplot()

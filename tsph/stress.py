@@ -4,7 +4,8 @@ quantity, wall time) into renders/stress/<time>/stress.csv.
 * a tank at rest for >= 100 000 steps: speed small and not growing, no particle in a wall,
   bed pressure within 2 % of rho0 g H, total energy not growing;
 * the dam break and run-up case 4 with one setting at a time pushed to its limit: CFL 0.1 and
-  0.4, h/dp 1.0 and 2.0, f64, no density diffusion, coarse and fine dp, friction f = 1;
+  0.4, h/dp 1.0 and 2.0, f64, no density diffusion, coarse and fine dp, friction f = 1 (case 4
+  runs 16 s at dp = 0.1 m; its coarse and fine dp are 0.2 and 0.05 m);
 * violent runs: the dam break onto a low obstacle, a steep high wave on the 1:3 slope;
 * total energy E = sum m (|v|^2 / 2 + g y + e(rho)) of closed runs, e the Tait EOS's elastic
   energy per mass: it must not grow (viscosity and diffusion only take energy out).
@@ -198,7 +199,10 @@ def matrix(quick: bool = False) -> list[dict]:
                     ("friction smoothed f=1", ["friction.method=smoothed", "friction.f=1"]),
                     ("friction stepped f=1", ["friction.method=stepped", "friction.f=1"]),
                     ("onto a low obstacle", [OBSTACLE])]
-    flume_variants = [("default", []), ("cfl 0.4", ["numerics.cfl=0.4"]), ("h/dp 2.0", ["numerics.h_over_dp=2.0"]),
+    flume_variants = [("default", []), ("cfl 0.1", ["numerics.cfl=0.1"]), ("cfl 0.4", ["numerics.cfl=0.4"]),
+                      ("h/dp 1.0", ["numerics.h_over_dp=1.0"]), ("h/dp 2.0", ["numerics.h_over_dp=2.0"]),
+                      ("f64", ["numerics.precision=f64"]), ("coarse dp 0.2", ["numerics.dp=0.2"]),
+                      ("fine dp 0.05", ["numerics.dp=0.05"]),
                       ("no density diffusion", ["physics.density_diffusion=false"]),
                       ("friction smoothed f=1", ["friction.method=smoothed", "friction.f=1"]),
                       ("steep high wave H=1.5 m", ["geometry.walls.0.points=[[-2.6, 0], [6, 0]]",  # room for its stroke

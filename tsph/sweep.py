@@ -184,11 +184,15 @@ def fit_stats(computed, reference) -> dict:
 
 def runup_table(rows: list[dict]) -> list[list]:
     """Cases down, swept values across: R and its errors vs Hunt and SPM, then R^2 and RMSE
-    per value against each reference.  Empty when no run measured a run-up."""
-    rows = [r for r in rows if r.get("R") not in (None, "")]
+    per value against each reference.  Only runs that finished count (a stopped run's R comes
+    from the waves before it stopped).  Empty when no run measured a run-up."""
+    from .plots import finished_runup
+
+    measured = [r for r in rows if r.get("R") not in (None, "")]
+    rows = finished_runup(measured)
     if not rows:
         return []
-    values = list(dict.fromkeys(r["value"] for r in rows))
+    values = list(dict.fromkeys(r["value"] for r in measured))
     cases = list(dict.fromkeys(r["case"] for r in rows))
     by = {(r["case"], r["value"]): r for r in rows}
     param = rows[0]["param"]
