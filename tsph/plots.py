@@ -11,6 +11,8 @@ from pathlib import Path
 
 import numpy as np
 
+from .sweep import finished_runup
+
 
 def _pyplot():
     import matplotlib
@@ -156,11 +158,6 @@ def plot_velocity_profiles(tables: dict[str, np.ndarray], path: Path, title: str
 
 
 # ----------------------------------------------------------------------------- studies
-def finished_runup(rows: list[dict]) -> list[dict]:
-    """The sweep rows that measured a run-up and finished (a stopped run's R is partial)."""
-    return [r for r in rows if r.get("R") not in (None, "") and r.get("status", "ok") == "ok"]
-
-
 def plot_sweep(rows: list[dict], param: str, path: Path) -> str | None:
     """Run-up error against the swept value, one line per case (PAPER.md Fig. 6); None when
     the values are not numbers or no run measured a run-up."""

@@ -28,7 +28,6 @@ class SnapshotWriter:
         self.interval = interval
         # on the fixed schedule 0, S, 2S, ... (a resumed run continues it)
         self.next_time = math.ceil(t_start / interval - 1e-9) * interval
-        self.count = 0
 
     def __call__(self, t: float, snap: dict, step: int = 0) -> None:
         if t < self.next_time - 1e-12:
@@ -36,7 +35,6 @@ class SnapshotWriter:
         np.savez_compressed(self.folder / f"snap_{step:09d}.npz", t=np.float64(t), step=np.int64(step),
                             pos=snap["pos"].astype(np.float32), vel=snap["vel"].astype(np.float32),
                             drho=snap["drho"].astype(np.float32), kind=snap["kind"].astype(np.int8))
-        self.count += 1
         while self.next_time <= t + 1e-12:
             self.next_time += self.interval
 

@@ -118,7 +118,7 @@ def tank_bed_pressure(rec: Record, sim) -> str | None:
     mid = (x0 + 0.25 * (x1 - x0), x1 - 0.25 * (x1 - x0))
     p_force = float(np.mean([_bed_force_pressure(s, sim, *mid) for s in rec.recent]))
     n_fluid = int(np.count_nonzero(rec.last["kind"] == FLUID))
-    expected = rho0 * g * n_fluid * sim.solver.mass / (rho0 * (x1 - x0))
+    expected = g * n_fluid * sim.solver.mass / (x1 - x0)  # the weight per bed length
     profile = float(np.mean([_profile_bed_pressure(s, sim, expected / (rho0 * g), dp) for s in rec.recent]))
     rec.notes.append(f"bed pressure from the force on the bed {100 * (p_force / expected - 1):+.2f} %, "
                      f"from the particles' pressure profile {100 * (profile / expected - 1):+.2f} %")
@@ -143,7 +143,8 @@ def _bed_force_pressure(snap: dict, sim, x0: float, x1: float) -> float:
     bed = np.nonzero((kind != FLUID) & (pos[:, 1] < 0) & (pos[:, 0] > x0) & (pos[:, 0] < x1))[0]
     fluid = np.nonzero((kind == FLUID) & (pos[:, 1] < 2 * h + 1e-9))[0]
     r = pos[fluid][:, None, :] - pos[bed][None, :, :]  # r_ab, a fluid, b bed
-    f = dwdr_numpy(np.linalg.norm(r, axis=2), h) / np.maximum(np.linalg.norm(r, axis=2), 1e-30)
+    dist = np.linalg.norm(r, axis=2)
+    f = dwdr_numpy(dist, h) / np.maximum(dist, 1e-30)
     on_fluid_y = -(m * m) * (pr[fluid][:, None] + pr[bed][None, :]) * f * r[..., 1]
     return float(on_fluid_y.sum()) / (x1 - x0)  # = minus the force on the bed
 
@@ -245,7 +246,7 @@ def judge(run: dict, threads: int | None = None) -> dict:
         raise
     except Exception as err:  # a crash is a failure of the matrix, reported like the others
         failure = f"{type(err).__name__}: {str(err).splitlines()[0] if str(err) else ''}"
-    row.update(result="FAIL" if failure else "PASS", failure=failure or "", notes="; ".join(rec.notes) if rec else "",
+    row.update(result="FAIL" if failure else "PASS", failure=failure or "", notes="; ".join(rec.notes),
                wall_time_s=round(time.perf_counter() - start, 1))
     return row
 

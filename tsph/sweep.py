@@ -182,12 +182,15 @@ def fit_stats(computed, reference) -> dict:
     return {"r2": float(corr**2), "rmse": float(np.sqrt(np.mean((c[ok] - r[ok]) ** 2))), "n": int(ok.sum())}
 
 
+def finished_runup(rows: list[dict]) -> list[dict]:
+    """The sweep rows that measured a run-up and finished (a stopped run's R is partial)."""
+    return [r for r in rows if r.get("R") not in (None, "") and r.get("status", "ok") == "ok"]
+
+
 def runup_table(rows: list[dict]) -> list[list]:
     """Cases down, swept values across: R and its errors vs Hunt and SPM, then R^2 and RMSE
     per value against each reference.  Only runs that finished count (a stopped run's R comes
     from the waves before it stopped).  Empty when no run measured a run-up."""
-    from .plots import finished_runup
-
     measured = [r for r in rows if r.get("R") not in (None, "")]
     rows = finished_runup(measured)
     if not rows:

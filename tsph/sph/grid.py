@@ -11,7 +11,8 @@
      and flag the cells that hold fluid (boundary particles far from fluid skip the force pass);
   6. (done by the solver) gather particle data into the new order.
 
-Particles that left the domain (kind EXCLUDED) go to one extra bucket after the last cell: they
+Particles taken out of the simulation (kind EXCLUDED: they left the domain or the density
+band) go to one extra bucket after the last cell: they
 sit at the end of the order, where no cell's row range reaches them.
 
 Cells are numbered row-major (c = cy * ncx + cx), so after reordering the three x-adjacent
