@@ -66,7 +66,8 @@ def test_separate_polylines_close_their_corner_like_one():
     assert joined - key(one) == {(-5, -5), (85, -5)}
 
 
-def test_grid_finds_every_neighbour_and_orders_cells_by_id():
+@pytest.mark.parametrize("reach", [1, 2])
+def test_grid_finds_every_neighbour_and_orders_cells_by_id(reach):
     ti.init(arch=ti.cpu, log_level=ti.WARN)
     rng = np.random.default_rng(1)
     n, h = 600, 0.03
@@ -77,11 +78,11 @@ def test_grid_finds_every_neighbour_and_orders_cells_by_id():
     pid.from_numpy(ids)
     kind = ti.field(ti.i32, n)
     kind.from_numpy((np.arange(n) % 3 == 0).astype(np.int32))  # every third a wall particle
-    grid = NeighbourGrid(n, (-0.01, -0.01), (1.01, 0.61), 2 * h, pos, pid, kind)
+    grid = NeighbourGrid(n, (-0.01, -0.01), (1.01, 0.61), 2 * h, reach, pos, pid, kind)
     grid.build()
     order, start = grid.order.to_numpy(), grid.cell_start.to_numpy()
     assert sorted(order) == list(range(n))
-    cells = np.floor((xy - np.array([-0.01, -0.01])) / (2 * h)).astype(int)
+    cells = np.floor((xy - np.array([-0.01, -0.01])) / (2 * h / reach)).astype(int)
     cid = cells[:, 1] * grid.ncx + cells[:, 0]
     assert np.all(np.diff(cid[order]) >= 0)  # reordered by cell
     has_fluid = grid.has_fluid.to_numpy()
@@ -93,9 +94,9 @@ def test_grid_finds_every_neighbour_and_orders_cells_by_id():
     for i in range(n):
         cx, cy = cells[i]
         found = set()
-        for row in range(max(cy - 1, 0), min(cy + 2, grid.ncy)):
-            lo = start[row * grid.ncx + max(cx - 1, 0)]
-            hi = start[row * grid.ncx + min(cx + 1, grid.ncx - 1) + 1]
+        for row in range(max(cy - reach, 0), min(cy + reach + 1, grid.ncy)):
+            lo = start[row * grid.ncx + max(cx - reach, 0)]
+            hi = start[row * grid.ncx + min(cx + reach, grid.ncx - 1) + 1]
             found.update(order[lo:hi])
         true = set(np.nonzero(np.linalg.norm(xy - xy[i], axis=1) < 2 * h)[0])
         assert true <= found

@@ -99,8 +99,9 @@ def test_results_bitwise_identical_across_runs_and_thread_counts(tmp_path):
             assert np.array_equal(outs[0][key], other[key]), key
 
 
-@pytest.mark.parametrize("overrides", [["numerics.integrator=symplectic"], ["numerics.precision=f64"]])
-def test_symplectic_and_f64_give_the_same_front(overrides, coarse_dambreak):
+@pytest.mark.parametrize("overrides", [["numerics.integrator=symplectic"], ["numerics.precision=f64"],
+                                       ["numerics.cells_per_support=1"]])
+def test_symplectic_f64_and_coarse_cells_give_the_same_front(overrides, coarse_dambreak):
     _, reference, _ = coarse_dambreak
     case = load_case("dambreak", ["numerics.dp=0.0073", "end_time=0.35"] + overrides)
     summary = Simulation(case, threads=2, out_dir=False).run()

@@ -1,4 +1,5 @@
-"""Neighbour search: a uniform grid of square cells of width 2h (the kernel support).
+"""Neighbour search: a uniform grid of square cells of width 2h / `reach` (the kernel support
+2h spans `reach` cells), scanned over the (2 reach + 1)^2 cells around a particle's own.
 
 `build()` is one kernel launch of five passes:
   1-2. bin every particle into its cell and count (integer atomics: exact);
@@ -15,8 +16,10 @@ Particles taken out of the simulation (kind EXCLUDED: they left the domain or th
 band) go to one extra bucket after the last cell: they
 sit at the end of the order, where no cell's row range reaches them.
 
-Cells are numbered row-major (c = cy * ncx + cx), so after reordering the three x-adjacent
-cells of a row form one contiguous index range: `row_range` returns it.
+Cells are numbered row-major (c = cy * ncx + cx), so after reordering the 2 reach + 1
+x-adjacent cells of a row form one contiguous index range: `row_range` returns it.  Cells of h
+(reach 2) scan 25 h^2 of candidates for the 4 pi h^2 of the support, cells of 2h (reach 1)
+36 h^2: about 30 % fewer distance tests.
 """
 import math
 
@@ -29,13 +32,15 @@ SCAN_BLOCK = 512
 
 @ti.data_oriented
 class NeighbourGrid:
-    def __init__(self, n: int, lo: tuple[float, float], hi: tuple[float, float], cell: float, pos, pid, kind):
+    def __init__(self, n: int, lo: tuple[float, float], hi: tuple[float, float], support: float, reach: int,
+                 pos, pid, kind):
         self.n = n
-        self.cell = float(cell)
+        self.reach = reach
+        self.cell = float(support) / reach
         self.inv_cell = 1.0 / self.cell
         self.lo = ti.Vector([float(lo[0]), float(lo[1])])
-        self.ncx = max(1, math.ceil((hi[0] - lo[0]) / cell))
-        self.ncy = max(1, math.ceil((hi[1] - lo[1]) / cell))
+        self.ncx = max(1, math.ceil((hi[0] - lo[0]) / self.cell))
+        self.ncy = max(1, math.ceil((hi[1] - lo[1]) / self.cell))
         self.ncells = self.ncx * self.ncy
         self.nbuckets = self.ncells + 1  # the cells, then the excluded particles
         self.nblocks = (self.nbuckets + SCAN_BLOCK - 1) // SCAN_BLOCK
@@ -61,16 +66,17 @@ class NeighbourGrid:
 
     @ti.func
     def row_range(self, cx, row):
-        """Index range [begin, end) of cells cx-1..cx+1 of grid row `row` (clamped)."""
+        """Index range [begin, end) of cells cx-reach..cx+reach of grid row `row` (clamped)."""
         base = row * self.ncx
-        return self.cell_start[base + ti.max(cx - 1, 0)], self.cell_start[base + ti.min(cx + 1, self.ncx - 1) + 1]
+        return (self.cell_start[base + ti.max(cx - self.reach, 0)],
+                self.cell_start[base + ti.min(cx + self.reach, self.ncx - 1) + 1])
 
     @ti.func
     def fluid_near(self, cc):
-        """Whether any of the 3 x 3 cells around cell cc holds a fluid particle."""
+        """Whether any of the scanned cells around cell cc holds a fluid particle."""
         found = 0
-        for dy in ti.static(range(-1, 2)):
-            for dx in ti.static(range(-1, 2)):
+        for dy in ti.static(range(-self.reach, self.reach + 1)):
+            for dx in ti.static(range(-self.reach, self.reach + 1)):
                 x, y = cc[0] + dx, cc[1] + dy
                 if 0 <= x < self.ncx and 0 <= y < self.ncy:
                     found |= self.has_fluid[y * self.ncx + x]

@@ -103,7 +103,8 @@ class Solver:
         self.drho_band = nu.density_band * self.rho0
         self.domain_lo = ti.Vector([float(v) for v in particles.domain_lo])
         self.domain_hi = ti.Vector([float(v) for v in particles.domain_hi])
-        self.grid = NeighbourGrid(n, particles.domain_lo, particles.domain_hi, 2.0 * self.h, self.pos, self.pid, self.kind)
+        self.grid = NeighbourGrid(n, particles.domain_lo, particles.domain_hi, 2.0 * self.h, nu.cells_per_support,
+                                  self.pos, self.pid, self.kind)
 
         self.pos.from_numpy(particles.pos.astype(host_real()))
         self.drho.from_numpy(particles.drho.astype(host_real()))
@@ -211,9 +212,10 @@ class Solver:
     @ti.kernel
     def forces(self):
         """One neighbour walk per particle computing d rho/dt and dv/dt together.  Candidates
-        of the three row ranges are first filtered into a small batch of true neighbours
+        of the row ranges are first filtered into a small batch of true neighbours
         (r < 2h) without a branch, then the physics runs over the batch: the in/out test is
-        unpredictable, and keeping it out of the pair code made this pass ~1.3x faster."""
+        unpredictable, and keeping it out of the pair code made this pass ~1.3x faster.  The
+        candidates are the 2 reach + 1 rows of the grid around i, each one contiguous range."""
         for i in range(self.n):
             p_i, v_i, pr_i, irho_i = self.pos[i], self.vel[i], self.pr[i], self.inv_rho[i]
             diff_i = self._diffused[i]
@@ -233,7 +235,7 @@ class Solver:
             # a boundary particle with no fluid in reach has nothing to compute (DBC), nor has
             # an excluded particle
             active = fluid_i or (self.kind[i] != EXCLUDED and self.grid.fluid_near(cc))
-            for dy in ti.static(range(-1, 2)):
+            for dy in ti.static(range(-self.grid.reach, self.grid.reach + 1)):
                 row = cc[1] + dy
                 if active and 0 <= row < self.grid.ncy:
                     begin, end = self.grid.row_range(cc[0], row)
