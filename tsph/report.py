@@ -153,7 +153,8 @@ def _accuracy_runs(quick: bool) -> list[tuple[str, str, tuple[str, ...], bool]]:
              ("dam break a/40, f64", "dambreak", (at40, "numerics.precision=f64"), False),
              ("dam break a/40, symplectic", "dambreak", (at40, "numerics.integrator=symplectic"), False),
              ("dam break a/40, no diffusion", "dambreak", (at40, "physics.density_diffusion=false"), False)]
-    runs += [(f"run-up case 1, dp d/{k}", "runup_case1", (f"numerics.dp={2.0 / k:.10g}",), k == 40) for k in (20, 30)]
+    runs += [(f"run-up case 1, dp d/{k}", "runup_case1", (f"numerics.dp={2.0 / k:.10g}",), k == 40)
+             for k in (20, 30, 40, 60)]  # d/60: the convergence check of the default d/40
     return runs
 
 

@@ -13,8 +13,8 @@
   6. (done by the solver) gather particle data into the new order.
 
 Particles taken out of the simulation (kind EXCLUDED: they left the domain or the density
-band) go to one extra bucket after the last cell: they
-sit at the end of the order, where no cell's row range reaches them.
+band) go to one extra bucket after the last cell: they sit at the end of the order, where no
+cell's row range reaches them, in racy order (no physics reads them; outputs are in id order).
 
 Cells are numbered row-major (c = cy * ncx + cx), so after reordering the 2 reach + 1
 x-adjacent cells of a row form one contiguous index range: `row_range` returns it.  Cells of h
@@ -119,7 +119,9 @@ class NeighbourGrid:
             for k in range(begin, end):
                 fluid |= ti.cast(self.kind[self.order[k]] == FLUID, ti.i32)
             self.has_fluid[c] = fluid
-            for k in range(begin + 1, end):
+            # the excluded bucket stays unsorted: its particles take part in no sum, and with up
+            # to max_excluded of a million particles in one bucket the sort would be O(k^2)
+            for k in range(begin + 1, ti.select(c < self.ncells, end, begin)):
                 item = self.order[k]
                 key = self.pid[item]
                 m = k - 1
