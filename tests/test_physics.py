@@ -100,8 +100,8 @@ def test_results_bitwise_identical_across_runs_and_thread_counts(tmp_path):
 
 
 @pytest.mark.parametrize("overrides", [["numerics.integrator=symplectic"], ["numerics.precision=f64"],
-                                       ["numerics.cells_per_support=1"]])
-def test_symplectic_f64_and_coarse_cells_give_the_same_front(overrides, coarse_dambreak):
+                                       ["numerics.cells_per_support=1"], ["numerics.neighbour_skin=0"]])
+def test_symplectic_f64_and_grid_variants_give_the_same_front(overrides, coarse_dambreak):
     _, reference, _ = coarse_dambreak
     case = load_case("dambreak", ["numerics.dp=0.0073", "end_time=0.35"] + overrides)
     summary = Simulation(case, threads=2, out_dir=False).run()
@@ -110,3 +110,19 @@ def test_symplectic_f64_and_coarse_cells_give_the_same_front(overrides, coarse_d
     a = summary["validation"]["front_error"]["gate_shift"]["rms_Z"]
     b = reference["validation"]["front_error"]["gate_shift"]["rms_Z"]
     assert abs(a - b) < 0.05
+
+
+def test_grid_reuse_rebuilds_rarely_and_follows_a_grid_rebuilt_every_step():
+    """The skin's cells hold every pair within 2h until the rebuild: same physics to f32
+    rounding (the neighbour sums run in another order), with a fraction of the rebuilds."""
+    snaps, rebuilds = [], []
+    for skin in (0.0, 0.2):
+        sim = Simulation(load_case("dambreak", ["numerics.dp=0.0073", f"numerics.neighbour_skin={skin}"]),
+                         threads=2, out_dir=False)
+        for _ in range(400):
+            sim.solver.step()
+        snaps.append(sim.solver.snapshot())
+        rebuilds.append(sim.solver.rebuilds)
+    assert rebuilds[0] == 400 and rebuilds[1] < 40
+    assert np.abs(snaps[0]["pos"] - snaps[1]["pos"]).max() < 1e-5  # dp = 7.3e-3
+    assert np.abs(snaps[0]["drho"] - snaps[1]["drho"]).max() < 0.05  # kg/m^3, of rho0 = 1000

@@ -66,6 +66,10 @@ class Numerics:
     cfl: float = _opt(0.2, lo=0.0, lo_open=True, hi=1.0, doc="CFL number of the variable time step")
     integrator: str = _opt("verlet", choices=("verlet", "symplectic"))
     verlet_euler_every: int = _opt(40, lo=1, hi=10000, doc="Verlet: one Euler step every N steps")
+    neighbour_skin: float = _opt(0.2, lo=0.0, hi=1.0,
+                                 doc="cell margin for reusing the neighbour grid, in units of h: the grid is "
+                                     "rebuilt only when a particle has moved 0.4 skin h since the last build "
+                                     "(0: rebuilt every step)")
     cells_per_support: int = _opt(2, lo=1, hi=2,
                                   doc="neighbour-grid cells across the kernel support 2h: 1 (cells 2h, 3 x 3 "
                                       "scanned) or 2 (cells h, 5 x 5 scanned: fewer candidates per particle)")

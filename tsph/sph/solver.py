@@ -32,6 +32,7 @@ from .kernel import alpha_d, wendland_f, wendland_w
 
 STAGES = ("neighbours", "forces", "update")
 NEIGHBOUR_BATCH = 32  # neighbours filtered per batch in the force pass
+REBUILD_AT = 0.45  # grid reuse: rebuild once a particle moved this fraction of the skin
 
 
 @ti.data_oriented
@@ -67,6 +68,11 @@ class Solver:
         self.pos, self.vel, self.acc = vec(), vec(), vec()
         self.drho, self.drho_dt, self.pr = scal(), scal(), scal()  # pr = P / rho^2
         self.inv_rho = scal()  # 1 / rho
+        # Grid reuse (a Verlet skin on the cells): cells of (2h + skin) / reach, binned by the
+        # positions at the last build; rebuilt once a particle has moved REBUILD_AT * skin since.
+        self.skin = nu.neighbour_skin * self.h
+        self.pos_built = vec() if self.skin > 0 else self.pos
+        self._grid_built = False
         self.kind = ti.field(ti.i32, n)
         self.pid = ti.field(ti.i32, n)  # persistent particle id (index in `particles`)
         # piston wave maker: its particles sit at their rest position + (x_p(t), 0), exactly
@@ -86,7 +92,7 @@ class Solver:
         self._diffused = self.drho_prev if self.verlet else self.drho
         # the state that moves with a particle when the grid reorders them, and its buffers
         self._vec_fields = [self.pos, self.vel] + ([self.vel_prev] if self.verlet else []) + (
-            [self.pos_rest] if self.use_piston else [])
+            [self.pos_rest] if self.use_piston else []) + ([self.pos_built] if self.skin > 0 else [])
         self._scal_fields = [self.drho] + ([self.drho_prev] if self.verlet else [])
         self._int_fields = [self.kind, self.pid]
         self._vec_tmp = [vec() for _ in self._vec_fields]
@@ -103,8 +109,11 @@ class Solver:
         self.drho_band = nu.density_band * self.rho0
         self.domain_lo = ti.Vector([float(v) for v in particles.domain_lo])
         self.domain_hi = ti.Vector([float(v) for v in particles.domain_hi])
-        self.grid = NeighbourGrid(n, particles.domain_lo, particles.domain_hi, 2.0 * self.h, nu.cells_per_support,
-                                  self.pos, self.pid, self.kind)
+        self.grid = NeighbourGrid(n, particles.domain_lo, particles.domain_hi, 2.0 * self.h + self.skin,
+                                  nu.cells_per_support, self.pos_built, self.pid, self.kind)
+        self.rebuild_limit2 = (REBUILD_AT * self.skin) ** 2
+        self.moved2, self.n_excluded = ti.field(float, ()), ti.field(ti.i32, ())
+        self.rebuilds = 0
 
         self.pos.from_numpy(particles.pos.astype(host_real()))
         self.drho.from_numpy(particles.drho.astype(host_real()))
@@ -114,6 +123,8 @@ class Solver:
             self.drho_prev.copy_from(self.drho)
         if self.use_piston:
             self.pos_rest.copy_from(self.pos)
+        if self.skin > 0:
+            self.pos_built.copy_from(self.pos)
         self.steps = 0
         self.time = 0.0  # simulated time [s], accumulated in double precision on the host
         self.stage_time = dict.fromkeys(STAGES, 0.0)
@@ -146,9 +157,59 @@ class Solver:
                 self._int_fields[k][j] = self._int_tmp[k][j]
             self._derive(j)
 
+    @ti.kernel
+    def _mark_built(self):
+        for i in range(self.n):
+            self.pos_built[i] = self.pos[i]
+
+    @ti.func
+    def _reset_track(self):
+        if ti.static(self.skin > 0):
+            self.moved2[None] = 0.0
+            self.n_excluded[None] = 0
+
+    @ti.func
+    def _track(self, i):
+        """Grid reuse, at the end of the update of particle i: P/rho^2 and 1/rho for the next
+        force pass (the reorder derives them on a rebuild), and what decides the rebuild."""
+        if ti.static(self.skin > 0):
+            self._derive(i)
+            if self.kind[i] == EXCLUDED:
+                ti.atomic_add(self.n_excluded[None], 1)
+            else:
+                d = self.pos[i] - self.pos_built[i]
+                ti.atomic_max(self.moved2[None], d.dot(d))
+
+    @ti.kernel
+    def _derive_and_track(self):
+        """`_track` of every particle without an update (the first step, a restored state)."""
+        self._reset_track()
+        for i in range(self.n):
+            self._track(i)
+
+    @ti.kernel
+    def _grid_stale(self) -> ti.i32:
+        """1 when the grid must be rebuilt: a particle has moved REBUILD_AT * skin since the last
+        build (two particles then approached by at most 2 REBUILD_AT skin < skin, which the
+        enlarged cells cover), or one was excluded since (it must leave its cell)."""
+        in_bucket = self.grid.cell_start[self.grid.nbuckets] - self.grid.cell_start[self.grid.ncells]
+        return ti.select(self.moved2[None] > self.rebuild_limit2 or self.n_excluded[None] != in_bucket, 1, 0)
+
     def neighbours(self):
+        """Stage I: rebuild the grid and reorder the particles when needed (always without a
+        skin), else only re-derive P/rho^2 and 1/rho."""
+        if self.skin > 0:
+            if not self._grid_built:  # the start, or a restored state: the grid of its last build
+                self.grid.build()
+                self._reorder()
+                self._derive_and_track()
+                self._grid_built = True
+            if not self._grid_stale():
+                return
+            self._mark_built()
         self.grid.build()
         self._reorder()
+        self.rebuilds += 1
 
     # ------------------------------------------------------------------ stage II: forces
     @ti.func
@@ -231,7 +292,7 @@ class Solver:
                     bed = self.friction.locate(p_i)
             batch = ti.Vector([0] * NEIGHBOUR_BATCH, ti.i32)
             count = 0
-            cc = self.grid.cell_coords(p_i)
+            cc = self.grid.cell_coords(self.pos_built[i])  # the cell i was binned into
             # a boundary particle with no fluid in reach has nothing to compute (DBC), nor has
             # an excluded particle
             active = fluid_i or (self.kind[i] != EXCLUDED and self.grid.fluid_near(cc))
@@ -328,6 +389,7 @@ class Solver:
     def _verlet(self, dt: float, euler: ti.i32, xp: float, up: float):
         """Verlet (Monaghan 1989): v+ = v- + 2dt a, r+ = r + dt v + dt^2/2 a, rho+ = rho- + 2dt D;
         every `verlet_euler_every` steps an Euler step (v+ = v + dt a) decouples the two chains."""
+        self._reset_track()
         for i in range(self.n):
             d = self.drho[i]
             base = d if euler else self.drho_prev[i]
@@ -343,6 +405,7 @@ class Solver:
             else:
                 self.drho[i] = self._wall_density(i, new_d)  # DBC: never below rho0
                 self._move_solid(i, xp, up)
+            self._track(i)
 
     @ti.kernel
     def _predict(self, dt: float, xp: float, up: float):
@@ -362,6 +425,7 @@ class Solver:
     @ti.kernel
     def _correct(self, dt: float, xp: float, up: float):
         """Symplectic corrector: v+ = v + dt a(t_n+1/2), r+ = r + dt (v + v+)/2, rho+ = rho + dt D."""
+        self._reset_track()
         for i in range(self.n):
             d = self.drho0[i] + dt * self.drho_dt[i]
             if self.kind[i] == FLUID:
@@ -373,6 +437,7 @@ class Solver:
             else:
                 self.drho[i] = self._wall_density(i, d)
                 self._move_solid(i, xp, up)
+            self._track(i)
 
     # ------------------------------------------------------------------ the step
     def _lap(self, stage: str, since: float) -> float:
@@ -414,7 +479,10 @@ class Solver:
         """Name -> field of everything a particle carries from step to step (the rest is
         recomputed each step), in the order the fields hold it now."""
         names = ["pos", "vel", "vel_prev", "pos_rest", "drho", "drho_prev", "kind", "pid"]
-        return {k: getattr(self, k) for k in names if hasattr(self, k)}
+        fields = {k: getattr(self, k) for k in names if hasattr(self, k)}
+        if self.skin > 0:  # the grid is rebuilt from it on restoring, as it was at its last build
+            fields["pos_built"] = self.pos_built
+        return fields
 
     def state(self) -> dict[str, np.ndarray]:
         """The full state between two steps, exactly (restoring it continues bit for bit)."""
@@ -423,8 +491,9 @@ class Solver:
 
     def load_state(self, state: dict) -> None:
         for k, f in self.state_fields().items():
-            f.from_numpy(state[k])
+            f.from_numpy(state[k] if k in state else state["pos"])  # pos_built: a state without it rebuilds
         self.time, self.steps = float(state["time"]), int(state["steps"])
+        self._grid_built = False
 
     # ------------------------------------------------------------------ host views
     def snapshot(self) -> dict[str, np.ndarray]:
