@@ -3,7 +3,7 @@ import csv
 import json
 
 from tsph.plots import pareto_front
-from tsph.report import run_report
+from tsph.report import FEATURES, run_report
 
 
 def test_report_runs_every_section_and_writes_its_files(tmp_path):
@@ -17,7 +17,7 @@ def test_report_runs_every_section_and_writes_its_files(tmp_path):
     pct = sum(float(arch[0][f"{k}_pct"]) for k in ("neighbours", "forces", "update", "other"))
     assert abs(pct - 100.0) < 1e-3
     assert [int(r["particles"]) for r in report["scaling"]][:2] == [r["particles"] for r in report["scaling"]][:2]
-    assert len(report["features"]) == 9 and all(r["msteps_per_s"] > 0 for r in report["features"])
+    assert len(report["features"]) == len(FEATURES) and all(r["msteps_per_s"] > 0 for r in report["features"])
     assert report["render"]["frames"] > 0 and len(report["render"]["wall_with_render_s"]) == 1
     assert [r["status"] for r in report["accuracy"]] == ["ok", "ok"]
     assert all(r["error"] is not None for r in report["accuracy"])

@@ -77,6 +77,8 @@ FEATURES = (  # (label, case, overrides): the bench dam break, then run-up case 
     ("  friction smoothed, f = 0 (compiled out)", "bench", ("friction.method=smoothed", "friction.f=0")),
     ("  friction smoothed, f = 0.1", "bench", ("friction.method=smoothed", "friction.f=0.1")),
     ("  friction stepped, f = 0.1", "bench", ("friction.method=stepped", "friction.f=0.1")),
+    ("  grid rebuilt every step (neighbour_skin = 0)", "bench", ("numerics.neighbour_skin=0",)),
+    ("  cells of 2h + skin, 3 x 3 scanned (cells_per_support = 1)", "bench", ("numerics.cells_per_support=1",)),
     ("flume (case 1): piston wave maker", "runup_case1", ()),
     ("  no wave maker (paddle code compiled out)", "runup_case1", ("wavemaker.kind=none",)),
 )
@@ -152,9 +154,12 @@ def _accuracy_runs(quick: bool) -> list[tuple[str, str, tuple[str, ...], bool]]:
              ("dam break a/40, h/dp 1.7", "dambreak", (at40, "numerics.h_over_dp=1.7"), False),
              ("dam break a/40, f64", "dambreak", (at40, "numerics.precision=f64"), False),
              ("dam break a/40, symplectic", "dambreak", (at40, "numerics.integrator=symplectic"), False),
-             ("dam break a/40, no diffusion", "dambreak", (at40, "physics.density_diffusion=false"), False)]
+             ("dam break a/40, no diffusion", "dambreak", (at40, "physics.density_diffusion=false"), False),
+             ("dam break a/40, cfl 0.3", "dambreak", (at40, "numerics.cfl=0.3"), False),
+             ("dam break a/40, cfl 0.4", "dambreak", (at40, "numerics.cfl=0.4"), False)]
     runs += [(f"run-up case 1, dp d/{k}", "runup_case1", (f"numerics.dp={2.0 / k:.10g}",), k == 40)
              for k in (20, 30, 40, 60)]  # d/60: the convergence check of the default d/40
+    runs += [("run-up case 1, dp d/40, cfl 0.4", "runup_case1", ("numerics.dp=0.05", "numerics.cfl=0.4"), False)]
     return runs
 
 
