@@ -71,8 +71,8 @@ class Numerics:
                                      "rebuilt only when a particle has moved 0.4 skin h since the last build "
                                      "(0: rebuilt every step)")
     cells_per_support: int = _opt(2, lo=1, hi=2,
-                                  doc="neighbour-grid cells across the kernel support 2h: 1 (cells 2h, 3 x 3 "
-                                      "scanned) or 2 (cells h, 5 x 5 scanned: fewer candidates per particle)")
+                                  doc="neighbour-grid cells across the search radius 2h + skin: 1 (3 x 3 cells "
+                                      "scanned) or 2 (5 x 5 half-size cells: fewer candidates per particle)")
     precision: str = _opt("f32", choices=("f32", "f64"))
     density_band: float = _opt(0.3, lo=0.0, lo_open=True, hi=10.0,
                                doc="|rho/rho0 - 1| above this takes a fluid particle out (counted) and stops the "

@@ -1,5 +1,7 @@
-"""Neighbour search: a uniform grid of square cells of width 2h / `reach` (the kernel support
-2h spans `reach` cells), scanned over the (2 reach + 1)^2 cells around a particle's own.
+"""Neighbour search: a uniform grid of square cells of width R / `reach` (the search radius
+R = 2h + skin spans `reach` cells), scanned over the (2 reach + 1)^2 cells around a
+particle's own.  The solver bins the particles' positions at the last build (its skin lets
+the grid serve until a particle has moved a fraction of the skin).
 
 `build()` is one kernel launch of five passes:
   1-2. bin every particle into its cell and count (integer atomics: exact);
@@ -17,9 +19,9 @@ band) go to one extra bucket after the last cell: they sit at the end of the ord
 cell's row range reaches them, in racy order (no physics reads them; outputs are in id order).
 
 Cells are numbered row-major (c = cy * ncx + cx), so after reordering the 2 reach + 1
-x-adjacent cells of a row form one contiguous index range: `row_range` returns it.  Cells of h
-(reach 2) scan 25 h^2 of candidates for the 4 pi h^2 of the support, cells of 2h (reach 1)
-36 h^2: about 30 % fewer distance tests.
+x-adjacent cells of a row form one contiguous index range: `row_range` returns it.  With the
+search radius R = 2h + skin, cells of R/2 (reach 2) scan 6.25 R^2 of candidates for the
+pi R^2 of the disc, cells of R (reach 1) 9 R^2: about 30 % fewer distance tests.
 """
 import math
 
