@@ -312,6 +312,7 @@ class Simulation:
             "excluded": {"count": len(self.excluded), "allowed_fraction": self.case.numerics.max_excluded,
                          "first": [{"particle": int(i), "t": t, "x": x, "y": y} for i, t, x, y in self.excluded[:10]]},
             "steps": s.steps,
+            "grid_rebuilds": s.rebuilds,  # neighbour grid builds in this process (numerics.neighbour_skin)
             "simulated_time_s": self.t,
             "wall_time_s": self.wall_time,
             "time_per_stage_s": stages,
