@@ -1,7 +1,8 @@
 """The WCSPH solver: one object owning the Taichi fields of all particles and the step loop.
 
 One step (PAPER.md section 1, the three stages the paper times):
-  I.   neighbours: bin particles into 2h cells and reorder all particle data by cell;
+  I.   neighbours: bin particles into cells and reorder all particle data by cell, or, while
+       no particle has moved a fraction of the skin since, keep the grid (grid reuse);
   II.  forces: one fused neighbour walk computing d rho/dt and dv/dt together;
   III. update: the CFL time step and the Verlet (or symplectic) integration.
 
