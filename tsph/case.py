@@ -68,7 +68,7 @@ class Numerics:
     verlet_euler_every: int = _opt(40, lo=1, hi=10000, doc="Verlet: one Euler step every N steps")
     neighbour_skin: float = _opt(0.2, lo=0.0, hi=1.0,
                                  doc="cell margin for reusing the neighbour grid, in units of h: the grid is "
-                                     "rebuilt only when a particle has moved 0.4 skin h since the last build "
+                                     "rebuilt only when a particle has moved 0.45 skin h since the last build "
                                      "(0: rebuilt every step)")
     cells_per_support: int = _opt(2, lo=1, hi=2,
                                   doc="neighbour-grid cells across the search radius 2h + skin: 1 (3 x 3 cells "
