@@ -158,11 +158,6 @@ class Solver:
                 self._int_fields[k][j] = self._int_tmp[k][j]
             self._derive(j)
 
-    @ti.kernel
-    def _mark_built(self):
-        for i in range(self.n):
-            self.pos_built[i] = self.pos[i]
-
     @ti.func
     def _reset_track(self):
         if ti.static(self.skin > 0):
@@ -207,7 +202,7 @@ class Solver:
                 self._grid_built = True
             if not self._grid_stale():
                 return
-            self._mark_built()
+            self.pos_built.copy_from(self.pos)
         self.grid.build()
         self._reorder()
         self.rebuilds += 1
