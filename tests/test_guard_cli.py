@@ -159,11 +159,12 @@ def test_sweep_runs_values_in_parallel_and_tabulates(tmp_path, monkeypatch, caps
     assert float(rows[1]["front_rms_no_shift"]) < float(rows[0]["front_rms_no_shift"])  # friction: slower front
     assert all((tmp_path / r["run_dir"] / "summary.json").is_file() for r in rows)
     assert "sweep table in" in capsys.readouterr().out
-    # a second sweep takes identical runs from the first: method none (any f) is its smoothed
-    # f = 0 run, smoothed f = 0.5 the same run; only method = stepped runs anew
+    # a second sweep takes identical runs from the first (even interrupted): method none (any f)
+    # is its smoothed f = 0 run, smoothed f = 0.5 the same run; only method = stepped runs anew
     first = next(tmp_path.glob("renders/sweep/*"))
+    (first / "sweep.json").unlink()  # as if the first sweep had been stopped after its runs
     argv = ["sweep", "dambreak", "--param", "friction.method", "--values", "none,smoothed,stepped", "--workers", "1",
-            "--set", "friction.f=0.5", "--reuse", str(first)] + [f"--set={s}" for s in SMALL] + ["--set", "end_time=0.1"]
+            "--set", "friction.f=0.5", "--reuse", str(first.relative_to(tmp_path))] + [f"--set={s}" for s in SMALL] + ["--set", "end_time=0.1"]
     assert main(argv) == 0
     second = max(tmp_path.glob("renders/sweep/*"))
     again = list(__import__("csv").DictReader(open(second / "sweep.csv")))

@@ -14,7 +14,7 @@ import os
 from datetime import datetime
 from pathlib import Path
 
-from .case import CaseError, case_to_dict, load_case
+from .case import CaseError, case_from_dict, case_to_dict, load_case
 
 COLUMNS = ("case", "param", "value", "reused", "status", "particles", "steps", "wall_time_s", "particle_steps_per_s",
            "R", "R_over_H", "R_hunt", "R_spm", "error_hunt", "error_spm",
@@ -34,10 +34,14 @@ def _run_one(job: dict) -> dict:
     except Exception as err:  # a bad value must not take the other runs down
         lines = [ln for ln in str(err).splitlines() if ln.strip()]
         return {**row, "status": "error", "error": f"{type(err).__name__}: {lines[-1] if lines else ''}"}
-    row.update(status=s["status"], particles=s["particles"]["total"], steps=s["steps"],
-               wall_time_s=round(s["wall_time_s"], 2), particle_steps_per_s=s["particle_steps_per_s"],
-               run_dir=str(sim.out_dir), error=s["error"] or "")
-    return {**row, **validation_columns(s["validation"])}
+    return {**row, **summary_row(s, sim.out_dir)}
+
+
+def summary_row(s: dict, run_dir: Path) -> dict:
+    """A finished run's table columns from its summary (summary.json)."""
+    return {"status": s["status"], "particles": s["particles"]["total"], "steps": s["steps"],
+            "wall_time_s": round(s["wall_time_s"], 2), "particle_steps_per_s": s["particle_steps_per_s"],
+            "run_dir": str(run_dir), "error": s["error"] or "", **validation_columns(s["validation"])}
 
 
 RESULT_COLUMNS = ("R", "R_over_H", "R_hunt", "R_spm", "error_hunt", "error_spm")
@@ -70,17 +74,22 @@ def fingerprint(case) -> str:
 
 
 def finished_runs(folders: list[Path]) -> dict[str, dict]:
-    """Fingerprint -> table row of every successful run in earlier sweep folders."""
+    """Fingerprint -> table row of every successful run in earlier sweep folders, read from each
+    run folder's case.json and summary.json (so the finished runs of an interrupted sweep, which
+    never wrote its sweep.json, count too; a moved or renamed folder is found where it is now)."""
     found = {}
     for folder in folders:
-        try:
-            info = json.loads((Path(folder) / "sweep.json").read_text())
-        except (OSError, ValueError) as err:
-            raise CaseError(f"--reuse {folder}: not a sweep folder ({err})") from None
-        for row in info["runs"]:
-            if row.get("status") == "ok":
-                case = load_case(row["case"], [*info["overrides"], f"{info['param']}={row['value']}"])
-                found[fingerprint(case)] = row
+        runs = sorted(p.parent for p in Path(folder).glob("*/summary.json"))
+        if not runs:
+            raise CaseError(f"--reuse {folder}: no finished runs in it (no <run>/summary.json)")
+        for run in runs:
+            try:
+                summary = json.loads((run / "summary.json").read_text())
+                case = case_from_dict(json.loads((run / "case.json").read_text()))
+            except (OSError, ValueError):  # unreadable, or a case this version no longer accepts
+                continue
+            if summary.get("status") == "ok":
+                found[fingerprint(case)] = summary_row(summary, run)
     return found
 
 
