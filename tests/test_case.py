@@ -49,6 +49,8 @@ def test_overrides_reach_every_field_and_are_typed():
     (["physics.viscosity=0.1"], "physics.viscosity: unknown key"),
     (["end_time=nan"], "end_time = nan: must be in (0, 100000]"),
     (["output.interval=5"], "output.interval = 5: must be <= end_time"),
+    (["physics.boundary=mdbc", "physics.wall_relaxation=100"],
+     "physics.wall_relaxation = 100: only with physics.boundary = 'dbc' (here 'mdbc')"),
     (["geometry.walls.3.points=[]"], "--set geometry.walls.3.points: geometry.walls.3 does not exist"),
     (["numerics"], "--set 'numerics': expected KEY=VALUE"),
     (["geometry.water.0.box=[0.5, 0, 0.9, 0.2]"], "geometry.water[0].box = [0.5, 0.0, 0.9, 0.2]: water lies outside the tank"),

@@ -104,3 +104,15 @@ def test_case_round_trips_through_its_json_and_resume_refuses_nonsense(tmp_path,
     assert "not a run folder with a checkpoint" in capsys.readouterr().err
     assert main(["run", "--resume", str(tmp_path), "--set", "end_time=1"]) == 2
     assert "give no case, --set or --out with it" in capsys.readouterr().err
+
+
+def test_resume_names_what_a_checkpoint_lacks(tmp_path, capsys):
+    from tsph.simulation import Simulation
+
+    Simulation(load_case("dambreak", SETS), threads=2, out_dir=tmp_path, render=False,
+               checkpoint_every=0.01).run(end_time=0.01)
+    with np.load(tmp_path / "checkpoint.npz") as ck:
+        kept = {k: ck[k] for k in ck.files if k != "vel"}
+    np.savez(tmp_path / "checkpoint.npz", **kept)  # as a checkpoint of another version might be
+    assert main(["run", "--resume", str(tmp_path), "--quiet"]) == 2
+    assert "its checkpoint lacks 'vel'" in capsys.readouterr().err

@@ -96,7 +96,11 @@ class Simulation:
         self.snapshots = None
         self.excluded = np.zeros((0, 4))  # fluid particles taken out (tsph.guard): id, t, x, y (as seen)
         if _checkpoint is not None:
-            self._restore(_checkpoint)
+            try:
+                self._restore(_checkpoint)
+            except KeyError as err:
+                raise CaseError(f"--resume {out_dir}: its checkpoint lacks {err} (written by another tsph "
+                                "version?); run the case again") from None
         elif self.out_dir:
             (self.out_dir / "case.json").write_text(json.dumps(case_to_dict(case), indent=2) + "\n")
         if self.out_dir and case.output.snapshot_interval > 0:

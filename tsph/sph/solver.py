@@ -68,7 +68,7 @@ class Solver:
         self.use_diffusion = ph.density_diffusion and ph.delta > 0.0
         self.adami = ph.boundary == "adami"
         self.mdbc = ph.boundary == "mdbc"
-        self.relax_time = ph.wall_relaxation * self.h / self.c0 if ph.boundary == "dbc" else 0.0
+        self.relax_time = ph.wall_relaxation * self.h / self.c0  # the case allows it only with dbc
         self.relaxed = self.relax_time > 0.0  # DBC relaxed toward Adami's wall pressure
         self.wall_pressure = self.adami or self.relaxed  # the force pass estimates Adami's value
         self.diffusion_coef = 2.0 * ph.delta * self.h * self.c0
@@ -591,8 +591,8 @@ class Solver:
                 "time": np.float64(self.time), "steps": np.int64(self.steps)}
 
     def load_state(self, state: dict) -> None:
-        for k, f in self.state_fields().items():
-            f.from_numpy(state[k] if k in state else state["pos"])  # pos_built: a state without it rebuilds
+        for k, f in self.state_fields().items():  # a KeyError names a field the state lacks
+            f.from_numpy(state["pos"] if k == "pos_built" and k not in state else state[k])  # the grid is rebuilt
         self.time, self.steps = float(state["time"]), int(state["steps"])
         self._grid_built = False
 
