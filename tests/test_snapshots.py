@@ -42,10 +42,14 @@ def test_a_sweep_is_measured_again_run_by_run(tmp_path, monkeypatch, capsys):
     argv = ["sweep", "dambreak", "--param", "friction.f", "--values", "0,0.5", "--workers", "2",
             "--set", "friction.method=smoothed"] + [f"--set={s}" for s in SMALL]
     assert main(argv) == 0
-    folder = next(tmp_path.glob("renders/sweep/*"))
+    first = next(tmp_path.glob("renders/sweep/*"))
+    # a second sweep reuses both runs of the first and adds one: its reanalysis measures all three
+    assert main([*argv[:5], "0,0.5,1", *argv[6:], "--reuse", str(first.relative_to(tmp_path))]) == 0
+    folder = max(tmp_path.glob("renders/sweep/*"))
     assert main(["reanalyse", str(folder), "--set", "output.probes.0.layer=2.0"]) == 0
     rows = list(csv.DictReader(open(folder / "reanalysis" / "sweep.csv")))
-    assert [r["value"] for r in rows] == ["0", "0.5"] and all(r["front_rms_no_shift"] for r in rows)
+    assert [r["value"] for r in rows] == ["0", "0.5", "1"] and all(r["front_rms_no_shift"] for r in rows)
+    assert [r["reused"] for r in rows] == ["yes", "yes", ""]
     info = json.loads((folder / "reanalysis" / "sweep.json").read_text())
     assert info["reanalysis_overrides"] == ["output.probes.0.layer=2.0"]
     assert "sweep measured again" in capsys.readouterr().out

@@ -106,8 +106,14 @@ def run_sweep(cases: list[str], param: str, values: list[str], overrides: tuple[
     cores = os.cpu_count() or 1
     workers = max(1, min(workers or cores, len(cases) * len(values)))
     threads = max(1, cores // workers) if arch == "cpu" else None
-    folder = out_root / datetime.now().strftime("%Y%m%d-%H%M%S")
-    folder.mkdir(parents=True, exist_ok=True)
+    stamp = datetime.now().strftime("%Y%m%d-%H%M%S")
+    folder = out_root / stamp
+    for n in range(2, 1000):  # two sweeps started within a second get a folder each
+        try:
+            folder.mkdir(parents=True)
+            break
+        except FileExistsError:
+            folder = out_root / f"{stamp}-{n}"
     jobs = [{"case": c, "param": param, "value": v, "overrides": [*overrides, f"{param}={v}"], "arch": arch,
              "threads": threads, "render": render, "out_dir": str(folder / f"{Path(c).stem}_{param}={v}")}
             for c in cases for v in values if prints[(c, v)] not in done]
@@ -159,11 +165,15 @@ def reanalyse_sweep(folder: Path, overrides: tuple[str, ...] = (), out: Path | N
     out.mkdir(parents=True, exist_ok=True)
     rows = []
     for row in info["runs"]:
-        run_dir = folder / Path(row.get("run_dir") or "-").name
+        # where the run is: as recorded (a run reused from another sweep lives there), else in
+        # this folder under its recorded name (the sweep folder was moved or renamed)
+        recorded = Path(row.get("run_dir") or "-")
+        run_dir = recorded if recorded.is_dir() else folder / recorded.name
         row = {k: v for k, v in row.items() if k not in RESULT_COLUMNS}
         if row.get("status") == "ok" and snapshot_files(run_dir):
-            s = reanalyse(run_dir, overrides, out / run_dir.name)
-            row.update(validation_columns(s["validation"]), run_dir=str(out / run_dir.name))
+            again = out / f"{Path(row['case']).stem}_{row['param']}={row['value']}"
+            s = reanalyse(run_dir, overrides, again)
+            row.update(validation_columns(s["validation"]), run_dir=str(again))
         else:
             row["error"] = row.get("error") or "no snapshots to measure again"
         rows.append(row)
