@@ -158,7 +158,8 @@ def test_sweep_runs_values_in_parallel_and_tabulates(tmp_path, monkeypatch, caps
     assert [r["value"] for r in rows] == ["0", "0.5"] and all(r["status"] == "ok" for r in rows)
     assert float(rows[1]["front_rms_no_shift"]) < float(rows[0]["front_rms_no_shift"])  # friction: slower front
     assert all((tmp_path / r["run_dir"] / "summary.json").is_file() for r in rows)
-    assert "sweep table in" in capsys.readouterr().out
+    out = capsys.readouterr().out
+    assert "2 of 2 runs to make" in out and "sweep 2/2 done: dambreak friction.f=" in out and "sweep table in" in out
     # a second sweep takes identical runs from the first (even interrupted): method none (any f)
     # is its smoothed f = 0 run, smoothed f = 0.5 the same run; only method = stepped runs anew
     first = next(tmp_path.glob("renders/sweep/*"))
@@ -176,3 +177,5 @@ def test_sweep_runs_values_in_parallel_and_tabulates(tmp_path, monkeypatch, caps
 def test_sweep_validates_every_value_before_running(capsys):
     assert main(["sweep", "dambreak", "--param", "friction.f", "--values", "0.1,-2"]) == 2
     assert "friction.f = -2: must be in [0, 10]" in capsys.readouterr().err
+    assert main(["sweep", "dambreak", "--param", "friction.f", "--values", "0.1,0.2,0.1"]) == 2
+    assert "--values: '0.1' is given twice" in capsys.readouterr().err

@@ -240,6 +240,10 @@ def _cmd_sweep(args) -> int:
     values = [v.strip() for v in args.values.split(",") if v.strip()]
     if not values:
         raise CaseError(f"--values {args.values!r}: give at least one value")
+    for what, given in (("--values", values), ("cases", args.cases)):
+        twice = next((v for i, v in enumerate(given) if v in given[:i]), None)
+        if twice is not None:
+            raise CaseError(f"{what}: {twice!r} is given twice")
     if args.workers is not None and args.workers < 1:
         raise CaseError(f"--workers {args.workers}: must be >= 1")
     folder = run_sweep(args.cases, args.param, values, tuple(args.overrides), args.workers, args.arch,

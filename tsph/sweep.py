@@ -95,9 +95,11 @@ def finished_runs(folders: list[Path]) -> dict[str, dict]:
 
 def run_sweep(cases: list[str], param: str, values: list[str], overrides: tuple[str, ...] = (),
               workers: int | None = None, arch: str = "cpu", out_root: Path = Path("renders") / "sweep",
-              render: bool = False, reuse: list[Path] = ()) -> Path:
+              render: bool = False, reuse: list[Path] = (),
+              report=lambda line: print(line, flush=True)) -> Path:
     """Run every (case, value); returns the folder holding sweep.csv and each run's outputs.
-    A (case, value) that an earlier sweep in `reuse` already ran identically is taken from it."""
+    A (case, value) that an earlier sweep in `reuse` already ran identically is taken from it.
+    `report` gets a line at the start and one as each run finishes."""
     prints = {}
     for name in cases:  # validate every combination before starting anything
         for value in values:
@@ -120,14 +122,23 @@ def run_sweep(cases: list[str], param: str, values: list[str], overrides: tuple[
     # one fresh process per run: its own Taichi runtime, and the code as it is when the run
     # starts (Taichi compiles kernels from the source files, so a worker kept from an earlier
     # run would compile an edited file against the code it loaded before)
+    total = len(cases) * len(values)
+    report(f"tsph: sweep {folder}: {len(jobs)} of {total} runs to make on {workers} worker(s)"
+           + (f", {total - len(jobs)} reused" if len(jobs) < total else ""))
+    fresh = {}
     with mp.get_context("spawn").Pool(workers, maxtasksperchild=1) as pool:
-        fresh = iter(pool.map(_run_one, jobs, chunksize=1)) if jobs else iter(())
+        for row in pool.imap_unordered(_run_one, jobs, chunksize=1):
+            fresh[(row["case"], row["value"])] = row
+            got = f", R = {row['R']:.3f} m" if isinstance(row.get("R"), float) else ""
+            took = f", {row['wall_time_s']:.0f} s" if "wall_time_s" in row else ""
+            report(f"tsph: sweep {len(fresh)}/{len(jobs)} done: {Path(row['case']).stem} {param}={row['value']}: "
+                   f"{row['status']}{got}{took}{' (' + row['error'] + ')' if row.get('error') else ''}")
     rows = []
     for c in cases:
         for v in values:
             old = done.get(prints[(c, v)])
             rows.append({**old, "case": c, "param": param, "value": v, "reused": "yes"} if old else
-                        {**next(fresh), "reused": ""})
+                        {**fresh[(c, v)], "reused": ""})
     write_tables(folder, rows, {"param": param, "values": values, "overrides": list(overrides),
                                 "workers": workers, "threads_per_worker": threads})
     return folder
