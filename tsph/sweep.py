@@ -119,13 +119,13 @@ def run_sweep(cases: list[str], param: str, values: list[str], overrides: tuple[
     jobs = [{"case": c, "param": param, "value": v, "overrides": [*overrides, f"{param}={v}"], "arch": arch,
              "threads": threads, "render": render, "out_dir": str(folder / f"{Path(c).stem}_{param}={v}")}
             for c in cases for v in values if prints[(c, v)] not in done]
-    # one fresh process per run: its own Taichi runtime, and the code as it is when the run
-    # starts (Taichi compiles kernels from the source files, so a worker kept from an earlier
-    # run would compile an edited file against the code it loaded before)
     total = len(cases) * len(values)
     report(f"tsph: sweep {folder}: {len(jobs)} of {total} runs to make on {workers} worker(s)"
            + (f", {total - len(jobs)} reused" if len(jobs) < total else ""))
     fresh = {}
+    # one fresh process per run: its own Taichi runtime, and the code as it is when the run
+    # starts (Taichi compiles kernels from the source files, so a worker kept from an earlier
+    # run would compile an edited file against the code it loaded before)
     with mp.get_context("spawn").Pool(workers, maxtasksperchild=1) as pool:
         for row in pool.imap_unordered(_run_one, jobs, chunksize=1):
             fresh[(row["case"], row["value"])] = row
