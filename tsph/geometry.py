@@ -66,9 +66,9 @@ def polyline_distance(points, xy: np.ndarray) -> tuple[np.ndarray, np.ndarray, n
 
 
 def _segment_projection(points, xy: np.ndarray):
-    """Each point of xy (N, 2) against each segment of the polyline: the unclipped segment
-    parameter t (N, S), the nearest point on the segment (N, S, 2), its squared distance (N, S)
-    and the index k of the nearest segment (N,)."""
+    """Each point of xy (N, 2) against each segment of the polyline: the segment vectors d (S, 2)
+    and their squared lengths (S,), the unclipped segment parameter t (N, S), the nearest point
+    on the segment (N, S, 2), its squared distance (N, S) and the index k of the nearest segment (N,)."""
     a, b = _segments(points)
     d = b - a
     length2 = np.einsum("ij,ij->i", d, d)
@@ -78,20 +78,16 @@ def _segment_projection(points, xy: np.ndarray):
     t = np.einsum("nsk,sk->ns", rel, d) / length2
     near = a[None] + np.clip(t, 0.0, 1.0)[..., None] * d[None]
     dist2 = np.sum((xy[:, None, :] - near) ** 2, axis=-1)
-    return t, near, dist2, np.argmin(dist2, axis=1)
+    return d, length2, t, near, dist2, np.argmin(dist2, axis=1)
 
 
 def polyline_projection(points, xy: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
     """`polyline_distance`, and the arc length along the polyline of each point's nearest point."""
-    a, b = _segments(points)
-    d = b - a
-    length2 = np.einsum("ij,ij->i", d, d)
-    t, near, dist2, k = _segment_projection(points, xy)
-    tc = np.clip(t, 0.0, 1.0)
+    d, length2, t, near, dist2, k = _segment_projection(points, xy)
     rows = np.arange(len(xy))
     tk = t[rows, k]
     normal = np.stack([d[:, 1], -d[:, 0]], axis=1) / np.sqrt(length2)[:, None]  # solid side
-    s = len(a)
+    s = len(d)
     at_start, at_end = tk <= 0.0, tk >= 1.0
     # pseudo-normal at interior vertices: the sum of the two adjacent segment normals
     pn = normal[k].copy()
@@ -102,7 +98,7 @@ def polyline_projection(points, xy: np.ndarray) -> tuple[np.ndarray, np.ndarray,
     side = np.sign(np.einsum("nk,nk->n", xy - near[rows, k], pn))
     beyond = (at_start & (k == 0)) | (at_end & (k == s - 1))
     seg_length = np.sqrt(length2)
-    arc = np.concatenate([[0.0], np.cumsum(seg_length)])[k] + tc[rows, k] * seg_length[k]
+    arc = np.concatenate([[0.0], np.cumsum(seg_length)])[k] + np.clip(tk, 0.0, 1.0) * seg_length[k]
     return np.sqrt(dist2[rows, k]), side, beyond, arc
 
 
@@ -149,7 +145,7 @@ def ghost_offsets(case: Case, pos: np.ndarray, kind: np.ndarray) -> np.ndarray:
         xy, rows = pos[wall], np.arange(len(wall))
         best = np.full(len(wall), np.inf)
         for w in case.geometry.walls:
-            _, near, dist2, k = _segment_projection(w.points, xy)
+            *_, near, dist2, k = _segment_projection(w.points, xy)
             closer = dist2[rows, k] < best
             best[closer] = dist2[rows, k][closer]
             off[wall[closer]] = 2.0 * (near[rows, k][closer] - xy[closer])

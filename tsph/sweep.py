@@ -37,6 +37,11 @@ def _run_one(job: dict) -> dict:
     return {**row, **summary_row(s, sim.out_dir)}
 
 
+def run_name(case: str, param: str, value: str) -> str:
+    """The folder name of a sweep's run of `case` with `param` = `value`."""
+    return f"{Path(case).stem}_{param}={value}"
+
+
 def summary_row(s: dict, run_dir: Path) -> dict:
     """A finished run's table columns from its summary (summary.json)."""
     return {"status": s["status"], "particles": s["particles"]["total"], "steps": s["steps"],
@@ -117,7 +122,7 @@ def run_sweep(cases: list[str], param: str, values: list[str], overrides: tuple[
         except FileExistsError:
             folder = out_root / f"{stamp}-{n}"
     jobs = [{"case": c, "param": param, "value": v, "overrides": [*overrides, f"{param}={v}"], "arch": arch,
-             "threads": threads, "render": render, "out_dir": str(folder / f"{Path(c).stem}_{param}={v}")}
+             "threads": threads, "render": render, "out_dir": str(folder / run_name(c, param, v))}
             for c in cases for v in values if prints[(c, v)] not in done]
     total = len(cases) * len(values)
     report(f"tsph: sweep {folder}: {len(jobs)} of {total} runs to make on {workers} worker(s)"
@@ -182,7 +187,7 @@ def reanalyse_sweep(folder: Path, overrides: tuple[str, ...] = (), out: Path | N
         run_dir = recorded if recorded.is_dir() else folder / recorded.name
         row = {k: v for k, v in row.items() if k not in RESULT_COLUMNS}
         if row.get("status") == "ok" and snapshot_files(run_dir):
-            again = out / f"{Path(row['case']).stem}_{row['param']}={row['value']}"
+            again = out / run_name(row["case"], row["param"], row["value"])
             s = reanalyse(run_dir, overrides, again)
             row.update(validation_columns(s["validation"]), run_dir=str(again))
         else:
