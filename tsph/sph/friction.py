@@ -140,12 +140,9 @@ class FrictionField:
     def weight(self, method, d):
         """Unnormalised weight of a particle at distance d from a bed of `method`: stepped 1
         for d < h, smoothed the Wendland shape (zero beyond 2h)."""
-        w = 0.0
-        if method == STEPPED:
-            w = ti.select(d < self.h, 1.0, 0.0)
-        elif method == SMOOTHED:
-            w = wendland_w(d / self.h, 1.0)
-        return w
+        # selects, not branches: the force pass's vectorised pair loop calls this for every candidate
+        smoothed = ti.select(method == SMOOTHED, wendland_w(d / self.h, 1.0), 0.0)
+        return ti.select(method == STEPPED, ti.select(d < self.h, 1.0, 0.0), smoothed)
 
     @ti.func
     def locate(self, p):
@@ -162,11 +159,9 @@ class FrictionField:
         """Weight of fluid neighbour j (at r_j = r_i + r_ji) in the column of particle i over the
         bed: j counts when it lies within dp/2 of i along the bed; its distance to the bed is
         d_i + r_ji . n (n the bed normal into the fluid: exact for a straight bed)."""
-        w = 0.0
         t = ti.Vector([bed[1], bed[2]])
-        if ti.abs(r_ji.dot(t)) < 0.5 * self.dp:
-            w = self.weight(ti.cast(bed[3], ti.i32), bed[0] + r_ji.dot(ti.Vector([-t[1], t[0]])))
-        return w
+        w = self.weight(ti.cast(bed[3], ti.i32), bed[0] + r_ji.dot(ti.Vector([-t[1], t[0]])))
+        return ti.select(ti.abs(r_ji.dot(t)) < 0.5 * self.dp, w, 0.0)
 
     @ti.func
     def compute(self, i, v, inv_rho, bed, column):

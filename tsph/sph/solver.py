@@ -39,7 +39,6 @@ from .grid import NeighbourGrid
 from .kernel import alpha_d, wendland_f, wendland_w
 
 STAGES = ("neighbours", "forces", "update")
-NEIGHBOUR_BATCH = 32  # neighbours filtered per batch in the force pass
 REBUILD_AT = 0.45  # grid reuse: rebuild once a particle moved this fraction of the skin
 
 
@@ -125,6 +124,7 @@ class Solver:
         self._int_tmp = [ti.field(ti.i32, n) for _ in self._int_fields]
         # maxima for the time step: |a|^2 over fluid, |mu_ab| over pairs
         self.max_acc2, self.max_mu = ti.field(float, ()), ti.field(float, ())
+        self.real_bits = ti.i64 if ti.lang.impl.get_runtime().default_fp == ti.f64 else ti.i32
 
         # bed friction (compiled in only when some wall has a friction method)
         beds = FrictionBeds.from_case(case)
@@ -235,105 +235,94 @@ class Solver:
 
     # ------------------------------------------------------------------ stage II: forces
     @ti.func
-    def _pair(self, j, p_i, v_i, diff_i, pr_i, irho_i, fluid_i, bed_i):
-        """Contributions of neighbour j to particle i: (dv/dt, d rho/dt, mu_ij, friction column
-        weight of j, (W_ij, Adami pressure term) of a wall particle i)."""
+    def _fluid_pair(self, j, p_i, v_i, diff_i, pr_i, irho_i, bed_i):
+        """Fluid particle i and candidate j of any kind, without a branch (so the pair loop
+        vectorises): (dv/dt, d rho/dt, -mu_ij, friction column weight of j).  Beyond the
+        support (r >= 2h) F_ij = 0 makes every term exactly zero; -mu_ij and the column weight
+        are masked to it.  The pair j == i contributes zero (r_ij = v_ij = 0)."""
+        r_ij = p_i - self.pos[j]
+        r2 = r_ij.dot(r_ij)
+        f_ij = wendland_f(ti.sqrt(r2) * self.inv_h, self.kernel_fac)
+        v_ij = v_i - self.vel[j]
+        fluid_j = self.kind[j] == FLUID
+        ddt = eq.continuity(self.mass, f_ij, v_ij, r_ij)
+        visc = 0.0
+        neg_mu = 0.0
+        if ti.static(self.use_viscosity):
+            mu = eq.monaghan_mu(self.h, v_ij.dot(r_ij), r2, self.eta2)
+            neg_mu = ti.select(r2 < self.support2, -mu, 0.0)
+            visc = eq.artificial_viscosity(self.alpha, self.c0, mu, 0.5 * (irho_i + self.inv_rho[j]))
+            if ti.static(not self.wall_viscosity):  # mu still bounds the time step
+                visc = ti.select(fluid_j, visc, 0.0)
+        acc = eq.momentum(self.mass, pr_i, self.pr[j], visc, f_ij, r_ij)
+        if ti.static(self.use_diffusion):  # fluid-fluid only (Fourtakas et al. 2019)
+            ddt += ti.select(fluid_j, eq.density_diffusion(
+                self.diffusion_coef, diff_i, self._diffused[j], self.hydro_coef * self.gravity.dot(r_ij),
+                f_ij, self.mass * self.inv_rho[j]), 0.0)
+        column = 0.0
+        if ti.static(self.use_friction):
+            column = ti.select(fluid_j and r2 < self.support2, self.friction.column_weight(bed_i, -r_ij), 0.0)
+        return acc, ddt, neg_mu, column
+
+    @ti.func
+    def _wall_pair(self, j, p_i, v_i):
+        """Boundary particle i (DBC: it interacts with fluid only) and candidate j, without a
+        branch: (d rho/dt, (W_ij, Adami pressure term)), zero beyond the support."""
         r_ij = p_i - self.pos[j]
         r2 = r_ij.dot(r_ij)
         q = ti.sqrt(r2) * self.inv_h
-        f_ij = wendland_f(q, self.kernel_fac)
-        v_ij = v_i - self.vel[j]
         fluid_j = self.kind[j] == FLUID
-        acc = ti.Vector([0.0, 0.0])
-        ddt = 0.0
-        mu = 0.0
-        column = 0.0
+        ddt = ti.select(fluid_j, eq.continuity(self.mass, wendland_f(q, self.kernel_fac), v_i - self.vel[j], r_ij), 0.0)
         wall = ti.Vector([0.0, 0.0])
-        # DBC: boundary particles interact with fluid only.  The pair j == i needs no test:
-        # with r_ij = v_ij = 0 every term is exactly zero.
-        if fluid_i or fluid_j:
-            ddt = eq.continuity(self.mass, f_ij, v_ij, r_ij)
-            if fluid_i:
-                visc = 0.0
-                if ti.static(self.use_viscosity):
-                    mu = eq.monaghan_mu(self.h, v_ij.dot(r_ij), r2, self.eta2)
-                    visc = eq.artificial_viscosity(self.alpha, self.c0, mu, 0.5 * (irho_i + self.inv_rho[j]))
-                    if ti.static(not self.wall_viscosity):  # mu still bounds the time step
-                        visc = ti.select(fluid_j, visc, 0.0)
-                acc = eq.momentum(self.mass, pr_i, self.pr[j], visc, f_ij, r_ij)
-                if ti.static(self.use_diffusion):
-                    if fluid_j:  # fluid-fluid only (Fourtakas et al. 2019)
-                        ddt += eq.density_diffusion(
-                            self.diffusion_coef, diff_i, self._diffused[j], self.hydro_coef * self.gravity.dot(r_ij),
-                            f_ij, self.mass * self.inv_rho[j])
-                if ti.static(self.use_friction):
-                    if fluid_j and bed_i[3] != NONE:
-                        column = self.friction.column_weight(bed_i, -r_ij)
-            elif ti.static(self.wall_pressure):  # a wall particle i, fluid j
-                w_ij = wendland_w(q, self.kernel_ad)
-                rho_j = 1.0 / self.inv_rho[j]
-                wall = ti.Vector([w_ij, eq.wall_pressure_term(self.pr[j] * rho_j * rho_j, rho_j, self.gravity, r_ij, w_ij)])
-        return acc, ddt, mu, column, wall
-
-    @ti.func
-    def _batch(self, batch, count, p_i, v_i, diff_i, pr_i, irho_i, fluid_i, bed_i):
-        """Sum of `_pair` over the first `count` neighbours in `batch`; mu is the minimum."""
-        acc = ti.Vector([0.0, 0.0])
-        ddt = 0.0
-        mu_min = 0.0
-        column = 0.0
-        wall = ti.Vector([0.0, 0.0])
-        for k in range(count):
-            a, d, mu, c, w = self._pair(batch[k], p_i, v_i, diff_i, pr_i, irho_i, fluid_i, bed_i)
-            acc += a
-            ddt += d
-            mu_min = ti.min(mu_min, mu)
-            column += c
-            wall += w
-        return acc, ddt, mu_min, column, wall
+        if ti.static(self.wall_pressure):
+            w_ij = ti.select(fluid_j, wendland_w(q, self.kernel_ad), 0.0)
+            rho_j = 1.0 / self.inv_rho[j]
+            wall = ti.Vector([w_ij, eq.wall_pressure_term(self.pr[j] * rho_j * rho_j, rho_j, self.gravity, r_ij, w_ij)])
+        return ddt, wall
 
     @ti.kernel
     def forces(self):
-        """One neighbour walk per particle computing d rho/dt and dv/dt together.  Candidates
-        of the row ranges are first filtered into a small batch of true neighbours
-        (r < 2h) without a branch, then the physics runs over the batch: the in/out test is
-        unpredictable, and keeping it out of the pair code made this pass ~1.3x faster.  The
-        candidates are the 2 reach + 1 rows of the grid around i, each one contiguous range."""
+        """One neighbour walk per particle computing d rho/dt and dv/dt together, over every
+        candidate of the 2 reach + 1 row ranges around i (each one contiguous range of the
+        cell-ordered particles) with branch-free pair code, which LLVM vectorises on the CPU
+        (8 f32 lanes with AVX2/AVX-512).  The largest approach rate -mu_ij >= 0 is reduced as
+        the integer maximum of its bits (monotonic for non-negative floats): a float maximum
+        does not vectorise without the no-NaN flag Taichi leaves off."""
         for i in range(self.n):
             p_i, v_i, pr_i, irho_i = self.pos[i], self.vel[i], self.pr[i], self.inv_rho[i]
             diff_i = self._diffused[i]
             fluid_i = self.kind[i] == FLUID
             acc = ti.Vector([0.0, 0.0])
             ddt = 0.0
-            mu_min = 0.0  # most negative mu_ij (approach rate)
+            mu_bits = ti.cast(0, self.real_bits)  # bits of the largest -mu_ij (approach rate)
             column = 0.0  # friction: sum of the weights of i's column over the bed
             wall = ti.Vector([0.0, 0.0])  # Adami: sum W, sum (P + rho g.r) W over the fluid
             bed = ti.Vector([0.0, 1.0, 0.0, NONE, 0.0])  # friction: where i stands (friction.locate)
             if ti.static(self.use_friction):
                 if fluid_i:
                     bed = self.friction.locate(p_i)
-            batch = ti.Vector([0] * NEIGHBOUR_BATCH, ti.i32)
-            count = 0
             cc = self.grid.cell_coords(self.pos_built[i])  # the cell i was binned into
             # a boundary particle with no fluid in reach has nothing to compute (DBC), nor has
-            # an excluded particle
-            active = fluid_i or (self.kind[i] != EXCLUDED and self.grid.fluid_near(cc))
-            if ti.static(self.mdbc):  # mDBC walls take their density from `_mdbc_density`
-                active = fluid_i
+            # an excluded particle; mDBC walls take their density from `_mdbc_density`
+            wall_active = False
+            if ti.static(not self.mdbc):
+                wall_active = not fluid_i and self.kind[i] != EXCLUDED and self.grid.fluid_near(cc)
             for dy in ti.static(range(-self.grid.reach, self.grid.reach + 1)):
                 row = cc[1] + dy
-                if active and 0 <= row < self.grid.ncy:
+                if 0 <= row < self.grid.ncy:
                     begin, end = self.grid.row_range(cc[0], row)
-                    for j in range(begin, end):
-                        r_ij = p_i - self.pos[j]
-                        batch[count] = j
-                        count += ti.select(r_ij.dot(r_ij) < self.support2, 1, 0)
-                        if count == NEIGHBOUR_BATCH:
-                            a, d, mu, c, w = self._batch(batch, count, p_i, v_i, diff_i, pr_i, irho_i, fluid_i, bed)
-                            acc, ddt, mu_min, column, wall = acc + a, ddt + d, ti.min(mu_min, mu), column + c, wall + w
-                            count = 0
-            a, d, mu, c, w = self._batch(batch, count, p_i, v_i, diff_i, pr_i, irho_i, fluid_i, bed)
-            acc, ddt, mu_min, column, wall = acc + a, ddt + d, ti.min(mu_min, mu), column + c, wall + w
+                    if fluid_i:
+                        for j in range(begin, end):
+                            a, d, m, c = self._fluid_pair(j, p_i, v_i, diff_i, pr_i, irho_i, bed)
+                            acc += a
+                            ddt += d
+                            mu_bits = ti.max(mu_bits, ti.bit_cast(m, self.real_bits))
+                            column += c
+                    elif wall_active:
+                        for j in range(begin, end):
+                            d, w = self._wall_pair(j, p_i, v_i)
+                            ddt += d
+                            wall += w
             if ti.static(self.adami):
                 if not fluid_i:  # the wall particle's new density (held in drho_dt), from the fluid's pressure
                     ddt = self._wall_drho(wall)
@@ -348,10 +337,8 @@ class Solver:
                     self.friction.compute(i, v_i, irho_i, bed, column)
                 else:
                     self.friction.clear(i)
-            # on 0-D fields Taichi turns these into thread-local reductions (on elements of a
-            # 1-D field they stayed global compare-and-swap loops: ~40 % of this pass)
             ti.atomic_max(self.max_acc2[None], acc.dot(acc))
-            ti.atomic_max(self.max_mu[None], -mu_min)
+            ti.atomic_max(self.max_mu[None], ti.bit_cast(mu_bits, float))
 
     @ti.kernel
     def _mdbc_density(self):
@@ -377,18 +364,15 @@ class Solver:
                 row = cc[1] + dy
                 if 0 <= row < self.grid.ncy:
                     begin, end = self.grid.row_range(cc[0], row)
-                    for j in range(begin, end):
+                    for j in range(begin, end):  # branch-free, as the force pass: it vectorises
                         x = self.pos[j] - g
-                        r2 = x.dot(x)
-                        if self.kind[j] == FLUID and r2 < self.support2:
-                            q = ti.sqrt(r2) * self.inv_h
-                            v = self.mass * self.inv_rho[j]
-                            rho_j = 1.0 / self.inv_rho[j]
-                            u = ti.Vector([wendland_w(q, self.kernel_ad), 0.0, 0.0])
-                            f = wendland_f(q, self.kernel_fac)
-                            u[1], u[2] = f * x[0], f * x[1]
-                            a += v * u.outer_product(ti.Vector([1.0, x[0], x[1]]))
-                            b += v * rho_j * u
+                        q = ti.sqrt(x.dot(x)) * self.inv_h
+                        fluid_j = self.kind[j] == FLUID
+                        f = wendland_f(q, self.kernel_fac)  # W and F vanish beyond the support
+                        u = ti.Vector([wendland_w(q, self.kernel_ad), f * x[0], f * x[1]])
+                        a += ti.select(fluid_j, self.mass * self.inv_rho[j], 0.0) * u.outer_product(
+                            ti.Vector([1.0, x[0], x[1]]))
+                        b += ti.select(fluid_j, self.mass, 0.0) * u  # V_j rho_j = m
             d = 0.0
             if a[0, 0] > 0.0:
                 rho_g = b[0] / a[0, 0]  # Shepard
