@@ -74,6 +74,21 @@ class NeighbourGrid:
                 self.cell_start[base + ti.min(cx + self.reach, self.ncx - 1) + 1])
 
     @ti.func
+    def padded_row_range(self, cx, row, pad: ti.template()):
+        """`row_range` lengthened to a multiple of `pad` (where the grid row holds that many)
+        with particles of the same grid row's other cells.  Those lie beyond the search radius
+        R >= 2h of any point of cell cx (a cell reach + 1 columns away is more than R away), so
+        a pair loop whose every term vanishes beyond 2h sums the same, while its vectorised
+        loop runs regular trip counts and no scalar remainder."""
+        begin, end = self.row_range(cx, row)
+        if ti.static(pad > 1):
+            first, last = self.cell_start[row * self.ncx], self.cell_start[(row + 1) * self.ncx]
+            padded = (end - begin + pad - 1) // pad * pad
+            end = ti.min(begin + padded, last)
+            begin = ti.max(end - padded, first)
+        return begin, end
+
+    @ti.func
     def fluid_near(self, cc):
         """Whether any of the scanned cells around cell cc holds a fluid particle."""
         found = 0

@@ -39,6 +39,10 @@ from .grid import NeighbourGrid
 from .kernel import alpha_d, wendland_f, wendland_w
 
 STAGES = ("neighbours", "forces", "update")
+# The CPU pair loops run over row ranges padded to a multiple of this many candidates: on a
+# disordered state (run-up case 1 at t = 30 s) the varying trip counts of the vectorised loop and
+# its scalar remainder cost 1.5-1.8x the force pass (mispredicted exits); padded, they are regular
+ROW_PAD = 16
 REBUILD_AT = 0.45  # grid reuse: rebuild once a particle moved this fraction of the skin
 
 
@@ -124,6 +128,7 @@ class Solver:
         self._int_tmp = [ti.field(ti.i32, n) for _ in self._int_fields]
         # maxima for the time step: |a|^2 over fluid, |mu_ab| over pairs
         self.max_acc2, self.max_mu = ti.field(float, ()), ti.field(float, ())
+        self.row_pad = ROW_PAD if ti.lang.impl.current_cfg().arch in (ti.x64, ti.arm64) else 1
         self.real_bits = ti.i64 if ti.lang.impl.get_runtime().default_fp == ti.f64 else ti.i32
 
         # bed friction (compiled in only when some wall has a friction method)
@@ -312,7 +317,7 @@ class Solver:
             for dy in ti.static(range(-self.grid.reach, self.grid.reach + 1)):
                 row = cc[1] + dy
                 if 0 <= row < self.grid.ncy:
-                    begin, end = self.grid.row_range(cc[0], row)
+                    begin, end = self.grid.padded_row_range(cc[0], row, self.row_pad)
                     if fluid_i:
                         for j in range(begin, end):
                             a, d, m, c = self._fluid_pair(j, p_i, v_i, diff_i, pr_i, irho_i, bed)
@@ -365,7 +370,7 @@ class Solver:
             for dy in ti.static(range(-self.grid.reach, self.grid.reach + 1)):
                 row = cc[1] + dy
                 if 0 <= row < self.grid.ncy:
-                    begin, end = self.grid.row_range(cc[0], row)
+                    begin, end = self.grid.padded_row_range(cc[0], row, self.row_pad)
                     for j in range(begin, end):  # branch-free, as the force pass: it vectorises
                         x = self.pos[j] - g
                         q = ti.sqrt(x.dot(x)) * self.inv_h
