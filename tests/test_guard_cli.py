@@ -119,6 +119,7 @@ def test_cases_lists_the_dam_break(capsys):
     (["run", "nonexistent"], "tsph: error: case 'nonexistent': no such file or bundled case"),
     (["run", "--arch", "cuda", "--set", "end_time=0.01"], "tsph: error: --arch cuda: no CUDA device available"),
     (["bench", "--particles", "5"], "tsph: error: --particles 5: must be >= 100"),
+    (["bench", "--spinup", "-1"], "tsph: error: --spinup -1: must be >= 0"),
 ])
 def test_bad_input_exits_2_with_one_line(argv, expected, capsys):
     assert main(argv) == 2
@@ -138,6 +139,14 @@ def test_bench_prints_rate_and_stage_split(capsys):
     assert main(["bench", "--particles", "2000", "--steps", "20", "--repeats", "3", "--threads", "2"]) == 0
     text = capsys.readouterr().out
     assert "particle-steps/s: median" in text and "forces" in text and "neighbours" in text
+
+
+def test_bench_spinup_times_a_developed_flow(tmp_path, capsys):
+    out = tmp_path / "bench.json"
+    assert main(["bench", "--particles", "2000", "--steps", "10", "--repeats", "1", "--threads", "2",
+                 "--spinup", "0.01", "--json", str(out)]) == 0
+    r = json.loads(out.read_text())
+    assert r["from_time_s"] >= 0.01 and "from t = 0.01" in capsys.readouterr().out
 
 
 def test_a_run_can_be_continued_and_keeps_writing_its_csv(tmp_path):

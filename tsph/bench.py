@@ -33,15 +33,20 @@ def bench_case_dict(particles: int, h_over_dp: float) -> dict:
 
 def run_bench(particles: int = 21000, steps: int = 300, repeats: int = 5, warmup: int = 30,
               arch: str = "cpu", threads: int | None = None, allow_fallback: bool = False,
-              h_over_dp: float = math.sqrt(2.0), overrides: tuple[str, ...] = (), case=None) -> dict:
+              h_over_dp: float = math.sqrt(2.0), overrides: tuple[str, ...] = (), case=None,
+              spinup: float = 0.0) -> dict:
     """Median speed over `repeats` x `steps` steps after `warmup`; `case` (a Case) replaces the
-    bench dam break."""
+    bench dam break.  `spinup` [simulated s]: run the flow that long first, so the timing is of
+    a developed, disordered state rather than the starting lattice (whose regular neighbour
+    counts run faster: measured 1.7x on run-up case 1 before the padded row ranges)."""
     from .simulation import Simulation
 
     if case is None:
         case = case_from_dict(bench_case_dict(particles, h_over_dp), overrides)
     sim = Simulation(case, arch=arch, threads=threads, allow_fallback=allow_fallback, out_dir=False)
     solver = sim.solver
+    while solver.time < spinup:
+        solver.step()
     for _ in range(warmup):  # JIT compilation and the first steps
         solver.step()
     t_start = solver.time
@@ -70,7 +75,7 @@ def bench_result(sim, case, rates: list[float], splits: list[dict], steps: int, 
     return {
         "case": case.name, "arch": sim.arch, "cpu_threads": sim.threads, "particles": solver.n,
         "fluid": solver.n_fluid, "dp": case.numerics.dp, "h_over_dp": case.numerics.h_over_dp,
-        "steps_per_repeat": steps, "repeats": repeats,
+        "steps_per_repeat": steps, "repeats": repeats, "from_time_s": t_start,
         "particle_steps_per_s": {"median": median, "min": min(rates), "max": max(rates), "all": rates},
         "ms_per_step_median": solver.n / median * 1e3,
         "mean_dt_s": mean_dt,
@@ -88,7 +93,8 @@ def format_bench(r: dict) -> str:
         f"tsph bench: {r['case']}, {r['particles']:,} particles ({r['fluid']:,} fluid), dp = {r['dp']:.5g} m, "
         f"h/dp = {r['h_over_dp']:.4g}, arch = {r['arch']}" + (f", {r['cpu_threads']} threads" if r["cpu_threads"] else ""),
         f"  particle-steps/s: median {ps['median'] / 1e6:.2f} M (min {ps['min'] / 1e6:.2f} M, max {ps['max'] / 1e6:.2f} M) "
-        f"over {r['repeats']} x {r['steps_per_repeat']} steps; {r['ms_per_step_median']:.3f} ms/step",
+        f"over {r['repeats']} x {r['steps_per_repeat']} steps from t = {r['from_time_s']:.3g} s; "
+        f"{r['ms_per_step_median']:.3f} ms/step",
         "  stage split (median repeat): " + ", ".join(
             f"{k} {v:.3f} ms ({100 * v / total:.0f} %)" for k, v in stages.items()),
         f"  vs DualSPHysics 5.4 CPU, 2 threads ({DSPH_REFERENCE / 1e6:.1f} M): x{r['ratio_to_dualsphysics_2threads']:.2f}",

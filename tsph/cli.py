@@ -112,6 +112,9 @@ def _parser() -> argparse.ArgumentParser:
     bench.add_argument("--repeats", type=int, default=5, help="repeats; the median is reported (default 5)")
     bench.add_argument("--h-over-dp", type=float, default=2**0.5, help="h/dp (default sqrt 2, as DualSPHysics)")
     bench.add_argument("--set", dest="overrides", action="append", default=[], metavar="KEY=VALUE")
+    bench.add_argument("--spinup", type=float, default=0.0, metavar="S",
+                       help="simulated seconds to run before timing, so the state is a developed flow "
+                            "(with --report: the arch comparison's); default 0, the starting lattice")
     bench.add_argument("--json", type=Path, default=None, help="also write the result as JSON")
     bench.add_argument("--report", action="store_true",
                        help="the performance report: arch comparison, stage split, scaling, feature costs, "
@@ -213,20 +216,22 @@ def _print_validation(s: dict) -> None:
 def _cmd_bench(args) -> int:
     from .bench import format_bench, run_bench
 
-    for name, value, lo in (("--particles", args.particles, 100), ("--steps", args.steps, 1), ("--repeats", args.repeats, 1)):
-        if value < lo:
-            raise CaseError(f"{name} {value}: must be >= {lo}")
+    for name, value, lo in (("--particles", args.particles, 100), ("--steps", args.steps, 1), ("--repeats", args.repeats, 1),
+                            ("--spinup", args.spinup, 0.0)):
+        if not value >= lo:
+            raise CaseError(f"{name} {value:g}: must be >= {lo:g}")
     if args.report:
         from .report import SCALING, run_report
 
         counts = [n for n in SCALING if n <= args.max_particles] or [args.max_particles]
         run_report(particles=args.particles, steps=args.steps, repeats=args.repeats, counts=counts,
-                   accuracy_study=args.accuracy)
+                   accuracy_study=args.accuracy, spinup=args.spinup)
         return 0
     if args.accuracy:
         raise CaseError("--accuracy: goes with --report")
     result = run_bench(args.particles, args.steps, args.repeats, arch=args.arch, threads=args.threads,
-                       allow_fallback=args.allow_fallback, h_over_dp=args.h_over_dp, overrides=tuple(args.overrides))
+                       allow_fallback=args.allow_fallback, h_over_dp=args.h_over_dp, overrides=tuple(args.overrides),
+                       spinup=args.spinup)
     print(format_bench(result))
     if args.json:
         args.json.parent.mkdir(parents=True, exist_ok=True)

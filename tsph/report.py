@@ -46,14 +46,15 @@ def _row(label: str, r: dict, **extra) -> dict:
             **{f"{k}_ms": v for k, v in st.items()}, **{f"{k}_pct": 100 * v / total for k, v in st.items()}, **extra}
 
 
-def arch_comparison(particles: int, steps: int, repeats: int, gpu: bool) -> list[dict]:
+def arch_comparison(particles: int, steps: int, repeats: int, gpu: bool, spinup: float = 0.0) -> list[dict]:
     cores = os.cpu_count() or 1
     modes = [("cpu, 1 thread", "cpu", 1)] + ([(f"cpu, {cores} threads", "cpu", cores)] if cores > 1 else [])
     if gpu:
         modes.append(("cuda", "cuda", None))
     rows = []
     for label, arch, threads in modes:
-        rows.append(_row(label, run_bench(particles, steps, repeats, arch=arch, threads=threads)))
+        r = run_bench(particles, steps, repeats, arch=arch, threads=threads, spinup=spinup)
+        rows.append(_row(label, r, from_time_s=r["from_time_s"]))
     base = rows[0]["msteps_per_s"]
     for r in rows:
         r["speedup_vs_1_thread"] = r["msteps_per_s"] / base
@@ -198,7 +199,7 @@ def _write_csv(path: Path, rows: list[dict]) -> None:
 
 def run_report(out_root: Path = Path("renders") / "bench", particles: int = 21000, steps: int = 200,
                repeats: int = 5, counts=SCALING, accuracy_study: bool = False, quick: bool = False,
-               log=print) -> Path:
+               log=print, spinup: float = 0.0) -> Path:
     """Every section in turn (each prints as it finishes); returns the report folder."""
     from . import plots
 
@@ -208,7 +209,7 @@ def run_report(out_root: Path = Path("renders") / "bench", particles: int = 2100
     cores = os.cpu_count() or 1
     report = {"machine": {"cpu_cores": cores, "gpu": "cuda" if gpu else "none (no CUDA driver here)"}}
 
-    report["arch"] = arch_comparison(particles, steps, repeats, gpu)
+    report["arch"] = arch_comparison(particles, steps, repeats, gpu, spinup)
     _write_csv(folder / "arch.csv", report["arch"])
     log(_table("arch comparison", report["arch"], ("msteps_per_s", "speedup_vs_1_thread", "wall_s_per_sim_s",
                                                    "neighbours_pct", "forces_pct", "update_pct")))
