@@ -37,8 +37,8 @@ def run_bench(particles: int = 21000, steps: int = 300, repeats: int = 5, warmup
               spinup: float = 0.0) -> dict:
     """Median speed over `repeats` x `steps` steps after `warmup`; `case` (a Case) replaces the
     bench dam break.  `spinup` [simulated s]: run the flow that long first, so the timing is of
-    a developed, disordered state rather than the starting lattice (whose regular neighbour
-    counts run faster: measured 1.7x on run-up case 1 before the padded row ranges)."""
+    a developed, disordered state rather than the starting lattice (whose regular row lengths
+    ran the force pass 1.7x faster on run-up case 1 before the padded row ranges)."""
     from .simulation import Simulation
 
     if case is None:
