@@ -40,8 +40,9 @@ from .kernel import alpha_d, wendland_f, wendland_w
 
 STAGES = ("neighbours", "forces", "update")
 # The CPU pair loops run over row ranges padded to a multiple of this many candidates: on a
-# disordered state (run-up case 1 at t = 30 s) the varying trip counts of the vectorised loop and
-# its scalar remainder cost 1.5-1.8x the force pass (mispredicted exits); padded, they are regular
+# disordered state (run-up case 1 at t = 30 s) the force pass took 1.5-1.8x its time on the
+# starting lattice, likely from the varying trip counts of the vectorised loop and its scalar
+# remainder (mispredicted exits: inferred, not counted); padded, the trip counts are regular
 ROW_PAD = 16
 REBUILD_AT = 0.45  # grid reuse: rebuild once a particle moved this fraction of the skin
 
@@ -129,7 +130,7 @@ class Solver:
         # maxima for the time step: |a|^2 over fluid, |mu_ab| over pairs
         self.max_acc2, self.max_mu = ti.field(float, ()), ti.field(float, ())
         self.row_pad = ROW_PAD if ti.lang.impl.current_cfg().arch in (ti.x64, ti.arm64) else 1
-        self.real_bits = ti.i64 if ti.lang.impl.get_runtime().default_fp == ti.f64 else ti.i32
+        self.real_bits = ti.i64 if host_real() == np.float64 else ti.i32  # the float's bits, for bit_cast
 
         # bed friction (compiled in only when some wall has a friction method)
         beds = FrictionBeds.from_case(case)
@@ -344,6 +345,8 @@ class Solver:
                     self.friction.compute(i, v_i, irho_i, bed, column)
                 else:
                     self.friction.clear(i)
+            # on 0-D fields Taichi turns these into thread-local reductions (on elements of a
+            # 1-D field they stayed global compare-and-swap loops: ~40 % of this pass)
             ti.atomic_max(self.max_acc2[None], acc.dot(acc))
             ti.atomic_max(self.max_mu[None], ti.bit_cast(mu_bits, float))
 
