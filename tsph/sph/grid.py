@@ -76,10 +76,11 @@ class NeighbourGrid:
     @ti.func
     def padded_row_range(self, cx, row, pad: ti.template()):
         """`row_range` lengthened to a multiple of `pad` (where the grid row holds that many)
-        with particles of the same grid row's other cells.  Those lie beyond the search radius
-        R >= 2h of any point of cell cx (a cell reach + 1 columns away is more than R away), so
-        a pair loop whose every term vanishes beyond 2h sums the same, while its vectorised
-        loop runs regular trip counts and no scalar remainder."""
+        with particles of the same grid row's other cells.  Those were binned more than
+        R = 2h + skin (reach cells) from any point of cell cx, and the drift the grid allows
+        (under half the skin each) keeps them beyond 2h, so a pair loop whose every term
+        vanishes beyond 2h sums the same, while its vectorised loop runs regular trip counts and
+        no scalar remainder."""
         begin, end = self.row_range(cx, row)
         if ti.static(pad > 1):
             first, last = self.cell_start[row * self.ncx], self.cell_start[(row + 1) * self.ncx]

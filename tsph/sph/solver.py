@@ -31,7 +31,7 @@ import time
 import numpy as np
 import taichi as ti
 
-from ..arch import host_real
+from ..arch import current_arch, host_real
 from ..geometry import EXCLUDED, FLUID, PISTON, WALL, Particles
 from . import equations as eq
 from .friction import NONE, FrictionBeds, FrictionField
@@ -129,7 +129,7 @@ class Solver:
         self._int_tmp = [ti.field(ti.i32, n) for _ in self._int_fields]
         # maxima for the time step: |a|^2 over fluid, |mu_ab| over pairs
         self.max_acc2, self.max_mu = ti.field(float, ()), ti.field(float, ())
-        self.row_pad = ROW_PAD if ti.lang.impl.current_cfg().arch in (ti.x64, ti.arm64) else 1
+        self.row_pad = ROW_PAD if current_arch() in ("x64", "arm64") else 1
         self.real_bits = ti.i64 if host_real() == np.float64 else ti.i32  # the float's bits, for bit_cast
 
         # bed friction (compiled in only when some wall has a friction method)
