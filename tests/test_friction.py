@@ -28,10 +28,14 @@ def test_weights_shape_support_and_column_sum(h_over_dp):
     assert weights(layers, h, dp, "smoothed").sum() == pytest.approx(1.0, rel=1e-12)
 
 
-def uniform_layer(method, f=0.1, speed=0.5, depth=0.06, width=0.4, dp=0.01, integrator="verlet", jitter=0.0):
+def uniform_layer(method, f=0.1, speed=0.5, depth=0.06, width=0.4, dp=0.01, integrator="verlet", jitter=0.0,
+                  standoff=0.5, boundary="dbc"):
     """A still-water layer over a friction bed, every particle given speed U along the bed
-    (and, with `jitter`, moved randomly by up to jitter * dp), after one force pass."""
-    raw = tank_case(width=width, depth=depth, dp=dp, end_time=1.0, numerics={"integrator": integrator})
+    (and, with `jitter`, moved randomly by up to jitter * dp; its lowest row `standoff` dp off
+    the bed line instead of the lattice's 1/2), after two force passes (the first finds each
+    column's lowest particle, as every step does for the next)."""
+    raw = tank_case(width=width, depth=depth, dp=dp, end_time=1.0, numerics={"integrator": integrator},
+                    physics={"boundary": boundary})
     raw["geometry"]["walls"] = [
         {"name": "left", "points": [[0, 0.3], [0, 0]], "friction": {"method": "none"}},
         {"name": "bed", "points": [[0, 0], [width, 0]], "friction": {"method": method, "f": f}},
@@ -42,15 +46,17 @@ def uniform_layer(method, f=0.1, speed=0.5, depth=0.06, width=0.4, dp=0.01, inte
     vel = s.vel.to_numpy()
     vel[s.kind.to_numpy() == FLUID] = (speed, 0.0)
     s.vel.from_numpy(vel)
+    pos = s.pos.to_numpy()
+    fluid = s.kind.to_numpy() == FLUID
+    pos[fluid, 1] += (standoff - 0.5) * dp
     if jitter:
-        pos = s.pos.to_numpy()
-        fluid = s.kind.to_numpy() == FLUID
         pos[fluid] += np.random.default_rng(3).uniform(-jitter * dp, jitter * dp, size=(fluid.sum(), 2))
-        s.pos.from_numpy(pos)
+    s.pos.from_numpy(pos)
     if s.verlet:
         s.vel_prev.copy_from(s.vel)
     s.neighbours()
-    s.forces()
+    s._boundary_and_forces()
+    s._boundary_and_forces()
     return sim
 
 
@@ -78,6 +84,25 @@ def test_both_variants_give_the_same_total_force(jitter):
     assert totals[0] == pytest.approx(totals[1], rel=0.01 if jitter == 0 else 0.05)
     expected = -0.5 * 1000.0 * 0.1 * 0.5**2 * 0.4 / (1000.0 * 0.01**2)  # -tau L / m, rho ~ rho0
     assert totals[1] == pytest.approx(expected, rel=0.02 if jitter == 0 else 0.05)
+
+
+@pytest.mark.parametrize("boundary", ["dbc", "mdbc"])
+@pytest.mark.parametrize("standoff", [0.5, 1.0, 1.5, 2.0])
+def test_friction_reaches_water_standing_off_the_bed(standoff, boundary):
+    """Flowing water stands off the wall line by what the boundary model makes of it (DBC
+    ~1.5-2 dp, beyond the stepped reach h = 1.41 dp measured from the line): measured from the
+    column's lowest particle, both variants still hand the bed tau L (within 2 %)."""
+    expected = -0.5 * 1000.0 * 0.1 * 0.5**2 * 0.4 / (1000.0 * 0.01**2)  # -tau L / m, rho ~ rho0
+    for method in ("stepped", "smoothed"):
+        s = uniform_layer(method, standoff=standoff, boundary=boundary).solver
+        total = np.sum(s.friction.acc.to_numpy()[:, 0])
+        assert total == pytest.approx(expected, rel=0.02), method
+
+
+def test_a_column_off_the_bed_has_no_friction():
+    """Water more than 2h above the bed (a jet flying over it) is not braked by it."""
+    s = uniform_layer("smoothed", standoff=2.2 * 1.4142 + 0.1).solver
+    assert np.all(s.friction.acc.to_numpy() == 0.0)
 
 
 def test_zero_f_is_frictionless_and_bitwise_identical_to_no_friction():
@@ -129,7 +154,7 @@ def test_sloped_bed_friction_follows_the_slope_tangent():
     @ti.kernel
     def run():
         for i in range(3):  # a lone particle: its column is itself, its share 1
-            bed = fr.locate(pos_f[i])
+            bed = fr.locate(i, pos_f[i])
             fr.compute(i, vel_f[i], 1.0 / 1000.0, bed, fr.weight(METHOD_IDS["smoothed"], bed[0]))
             tangents[i] = ti.Vector([bed[1], bed[2]])
 

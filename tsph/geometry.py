@@ -5,11 +5,12 @@ water blocks and walls whose lines lie on multiples of dp fit together without g
 
 * Water blocks are filled on the lattice and start hydrostatic: P = rho0 g (y_surface - y),
   rho = rho0 (1 + P/B)^(1/gamma) (Tait inverted), so there is no settling transient.
-* A wall is a polyline with the fluid on its LEFT.  Its boundary particles are the lattice
-  nodes on the solid (right) side closer to the line than `layers * dp`; the side of a node
-  nearest a vertex comes from the vertex pseudo-normal, so corners are closed.  Each open end
-  gets a square cap `layers * dp` long, so separate polylines meeting at a vertex (a bed and
-  a wall with different friction) close their corner too.
+* A wall is a polyline with the fluid on its LEFT.  Its boundary particles lie in `layers`
+  rows on the solid (right) side of each segment (`wall_layout`): on horizontal and vertical
+  segments the lattice nodes of that band; on any other slope rows along the segment itself,
+  (k + 1/2) dp from the line at a spacing as close to dp as its length allows, so a beach is
+  as smooth as a flat bed instead of a staircase of dp-high steps (which the 1-3 particle
+  thick swash had to climb).  Joins and open ends are closed by caps.
 * For the mDBC boundary (`physics.boundary = "mdbc"`) each boundary particle has a ghost
   node: its mirror image across the nearest wall line (across the vertex at a corner, across
   the face for the paddle), stored as the offset ghost - position.
@@ -118,21 +119,154 @@ def _lattice(x0: float, y0: float, x1: float, y1: float, dp: float) -> np.ndarra
     return np.stack([gx.ravel(), gy.ravel()], axis=1)
 
 
+MIN_GAP = 0.6  # [dp] near a join, a wall particle closer than this to one of another row is left out
+
+
+@dataclass(frozen=True)
+class _Segment:
+    """One straight piece of a wall polyline, in its own frame: tangent t along the travel,
+    normal n into the solid (right of travel)."""
+    a: np.ndarray
+    b: np.ndarray
+
+    @property
+    def length(self) -> float:
+        return float(np.linalg.norm(self.b - self.a))
+
+    @property
+    def t(self) -> np.ndarray:
+        return (self.b - self.a) / self.length
+
+    @property
+    def n(self) -> np.ndarray:
+        t = self.t
+        return np.array([t[1], -t[0]])
+
+    @property
+    def axis_aligned(self) -> bool:
+        return bool(min(abs(self.t[0]), abs(self.t[1])) < 1e-12)
+
+    def local(self, xy: np.ndarray, origin: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """(along t, along n) of points xy relative to `origin`."""
+        rel = xy - origin
+        return rel @ self.t, rel @ self.n
+
+    def in_strip(self, xy: np.ndarray, reach: float, eps: float) -> np.ndarray:
+        """Points inside the band this segment's own rows fill: along it, 0 < depth < reach."""
+        u, v = self.local(xy, self.a)
+        return (u >= -eps) & (u <= self.length + eps) & (v > eps) & (v < reach - eps)
+
+
+def _lattice_near(seg: _Segment, corner: np.ndarray, across: np.ndarray, reach: float, dp: float) -> np.ndarray:
+    """Lattice nodes of the bounding box of the parallelogram corner + [0, 1] across + [0, reach] n."""
+    box = np.array([corner, corner + across, corner + reach * seg.n, corner + across + reach * seg.n])
+    lo, hi = box.min(axis=0) - dp, box.max(axis=0) + dp
+    return _lattice(lo[0], lo[1], hi[0], hi[1], dp)
+
+
+def _strip(seg: _Segment, layers: int, dp: float) -> np.ndarray:
+    """The segment's own rows.  Horizontal and vertical segments: the lattice nodes of the band
+    (they fit the water's lattice, as a flat bed and a tank always did); any other slope: rows
+    along the segment itself, at spacing L/m as close to dp as the length allows, row k at
+    (k + 1/2) dp from the line, so a slope is as smooth as a flat bed."""
+    reach, eps = layers * dp, 1e-9 * dp
+    if seg.axis_aligned:
+        cand = _lattice_near(seg, seg.a, seg.b - seg.a, reach, dp)
+        return cand[seg.in_strip(cand, reach, eps)]
+    m = max(1, round(seg.length / dp))
+    u = (np.arange(m) + 0.5) * (seg.length / m)
+    v = (np.arange(layers) + 0.5) * dp
+    uu, vv = np.meshgrid(u, v, indexing="ij")
+    return seg.a + uu.reshape(-1, 1) * seg.t + vv.reshape(-1, 1) * seg.n
+
+
+def _cap(seg: _Segment, end: np.ndarray, out: np.ndarray, layers: int, dp: float) -> np.ndarray:
+    """A square `layers * dp` past the segment's end `end` (outward direction `out`), on its solid
+    side: lattice nodes for a horizontal or vertical segment, rows in its frame otherwise."""
+    reach, eps = layers * dp, 1e-9 * dp
+    if seg.axis_aligned:
+        cand = _lattice_near(seg, end, reach * out, reach, dp)
+        along, perp = (cand - end) @ out, (cand - end) @ seg.n
+        return cand[(along > 0) & (along < reach - eps) & (perp > 0) & (perp < reach - eps)]
+    k = (np.arange(layers) + 0.5) * dp
+    kk, ll = np.meshgrid(k, k, indexing="ij")
+    return end + kk.reshape(-1, 1) * out + ll.reshape(-1, 1) * seg.n
+
+
+def wall_layout(polylines, dp: float) -> np.ndarray:
+    """Boundary particles of all walls together, `polylines` a list of (points, layers): each
+    segment's rows (`_strip`), the joins closed, sorted by (x, y).
+
+    * An open end of a polyline gets a square cap `layers * dp` long, so separate polylines that
+      meet at a vertex (a bed and a beach with different friction) close their corner.
+    * An interior vertex where the wall turns toward the fluid (the solid side is reflex: a
+      tank's corner seen from inside, the toe of a beach) leaves a wedge between the two
+      segments' rows; it is filled with both segments' caps, clipped to `layers * dp` of the
+      vertex (a rounded corner).  Where it turns away (a crest), the rows overlap instead.
+    * Cap particles inside another segment's rows are left out; near any vertex, a particle
+      closer than MIN_GAP dp to an accepted one of another row or cap is left out (so at
+      joins no pair is closer than that, and each left-out particle has a neighbour within
+      it: no hole); exact duplicates (lattice nodes shared by two walls) are one particle.
+    On horizontal and vertical walls this gives exactly the lattice nodes of the layout before
+    conformal walls existed (same positions, same order)."""
+    eps = 1e-9 * dp
+    segments, rows, groups, caps = [], [], [], []
+    for points, layers in polylines:
+        pts = np.asarray(points, dtype=float)
+        segs = [_Segment(pts[k], pts[k + 1]) for k in range(len(pts) - 1)]
+        reach = layers * dp
+        first = len(segments)
+        for seg in segs:
+            rows.append(_strip(seg, layers, dp))
+            groups.append(len(segments))
+            segments.append((seg, reach))
+        for k in range(len(segs) - 1):  # interior vertices turning toward the fluid
+            s1, s2 = segs[k], segs[k + 1]
+            if s1.t[0] * s2.t[1] - s1.t[1] * s2.t[0] > 1e-12:
+                v = s1.b
+                for seg, out in ((s1, s1.t), (s2, -s2.t)):
+                    c = _cap(seg, v, out, layers, dp)
+                    caps.append(c[np.linalg.norm(c - v, axis=1) < reach - eps])
+        caps.append(_cap(segs[0], segs[0].a, -segs[0].t, layers, dp))  # open ends
+        caps.append(_cap(segs[-1], segs[-1].b, segs[-1].t, layers, dp))
+        # a thin wall: rows of one segment that reach past the polyline's other face
+        for r in range(first, len(segments)):
+            dist, side, beyond = polyline_distance(pts, rows[r])
+            rows[r] = rows[r][~((side < 0) & ~beyond)]
+    for c in caps:  # a cap inside another segment's rows is covered by them
+        inside = np.zeros(len(c), dtype=bool)
+        for seg, reach in segments:
+            inside |= seg.in_strip(c, reach, eps)
+        rows.append(c[~inside])
+        groups.append(len(groups))
+    xy = np.concatenate(rows) if rows else np.zeros((0, 2))
+    group = np.concatenate([np.full(len(r), g) for r, g in zip(rows, groups)]) if rows else np.zeros(0, int)
+    xy, group = _prune_joins(xy, group, [s for s, _ in segments], max(r for _, r in segments) + 2 * dp, MIN_GAP * dp)
+    return np.unique(xy, axis=0)  # exact duplicates once; sorted by x, then y
+
+
+def _prune_joins(xy, group, segments, radius: float, gap: float):
+    """Near the segments' ends (within `radius`), drop each particle, in order, that lies within
+    `gap` of an already kept particle of another group (or exactly on any kept one)."""
+    ends = np.array([p for s in segments for p in (s.a, s.b)])
+    near = np.nonzero(np.min(np.linalg.norm(xy[:, None] - ends[None], axis=-1), axis=1) < radius)[0]
+    keep = np.ones(len(xy), dtype=bool)
+    cells: dict[tuple[int, int], list[int]] = {}  # kept particles by cell of size `gap`
+    for i in near:
+        cx, cy = (int(c) for c in np.floor(xy[i] / gap))
+        close = [j for dx in (-1, 0, 1) for dy in (-1, 0, 1) for j in cells.get((cx + dx, cy + dy), ())]
+        if close:
+            d = np.linalg.norm(xy[close] - xy[i], axis=1)
+            if np.any((d < gap) & (group[close] != group[i])) or np.any(d == 0.0):
+                keep[i] = False
+                continue
+        cells.setdefault((cx, cy), []).append(i)
+    return xy[keep], group[keep]
+
+
 def wall_particles(points, layers: int, dp: float) -> np.ndarray:
-    pts = np.asarray(points, dtype=float)
-    reach = layers * dp
-    lo, hi = pts.min(axis=0) - reach - dp, pts.max(axis=0) + reach + dp
-    cand = _lattice(lo[0], lo[1], hi[0], hi[1], dp)
-    dist, side, beyond = polyline_distance(pts, cand)
-    keep = (side > 0) & (dist < reach - 1e-9 * dp) & ~beyond
-    # square caps past the open ends, so polylines that meet at a vertex close the corner
-    for end, inner, seg in ((pts[0], pts[1], (pts[0], pts[1])), (pts[-1], pts[-2], (pts[-2], pts[-1]))):
-        out = (end - inner) / np.linalg.norm(end - inner)
-        d = seg[1] - seg[0]
-        normal = np.array([d[1], -d[0]]) / np.linalg.norm(d)  # solid side of the end segment
-        along, perp = (cand - end) @ out, (cand - end) @ normal
-        keep |= (along > 0) & (along < reach - 1e-9 * dp) & (perp > 0) & (perp < reach - 1e-9 * dp)
-    return cand[keep]
+    """The boundary particles of one wall polyline alone (`wall_layout`)."""
+    return wall_layout([(points, layers)], dp)
 
 
 def ghost_offsets(case: Case, pos: np.ndarray, kind: np.ndarray) -> np.ndarray:
@@ -203,6 +337,39 @@ def piston_particles(case: Case) -> np.ndarray:
     return xy[inside]
 
 
+SLOPE_CLEARANCE = 1.25  # [dp] lattice water this close to a slope gives way to the row along it
+ROW_CLEARANCE = 0.8  # [dp] ... and this close to a particle of that row
+
+
+def _slope_rows(slopes: list[_Segment], box, dp: float) -> np.ndarray:
+    """Water particles in one row along each sloped segment, 1/2 dp off its line on the fluid
+    side and at the wall rows' spacing (`_strip`), inside the water box: so the water next to a
+    slope stands 1 dp from the first wall row, as on a flat bed, and not on a staircase of
+    lattice nodes 1/2-3/2 dp off the line."""
+    x0, y0, x1, y1 = box
+    rows = []
+    for seg in slopes:
+        m = max(1, round(seg.length / dp))
+        u = (np.arange(m) + 0.5) * (seg.length / m)
+        xy = seg.a + u[:, None] * seg.t - 0.5 * dp * seg.n
+        rows.append(xy[(xy[:, 0] > x0) & (xy[:, 0] < x1) & (xy[:, 1] > y0) & (xy[:, 1] < y1 - 0.25 * dp)])
+    return np.concatenate(rows)
+
+
+def _clear_of(xy: np.ndarray, slopes: list[_Segment], row: np.ndarray, dp: float) -> np.ndarray:
+    """Lattice nodes further than SLOPE_CLEARANCE dp from every sloped segment and ROW_CLEARANCE dp
+    from every particle of the rows along them."""
+    keep = np.ones(len(xy), dtype=bool)
+    for seg in slopes:
+        u, v = seg.local(xy, seg.a)
+        keep &= ~((u >= 0) & (u <= seg.length) & (np.abs(v) < SLOPE_CLEARANCE * dp))
+    for chunk in np.array_split(np.arange(len(row)), max(1, len(row) // 256)):
+        if len(chunk):
+            near = np.min(np.linalg.norm(xy[:, None] - row[chunk][None], axis=-1), axis=1) < ROW_CLEARANCE * dp
+            keep &= ~near
+    return keep
+
+
 def _check_stroke(case: Case, excursion: float, wall_xy: np.ndarray, fluid_xy: np.ndarray) -> None:
     """The paddle's stroke must fit the flume: its back stroke stays over the bed, its forward
     stroke inside the water."""
@@ -225,19 +392,24 @@ def build_particles(case: Case, piston_excursion: float = 0.0) -> Particles:
     dp, ph = case.numerics.dp, case.physics
     b_coef = case.c0**2 * ph.rho0 / ph.gamma
 
-    walls = [wall_particles(w.points, w.layers, dp) for w in case.geometry.walls]
-    wall_xy = np.concatenate(walls) if walls else np.zeros((0, 2))
-    if len(wall_xy):  # a node shared by two walls is one particle
-        wall_xy = np.unique(np.round(wall_xy / dp * 2).astype(np.int64), axis=0) * (dp / 2)
+    walls = [(w.points, w.layers) for w in case.geometry.walls]
+    wall_xy = wall_layout(walls, dp) if walls else np.zeros((0, 2))
     piston_xy = piston_particles(case)
-    if len(piston_xy) and len(wall_xy):  # the paddle replaces wall nodes it covers
-        node = lambda xy: np.round(xy / dp * 2).astype(np.int64)  # noqa: E731
-        covered = {tuple(k) for k in node(piston_xy)}
-        wall_xy = wall_xy[[tuple(k) not in covered for k in node(wall_xy)]]
+    if len(piston_xy) and len(wall_xy):  # the paddle replaces wall particles it covers
+        covered = np.zeros(len(wall_xy), dtype=bool)
+        for xy in np.array_split(piston_xy, max(1, len(piston_xy) // 256)):
+            covered |= np.min(np.linalg.norm(wall_xy[:, None] - xy[None], axis=-1), axis=1) < 0.5 * dp
+        wall_xy = wall_xy[~covered]
 
     fluid_blocks, surfaces = [], []
+    slopes = [_Segment(np.asarray(a, float), np.asarray(b, float)) for wall in case.geometry.walls
+              for a, b in zip(wall.points[:-1], wall.points[1:])]
+    slopes = [s for s in slopes if not s.axis_aligned]
     for i, w in enumerate(case.geometry.water):
         xy = _lattice(*w.box, dp)
+        if slopes:  # next to a slope: one row along it, 1/2 dp off the line, replaces the lattice
+            row = _slope_rows(slopes, w.box, dp)
+            xy = np.concatenate([row, xy[_clear_of(xy, slopes, row, dp)]])
         keep = np.ones(len(xy), dtype=bool)
         for wall in case.geometry.walls:
             dist, side, beyond = polyline_distance(wall.points, xy)

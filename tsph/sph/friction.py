@@ -16,6 +16,17 @@ The column of particle i is its fluid neighbours within dp/2 of it along the bed
 weights over it in the force pass normalises the shares, so both variants hand each column
 the same total force tau dp whatever the particles' spacing (the paper's argument for why both
 give the same run-up).  On the initial lattice (d = (k + 1/2) dp) the shares are `weights()`.
+
+Distances are measured from the water, not from the wall line: d above is d - d_low + dp/2,
+d_low the distance of the column's lowest particle (so the lowest particle of every column is
+at dp/2, as on the lattice).  Flowing water stands off the wall line by what the boundary model
+makes of it (DBC: ~1.5-2 dp, beyond the stepped reach h, which then handed almost no force:
+the dam-break front at t = 0.2 s moved 0.002 m for stepped against 0.030 m for smoothed at
+f = 0.4); measured from the water, both variants hand a column its tau dp at any standoff, while
+the column touches the bed: d_low < 2h (the wall particles' kernel reaches it).  A column above
+that (a jet over the bed) has no friction.  d_low is the column minimum of the previous step
+(the same neighbour walk computes it for the next; it starts at dp/2, the lattice's), so the
+force pass stays one walk; a step moves a particle by a small fraction of dp.
 The acceleration of one particle is tau dp s / m with m = rho0 dp^2:
 
     a_f = -k |u_t| u_t,   k = 1/2 (rho/rho0) f s / dp
@@ -119,6 +130,11 @@ class FrictionField:
         self.seg_method.from_numpy(beds.method)
         self.acc = ti.Vector.field(2, float, n)  # a_f = -k |u_t| u_t
         self.rate = ti.field(float, n)  # k |u_t|  [1/s]
+        # distance of the lowest particle of each particle's column from the bed, from the last
+        # force pass: state carried from step to step (it moves with the particle)
+        self.d_low = ti.field(float, n)
+        self.d_low.fill(0.5 * dp)
+        self.contact = 2.0 * h  # a column touches the bed while its lowest particle is closer
 
     @ti.func
     def nearest(self, p):
@@ -145,23 +161,30 @@ class FrictionField:
         return ti.select(method == STEPPED, ti.select(d < self.h, 1.0, 0.0), smoothed)
 
     @ti.func
-    def locate(self, p):
-        """Where fluid particle p stands relative to the friction beds: a 5-vector (distance d,
-        unit tangent tx, ty, method, segment), method = NONE when no bed is within reach."""
+    def locate(self, i, p):
+        """Where fluid particle i at p stands relative to the friction beds: a 6-vector (its
+        distance from the water's bottom d - d_low + dp/2, unit tangent tx, ty, method, segment,
+        its distance d from the bed), method = NONE when no bed is within reach or its column
+        does not touch the bed."""
         d, t, s = self.nearest(p)
         method = self.seg_method[s]
-        if self.weight(method, d) <= 0.0:
+        d_low = self.d_low[i]
+        above = d - d_low + 0.5 * self.dp
+        if self.weight(method, above) <= 0.0 or d_low >= self.contact:
             method = NONE
-        return ti.Vector([d, t[0], t[1], ti.cast(method, float), ti.cast(s, float)])
+        return ti.Vector([above, t[0], t[1], ti.cast(method, float), ti.cast(s, float), d])
 
     @ti.func
     def column_weight(self, bed, r_ji):
         """Weight of fluid neighbour j (at r_j = r_i + r_ji) in the column of particle i over the
-        bed: j counts when it lies within dp/2 of i along the bed; its distance to the bed is
-        d_i + r_ji . n (n the bed normal into the fluid: exact for a straight bed)."""
+        bed, and j's distance from the bed (1e30 outside the column): j counts when it lies
+        within dp/2 of i along the bed; its distance is d_i + r_ji . n (n the bed normal into
+        the fluid: exact for a straight bed)."""
         t = ti.Vector([bed[1], bed[2]])
-        w = self.weight(ti.cast(bed[3], ti.i32), bed[0] + r_ji.dot(ti.Vector([-t[1], t[0]])))
-        return ti.select(ti.abs(r_ji.dot(t)) < 0.5 * self.dp, w, 0.0)
+        up = r_ji.dot(ti.Vector([-t[1], t[0]]))
+        w = self.weight(ti.cast(bed[3], ti.i32), bed[0] + up)
+        inside = ti.abs(r_ji.dot(t)) < 0.5 * self.dp
+        return ti.select(inside, w, 0.0), ti.select(inside, ti.max(bed[5] + up, 0.0), 1e30)
 
     @ti.func
     def compute(self, i, v, inv_rho, bed, column):

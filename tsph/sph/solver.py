@@ -136,6 +136,9 @@ class Solver:
         beds = FrictionBeds.from_case(case)
         self.use_friction = beds.n > 0
         self.friction = FrictionField(beds, n, self.h, self.dp, self.rho0) if self.use_friction else None
+        if self.use_friction:  # the column's lowest distance moves with its particle
+            self._scal_fields.append(self.friction.d_low)
+            self._scal_tmp.append(scal())
 
         self.drho_band = nu.density_band * self.rho0
         self.domain_lo = ti.Vector([float(v) for v in particles.domain_lo])
@@ -243,7 +246,8 @@ class Solver:
     @ti.func
     def _fluid_pair(self, j, p_i, v_i, diff_i, pr_i, irho_i, bed_i):
         """Fluid particle i and candidate j of any kind, without a branch (so the pair loop
-        vectorises): (dv/dt, d rho/dt, -mu_ij, friction column weight of j).  Beyond the
+        vectorises): (dv/dt, d rho/dt, -mu_ij, friction column weight of j and its distance
+        from the bed, 1e30 outside i's column).  Beyond the
         support (r >= 2h) F_ij = 0 makes every term exactly zero; -mu_ij and the column weight
         are masked to it.  The pair j == i contributes zero (r_ij = v_ij = 0)."""
         r_ij = p_i - self.pos[j]
@@ -266,9 +270,13 @@ class Solver:
                 self.diffusion_coef, diff_i, self._diffused[j], self.hydro_coef * self.gravity.dot(r_ij),
                 f_ij, self.mass * self.inv_rho[j]), 0.0)
         column = 0.0
+        low = 1e30
         if ti.static(self.use_friction):
-            column = ti.select(fluid_j and r2 < self.support2, self.friction.column_weight(bed_i, -r_ij), 0.0)
-        return acc, ddt, neg_mu, column
+            w, d_j = self.friction.column_weight(bed_i, -r_ij)
+            member = fluid_j and r2 < self.support2
+            column = ti.select(member, w, 0.0)
+            low = ti.select(member, d_j, 1e30)
+        return acc, ddt, neg_mu, column, low
 
     @ti.func
     def _wall_pair(self, j, p_i, v_i):
@@ -304,11 +312,12 @@ class Solver:
             ddt = 0.0
             mu_bits = ti.cast(0, self.real_bits)  # bits of the largest -mu_ij (approach rate)
             column = 0.0  # friction: sum of the weights of i's column over the bed
+            low_bits = ti.bit_cast(ti.cast(1e30, float), self.real_bits)  # ... bits of its lowest distance
             wall = ti.Vector([0.0, 0.0])  # Adami: sum W, sum (P + rho g.r) W over the fluid
-            bed = ti.Vector([0.0, 1.0, 0.0, NONE, 0.0])  # friction: where i stands (friction.locate)
+            bed = ti.Vector([0.0, 1.0, 0.0, NONE, 0.0, 0.0])  # friction: where i stands (friction.locate)
             if ti.static(self.use_friction):
                 if fluid_i:
-                    bed = self.friction.locate(p_i)
+                    bed = self.friction.locate(i, p_i)
             cc = self.grid.cell_coords(self.pos_built[i])  # the cell i was binned into
             # a boundary particle with no fluid in reach has nothing to compute (DBC), nor has
             # an excluded particle; mDBC walls take their density from `_mdbc_density`
@@ -321,11 +330,13 @@ class Solver:
                     begin, end = self.grid.padded_row_range(cc[0], row, self.row_pad)
                     if fluid_i:
                         for j in range(begin, end):
-                            a, d, m, c = self._fluid_pair(j, p_i, v_i, diff_i, pr_i, irho_i, bed)
+                            a, d, m, c, low = self._fluid_pair(j, p_i, v_i, diff_i, pr_i, irho_i, bed)
                             acc += a
                             ddt += d
                             mu_bits = ti.max(mu_bits, ti.bit_cast(m, self.real_bits))
-                            column += c
+                            if ti.static(self.use_friction):  # a minimum of non-negative floats, as mu's maximum
+                                column += c
+                                low_bits = ti.min(low_bits, ti.bit_cast(low, self.real_bits))
                     elif wall_active:
                         for j in range(begin, end):
                             d, w = self._wall_pair(j, p_i, v_i)
@@ -343,6 +354,7 @@ class Solver:
             if ti.static(self.use_friction):
                 if fluid_i:
                     self.friction.compute(i, v_i, irho_i, bed, column)
+                    self.friction.d_low[i] = ti.bit_cast(low_bits, float)  # for the next step
                 else:
                     self.friction.clear(i)
             # on 0-D fields Taichi turns these into thread-local reductions (on elements of a
@@ -577,6 +589,8 @@ class Solver:
             fields["pos_built"] = self.pos_built
         if self.mdbc:  # constant per particle, but held in the particles' current order
             fields["ghost"] = self.ghost
+        if self.use_friction:  # the lowest distance of each particle's column, from the last step
+            fields["friction_d_low"] = self.friction.d_low
         return fields
 
     def state(self) -> dict[str, np.ndarray]:
