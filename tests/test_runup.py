@@ -38,7 +38,7 @@ def _beach_gauge(method, dp=0.02):
         "name": "beach", "end_time": 1.0, "numerics": {"dp": dp},
         "geometry": {"walls": [{"name": "beach", "points": [[0.0, 0.0], [10.0, 2.0]]}],
                      "water": [{"box": [0.0, 0.0, 5.0, 1.0], "clip": True}]},
-        "output": {"probes": [{"kind": "runup", "wall": "beach", "layer": 2.0, "method": method}]},
+        "output": {"probes": [{"kind": "runup", "wall": "beach", "layer": 2.0, "method": method, "wet_depth": 2 * dp}]},
     })
     return RunupGauge(case.output.probes[0], case, None)
 

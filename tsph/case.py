@@ -164,8 +164,11 @@ class Probe:
     wall: str = _opt("", doc="runup: name of the wall (the slope) the water runs up")
     method: str = _opt("top_particle", choices=("top_particle", "edge"),
                        doc="runup: 'top_particle' the highest attached particle near the slope; "
-                           "'edge' the up-slope end of the water at least min_depth deep")
-    min_depth: float = _opt(2.0, lo=0.1, hi=50.0, doc="runup edge: shallower water [dp] is not counted")
+                           "'edge' the up-slope end of the water at least wet_depth deep")
+    wet_depth: Optional[float] = _opt(None, lo=0.0, lo_open=True, hi=1e3,
+                                      doc="runup edge: water shallower than this [m], normal to the slope, is "
+                                          "not counted (a run-up wire's height above the bed); default: 5 % of "
+                                          "the wave maker's wave height")
     min_neighbours: int = _opt(3, lo=0, hi=100, doc="runup top_particle: fluid neighbours within 2h a particle needs")
 
 

@@ -119,7 +119,7 @@ def _lattice(x0: float, y0: float, x1: float, y1: float, dp: float) -> np.ndarra
     return np.stack([gx.ravel(), gy.ravel()], axis=1)
 
 
-MIN_GAP = 0.6  # [dp] near a join, a wall particle closer than this to one of another row is left out
+MIN_GAP = 0.5  # [dp] near a join, a wall particle closer than this to one of another row is left out
 
 
 @dataclass(frozen=True)
@@ -193,16 +193,35 @@ def _cap(seg: _Segment, end: np.ndarray, out: np.ndarray, layers: int, dp: float
     return end + kk.reshape(-1, 1) * out + ll.reshape(-1, 1) * seg.n
 
 
+def _arc_fill(s1: _Segment, s2: _Segment, layers: int, dp: float) -> np.ndarray:
+    """The wedge between the rows of s1 (ending at the vertex) and s2 (starting there) where the
+    wall turns toward the fluid: on each row's radius (k + 1/2) dp around the vertex, particles
+    spaced ~dp along the arc from s1's normal to s2's (none where the arc is under 0.3 dp: the
+    rows on either side are then at most 1.3 dp apart)."""
+    theta = math.atan2(s1.n[0] * s2.n[1] - s1.n[1] * s2.n[0], s1.n @ s2.n)
+    out = []
+    for k in range(layers):
+        r = (k + 0.5) * dp
+        m = round(abs(theta) * r / dp + 0.2)
+        for phi in (np.arange(m) + 0.5) * (theta / m) if m else ():
+            c, s = math.cos(phi), math.sin(phi)
+            out.append(s1.b + r * np.array([c * s1.n[0] - s * s1.n[1], s * s1.n[0] + c * s1.n[1]]))
+    return np.array(out).reshape(-1, 2)
+
+
 def wall_layout(polylines, dp: float) -> np.ndarray:
     """Boundary particles of all walls together, `polylines` a list of (points, layers): each
     segment's rows (`_strip`), the joins closed, sorted by (x, y).
 
-    * An open end of a polyline gets a square cap `layers * dp` long, so separate polylines that
-      meet at a vertex (a bed and a beach with different friction) close their corner.
-    * An interior vertex where the wall turns toward the fluid (the solid side is reflex: a
-      tank's corner seen from inside, the toe of a beach) leaves a wedge between the two
-      segments' rows; it is filled with both segments' caps, clipped to `layers * dp` of the
-      vertex (a rounded corner).  Where it turns away (a crest), the rows overlap instead.
+    * A join is an interior vertex, or the end of one polyline where the next starts (a bed and
+      a beach with different friction).  Where the wall turns toward the fluid there (the solid
+      side is reflex: a tank's corner seen from inside, the toe of a beach), the two segments'
+      rows leave a wedge between them: on horizontal and vertical walls it is filled with the
+      lattice nodes of both segments' square caps (`layers * dp` past the vertex; clipped to
+      `layers * dp` of an interior vertex, a rounded corner, as the lattice layout always
+      did), on slopes with rows along arcs around the vertex (`_arc_fill`).  Where the wall
+      turns away (a crest), the rows overlap instead.
+    * An open end gets a square cap `layers * dp` long.
     * Cap particles inside another segment's rows are left out; near any vertex, a particle
       closer than MIN_GAP dp to an accepted one of another row or cap is left out (so at
       joins no pair is closer than that, and each left-out particle has a neighbour within
@@ -210,34 +229,54 @@ def wall_layout(polylines, dp: float) -> np.ndarray:
     On horizontal and vertical walls this gives exactly the lattice nodes of the layout before
     conformal walls existed (same positions, same order)."""
     eps = 1e-9 * dp
-    segments, rows, groups, caps = [], [], [], []
+    chains = []
     for points, layers in polylines:
         pts = np.asarray(points, dtype=float)
-        segs = [_Segment(pts[k], pts[k + 1]) for k in range(len(pts) - 1)]
-        reach = layers * dp
+        chains.append(([_Segment(pts[k], pts[k + 1]) for k in range(len(pts) - 1)], layers, pts))
+    segments, rows, groups, fills, caps = [], [], [], [], []
+    joins = []  # (incoming segment, outgoing segment, layers, interior)
+    for segs, layers, pts in chains:
         first = len(segments)
         for seg in segs:
             rows.append(_strip(seg, layers, dp))
             groups.append(len(segments))
-            segments.append((seg, reach))
-        for k in range(len(segs) - 1):  # interior vertices turning toward the fluid
-            s1, s2 = segs[k], segs[k + 1]
-            if s1.t[0] * s2.t[1] - s1.t[1] * s2.t[0] > 1e-12:
-                v = s1.b
-                for seg, out in ((s1, s1.t), (s2, -s2.t)):
-                    c = _cap(seg, v, out, layers, dp)
-                    caps.append(c[np.linalg.norm(c - v, axis=1) < reach - eps])
-        caps.append(_cap(segs[0], segs[0].a, -segs[0].t, layers, dp))  # open ends
-        caps.append(_cap(segs[-1], segs[-1].b, segs[-1].t, layers, dp))
+            segments.append((seg, layers * dp))
+        joins += [(segs[k], segs[k + 1], layers, True) for k in range(len(segs) - 1)]
         # a thin wall: rows of one segment that reach past the polyline's other face
         for r in range(first, len(segments)):
             dist, side, beyond = polyline_distance(pts, rows[r])
             rows[r] = rows[r][~((side < 0) & ~beyond)]
+    ends_joined, starts_joined = set(), set()
+    for a, (segs_a, layers_a, _) in enumerate(chains):
+        for b, (segs_b, layers_b, _) in enumerate(chains):
+            if a != b and b not in starts_joined and np.allclose(segs_a[-1].b, segs_b[0].a, rtol=0, atol=eps):
+                joins.append((segs_a[-1], segs_b[0], max(layers_a, layers_b), False))
+                ends_joined.add(a)
+                starts_joined.add(b)
+                break
+    for s1, s2, layers, interior in joins:
+        reach, v = layers * dp, s1.b
+        if s1.t[0] * s2.t[1] - s1.t[1] * s2.t[0] <= 1e-12:
+            continue  # straight on, or turning away from the fluid: the rows overlap
+        if s1.axis_aligned and s2.axis_aligned:
+            for seg, out in ((s1, s1.t), (s2, -s2.t)):
+                c = _cap(seg, v, out, layers, dp)
+                caps.append(c[np.linalg.norm(c - v, axis=1) < reach - eps] if interior else c)
+        else:
+            fills.append(_arc_fill(s1, s2, layers, dp))
+    for k, (segs, layers, _) in enumerate(chains):  # open ends
+        if k not in starts_joined:
+            caps.append(_cap(segs[0], segs[0].a, -segs[0].t, layers, dp))
+        if k not in ends_joined:
+            caps.append(_cap(segs[-1], segs[-1].b, segs[-1].t, layers, dp))
     for c in caps:  # a cap inside another segment's rows is covered by them
         inside = np.zeros(len(c), dtype=bool)
         for seg, reach in segments:
             inside |= seg.in_strip(c, reach, eps)
         rows.append(c[~inside])
+        groups.append(len(groups))
+    for c in fills:
+        rows.append(c)
         groups.append(len(groups))
     xy = np.concatenate(rows) if rows else np.zeros((0, 2))
     group = np.concatenate([np.full(len(r), g) for r, g in zip(rows, groups)]) if rows else np.zeros(0, int)

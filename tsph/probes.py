@@ -142,20 +142,21 @@ class RunupGauge(Probe):
       least `min_neighbours` fluid particles within 2h (y + dp/2 minus the still level): the
       definition the issue asks for and, as far as the paper says, the one it read.  It ignores
       drops but reads the backwash sheet: its record cannot fall below the sheet's top.
-    * `edge`: the up-slope end of the water body at least `min_depth` dp deep.  The
-      fluid whose nearest wall point lies on the slope is binned along the slope in bins of
-      2 dp; a bin's depth normal to the slope is its particles' area (n dp^2) per bin length,
-      and it is wet at `min_depth` or more with a particle within 2.5 dp of the surface.
-      From the first wet bin at the slope's foot the gauge walks up while bins are wet (one
-      dry bin is bridged) to the edge (the last wet bin's highest foot point + dp/2).  R is the
-      bed's elevation there + min_depth dp / cos(beta), minus the still level: where still water
-      of depth min_depth would stand, so still water reads 0 whatever min_depth (a tongue that
-      thins along the slope ends higher: R errs low by up to min_depth dp).  The sheet that
-      backwash leaves on the slope (one or two particle layers, 1-2 dp, which the wall
-      particles' frozen DBC pressures can pin for many seconds) and splashed drops do not
-      count, so the record falls in the rundown and each wave's maximum is its own; but neither
-      does a swash tongue thinner than min_depth, which at coarse dp can be most of the uprush
-      (run-up case 3 at dp = d/40: 1.19 m against 2.74 m for `top_particle`)."""
+    * `edge`: the up-slope end of the water body at least `wet_depth` metres deep, as a lab's
+      run-up wire at a fixed height above the bed reads it: a physical threshold, the same at
+      every dp (in units of dp it measured a different depth at each resolution).  The fluid
+      whose nearest wall point lies on the slope is binned along the slope in bins of 2 dp; a
+      bin's depth normal to the slope is its particles' area (n dp^2) per bin length, and it is
+      wet at `wet_depth` or more with a particle within 2.5 dp of the surface.  From the first
+      wet bin at the slope's foot the gauge walks up while bins are wet (one dry bin is
+      bridged) to the edge (the last wet bin's highest foot point + dp/2).  R is the bed's
+      elevation there + wet_depth / cos(beta), minus the still level: where still water of
+      depth wet_depth would stand, so still water reads 0 whatever wet_depth (a tongue that
+      thins along the slope ends higher: R errs low by up to wet_depth).  The sheet that
+      backwash leaves on the slope and splashed drops do not count, so the record falls in the
+      rundown and each wave's maximum is its own; but neither does a swash tongue thinner than
+      wet_depth.  A depth below dp cannot be told from one particle row: choose wet_depth of
+      at least the coarsest dp compared."""
     columns = ("t", "runup")
 
     def __init__(self, spec, case, out_dir):
@@ -166,6 +167,12 @@ class RunupGauge(Probe):
                             f"(walls: {', '.join(walls)})")
         self.points = walls[spec.wall].points
         self.radius = 2.0 * case.h
+        self.wet_depth = spec.wet_depth
+        if self.wet_depth is None and spec.method == "edge":
+            if case.wavemaker.kind not in ("regular", "solitary"):
+                raise CaseError(f"output.probes: runup probe {self.name!r}: method = 'edge' needs wet_depth [m] "
+                                "(its default, 5 % of the wave height, needs a regular or solitary wave maker)")
+            self.wet_depth = 0.05 * case.wavemaker.wave_height
 
     def measure(self, snap):
         pos = snap["pos"][snap["kind"] == FLUID]
@@ -182,7 +189,7 @@ class RunupGauge(Probe):
         depth = np.bincount(bins) * self.dp**2 / width
         # water on the slope touches it: a jet flying over a bin is no water there
         touching = np.bincount(bins, weights=dist < TOUCH * self.dp) > 0
-        wet = (depth >= self.spec.min_depth * self.dp) & touching
+        wet = (depth >= self.wet_depth) & touching
         if not np.any(wet):
             return float("nan")
         k = last = int(np.argmax(wet))  # the foot of the wet slope
@@ -193,7 +200,7 @@ class RunupGauge(Probe):
         (x0, y0), (x1, y1) = polyline_point(self.points, edge - self.dp), polyline_point(self.points, edge + self.dp)
         cos_beta = abs(x1 - x0) / max(math.hypot(x1 - x0, y1 - y0), 1e-30)
         # still water of depth D normal to the slope stands D / cos(beta) above the bed
-        surface = float(polyline_point(self.points, edge)[1]) + self.spec.min_depth * self.dp / max(cos_beta, 1e-6)
+        surface = float(polyline_point(self.points, edge)[1]) + self.wet_depth / max(cos_beta, 1e-6)
         return surface - self.still_level
 
     def _top_particle(self, pos: np.ndarray) -> float:

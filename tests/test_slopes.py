@@ -1,0 +1,203 @@
+"""Sloped walls: the conformal wall layout, water at rest over a slope, a layer sliding down an
+incline (no hidden drag; the quadratic friction law's terminal speed)."""
+import math
+
+import numpy as np
+import pytest
+
+from tsph.arch import init_taichi
+from tsph.case import case_from_dict
+from tsph.geometry import FLUID, WALL, Particles, build_particles, ghost_offsets, polyline_distance, wall_layout
+from tsph.sph.kernel import dwdr_numpy
+from tsph.simulation import Simulation
+from tsph.sph.solver import Solver
+
+DP = 0.01
+
+
+def _beach(slope, toe=0.3, top=0.3):
+    return [[toe, 0.0], [toe + top / slope, top]]
+
+
+LAYOUTS = {
+    "1:3 one polyline": [([[0, 0.3], [0, 0], *_beach(1 / 3)], 3)],
+    "1:10 bed and beach": [([[0, 0.3], [0, 0], [0.3, 0]], 3), (_beach(1 / 10), 3)],
+    "1:20 bed and beach": [([[0, 0.3], [0, 0], [0.3, 0]], 3), (_beach(1 / 20), 3)],
+    "1:3 beach to a crest": [([[0, 0], [0.6, 0.2], [1.0, 0.2]], 3)],
+    "tank corners": [([[0, 0.3], [0, 0], [0.4, 0], [0.4, 0.3]], 3)],
+}
+
+
+@pytest.mark.parametrize("name", LAYOUTS)
+def test_wall_rows_follow_each_segment_with_closed_joins(name):
+    """Rows along every segment at a spacing within [0.9, 1.1] dp; no two wall particles closer
+    than 0.5 dp; no hole in the solid: every point of the band the rows fill (within
+    (layers - 1/2) dp of the line) has a wall particle within 0.75 dp (a gap of at most 1.5 dp;
+    the lattice's own is 1.41 dp)."""
+    polylines = LAYOUTS[name]
+    xy = wall_layout(polylines, DP)
+    d = np.linalg.norm(xy[:, None] - xy[None], axis=-1) + np.eye(len(xy))
+    assert d.min() >= 0.5 * DP
+    for points, layers in polylines:
+        pts = np.asarray(points, float)
+        for a, b in zip(pts[:-1], pts[1:]):
+            t = (b - a) / np.linalg.norm(b - a)
+            u, v = (xy - a) @ t, (xy - a) @ np.array([t[1], -t[0]])
+            first = np.sort(u[(np.abs(v - 0.5 * DP) < 0.01 * DP) & (u > 0) & (u < np.linalg.norm(b - a))])
+            assert len(first) > 5
+            assert 0.9 * DP <= np.diff(first).min() and np.diff(first).max() <= 1.1 * DP
+        lo, hi = pts.min(axis=0) - layers * DP, pts.max(axis=0) + layers * DP
+        gx, gy = np.meshgrid(np.arange(lo[0], hi[0], 0.2 * DP), np.arange(lo[1], hi[1], 0.2 * DP))
+        probe = np.stack([gx.ravel(), gy.ravel()], axis=1)
+        dist, side, beyond = polyline_distance(pts, probe)
+        band = probe[(side > 0) & ~beyond & (dist <= (layers - 0.5) * DP)]
+        nearest = np.array([np.min(np.linalg.norm(xy - p, axis=1)) for p in band])
+        assert nearest.max() <= 0.75 * DP, band[np.argmax(nearest)]
+
+
+def test_a_slope_is_as_smooth_as_a_flat_bed():
+    """The first wall row of a 1:10 beach lies 1/2 dp under its line everywhere (the lattice
+    layout put it anywhere in (0, 1] dp: steps one dp high every 10 dp), and the water next to
+    it stands 1/2 dp above the line, 1 dp from the wall, as over a flat bed."""
+    case = case_from_dict({"name": "beach", "end_time": 1.0, "numerics": {"dp": DP},
+                           "geometry": {"walls": [{"name": "bed", "points": [[0, 0.3], [0, 0], [0.3, 0]]},
+                                                  {"name": "beach", "points": _beach(1 / 10)}],
+                                        "water": [{"box": [0, 0, 3.3, 0.15], "clip": True}]}})
+    p = build_particles(case)
+    beach = np.asarray(_beach(1 / 10))
+    wall, fluid = p.pos[p.kind == WALL], p.pos[p.kind == FLUID]
+    mid = lambda xy: xy[(xy[:, 0] > 0.6) & (xy[:, 0] < 1.5)]  # noqa: E731  over the slope, below the water
+    dist_w, side_w, _ = polyline_distance(beach, mid(wall))
+    first_row = dist_w[side_w > 0] < DP
+    np.testing.assert_allclose(dist_w[side_w > 0][first_row], 0.5 * DP, rtol=1e-9)
+    dist_f, side_f, _ = polyline_distance(beach, mid(fluid))
+    assert np.all(side_f < 0)
+    np.testing.assert_allclose(np.sort(dist_f)[:40], 0.5 * DP, rtol=1e-6)
+    gap = np.min(np.linalg.norm(fluid[:, None] - wall[None], axis=-1), axis=1)
+    assert gap.min() >= 0.8 * DP
+
+
+def _wall_force(snap, sim) -> np.ndarray:
+    """The force of the walls on the water (the momentum equation's pressure pairs), summed."""
+    s, h, m = sim.solver, sim.case.h, sim.solver.mass
+    pos, kind = snap["pos"].astype(np.float64), snap["kind"]
+    pr = s.pressure(snap["drho"]) / (s.rho0 + snap["drho"]) ** 2
+    fluid, wall = np.nonzero(kind == FLUID)[0], np.nonzero(kind != FLUID)[0]
+    total = np.zeros(2)
+    for chunk in np.array_split(fluid, max(1, len(fluid) // 200)):
+        r = pos[chunk][:, None, :] - pos[wall][None, :, :]
+        dist = np.linalg.norm(r, axis=2)
+        f = dwdr_numpy(dist, h) / np.maximum(dist, 1e-30)
+        total += np.einsum("ab,abk->k", -(m * m) * (pr[chunk][:, None] + pr[wall][None, :]) * f, r)
+    return total
+
+
+@pytest.mark.parametrize("slope", [1 / 3, 1 / 10], ids=["1:3", "1:10"])
+def test_water_at_rest_over_a_slope(slope):
+    """A tank whose right side is a beach (mDBC, as the run-up cases), H = 10 dp: no particle
+    inside a wall; the walls carry the water's weight (within 2 %, averaged over the residual
+    acoustic oscillation); the motion left from the lattice start does not grow.
+    Measured (README: known limitations): the water over a slope rearranges from its lattice
+    start (the wedge where the lattice meets the slope), max speeds 5-10 % of sqrt(g H) at
+    H = 10 dp that decay slowly; a flat tank stays below 1 % (test_physics)."""
+    H, toe = 0.1, 0.2
+    top = 1.6 * H
+    x_end = toe + top / slope
+    raw = {"name": "slope_tank", "end_time": 1.5, "numerics": {"dp": DP}, "physics": {"boundary": "mdbc"},
+           "geometry": {"walls": [{"name": "bed", "points": [[0, top], [0, 0], [toe, 0]]},
+                                  {"name": "beach", "points": [[toe, 0], [x_end, top]]}],
+                        "water": [{"box": [0, 0, x_end, H], "clip": True}]},
+           "output": {"interval": 0.1}, "render": {"enabled": False}}
+    sim = Simulation(case_from_dict(raw), threads=2, out_dir=False)
+    vmax, force = [], []
+    for k in range(15):
+        assert sim.run(end_time=0.1 * (k + 1))["status"] == "ok"
+        snap = sim.solver.snapshot()
+        fluid = snap["kind"] == FLUID
+        vmax.append(np.linalg.norm(snap["vel"][fluid], axis=1).max())
+        if k >= 9:
+            force.append(_wall_force(snap, sim))
+    weight = sim.solver.mass * sim.solver.n_fluid * 9.81
+    fx, fy = np.mean(force, axis=0)
+    assert fy == pytest.approx(weight, rel=0.02) and abs(fx) < 0.02 * weight
+    pos = snap["pos"][fluid]
+    beach = np.array([[toe, 0.0], [x_end, top]])
+    dist, side, beyond = polyline_distance(beach, pos)
+    assert np.all((side < 0) | beyond | (dist < 0.25 * DP)) and pos[:, 1].min() > 0.25 * DP
+    scale = math.sqrt(9.81 * H)
+    assert max(vmax[5:]) < 0.15 * scale
+    assert max(vmax[10:]) < 1.5 * max(vmax[5:10])
+
+
+def _incline(rows=4, length=2.0, run_length=6.0, slope=0.1, friction=None, wall_viscosity=False, alpha=0.01):
+    """A layer `rows` particles thick and `length` long on a straight incline (mDBC), at rest,
+    hydrostatic normal to the slope, its far end `run_length` up the slope from the origin."""
+    beta = math.atan(slope)
+    t, n = np.array([math.cos(beta), math.sin(beta)]), np.array([-math.sin(beta), math.cos(beta)])
+    pts = [[0.0, 0.0], list(run_length * t)]
+    depth = rows * DP
+    raw = {"name": "incline", "end_time": 1.0, "numerics": {"dp": DP},
+           "physics": {"boundary": "mdbc", "wall_viscosity": wall_viscosity, "coefsound": 20.0, "alpha": alpha},
+           "geometry": {"walls": [{"name": "incline", "points": pts}], "water": [{"box": [0, 0, 1, depth]}]},
+           "friction": {"method": friction[0], "f": friction[1]} if friction else {}}
+    case = case_from_dict(raw)
+    init_taichi("cpu", 2, "f32")
+    wall = wall_layout([(pts, 3)], DP)
+    u = (run_length - length - 0.2) + (np.arange(round(length / DP)) + 0.5) * DP
+    v = (np.arange(rows) + 0.5) * DP
+    uu, vv = np.meshgrid(u, v, indexing="ij")
+    fluid = uu.reshape(-1, 1) * t + vv.reshape(-1, 1) * n
+    b = case.c0**2 * 1000.0 / 7.0
+    p = 1000.0 * 9.81 * math.cos(beta) * (depth - vv.ravel())
+    pos = np.concatenate([fluid, wall])
+    kind = np.concatenate([np.full(len(fluid), FLUID), np.full(len(wall), WALL)]).astype(np.int32)
+    drho = np.concatenate([1000.0 * ((1 + p / b) ** (1 / 7) - 1), np.zeros(len(wall))])
+    parts = Particles(pos, kind, drho, 1000.0 * DP * DP, tuple(pos.min(axis=0) - 0.2), tuple(pos.max(axis=0) + 0.2),
+                      ghost_offsets(case, pos, kind))
+    return Solver(case, parts), t, beta
+
+
+def _downhill(s, t, half=0.25):
+    """Mean downhill speed and depth of the middle of the layer (within `half` of its median)."""
+    snap = s.snapshot()
+    fluid = snap["kind"] == FLUID
+    along = snap["pos"][fluid] @ t
+    mid = np.abs(along - np.median(along)) < half
+    return -float(np.mean(snap["vel"][fluid][mid] @ t)), mid.sum() * DP * DP / (2 * half)
+
+
+def test_a_layer_slides_down_a_frictionless_incline_at_g_sin_beta():
+    """Without friction and without the wall's artificial viscosity, nothing brakes the layer:
+    it accelerates at g sin(beta) (within 2 %).  The wall's artificial viscosity is a drag of
+    its own (measured: 0.95 g sin(beta) for this 4-particle layer at c0 = 20 sqrt(g D), 0.91 at
+    40 sqrt(g D): nu = alpha h c0 / 8), which also scales with dp."""
+    rates = {}
+    for wall_viscosity in (False, True):
+        s, t, beta = _incline(length=0.6, run_length=4.0, wall_viscosity=wall_viscosity)
+        times, speeds = [], []
+        while s.time < 0.4:
+            s.step()
+            if s.steps % 50 == 0:
+                times.append(s.time)
+                speeds.append(_downhill(s, t, half=0.15)[0])
+        rates[wall_viscosity] = np.polyfit(times, speeds, 1)[0] / (9.81 * math.sin(beta))
+    assert rates[False] == pytest.approx(1.0, abs=0.02)
+    assert rates[True] < 0.97
+
+
+@pytest.mark.parametrize("method", ["stepped", "smoothed"])
+def test_friction_brings_a_sliding_layer_to_the_quadratic_laws_terminal_speed(method):
+    """A layer of depth D on a 1:10 incline with bed friction f tends to the speed at which the
+    bed stress balances the weight along the slope, 1/2 rho f U^2 = rho g D sin(beta)
+    (U = 0.88 m/s here), as U tanh(t / tau), tau = U / (g sin beta) = 0.9 s.  A high internal
+    viscosity (alpha = 0.5) makes the layer slide as one, so U is its speed; with alpha = 0.01
+    the friction brakes the bottom rows and the upper ones slide over them (measured at 2.3 s:
+    bottom row 0.93 U, top row 1.7 U)."""
+    f = 0.1
+    s, t, beta = _incline(friction=(method, f), alpha=0.5)
+    while s.time < 2.0:
+        s.step()
+    speed, depth = _downhill(s, t)
+    terminal = math.sqrt(2 * 9.81 * depth * math.sin(beta) / f)
+    assert speed == pytest.approx(terminal, rel=0.04)
+    assert depth > 3.0 * DP  # the middle of the layer is still a layer (it spreads: 4 dp at the start)
