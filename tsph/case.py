@@ -422,11 +422,24 @@ def load_case(name_or_path: str | Path, overrides: list[str] | tuple[str, ...] =
     return case_from_dict(raw, overrides, default_name=path.stem)
 
 
+def _upgrade(raw: dict) -> None:
+    """Fields of earlier versions, so their case files and run folders (case.json) still load:
+    a run-up probe's `min_depth` [dp] is the same threshold as wet_depth = min_depth * dp [m]."""
+    dp = raw.get("numerics", {}).get("dp") if isinstance(raw.get("numerics"), dict) else None
+    probes = raw.get("output", {}).get("probes", []) if isinstance(raw.get("output"), dict) else []
+    for probe in probes if isinstance(probes, list) else []:
+        if isinstance(probe, dict) and "min_depth" in probe and isinstance(dp, (int, float)):
+            depth = probe.pop("min_depth")
+            if probe.get("wet_depth") is None and isinstance(depth, (int, float)):
+                probe["wet_depth"] = depth * dp
+
+
 def case_from_dict(raw: dict, overrides: list[str] | tuple[str, ...] = (), default_name: str = "case") -> Case:
     raw = _deepcopy(raw)
     raw.setdefault("name", default_name)
     for text in overrides:
         apply_override(raw, *parse_override(text))
+    _upgrade(raw)
     case = build(Case, raw)
     if case.output.interval > case.end_time:
         raise CaseError(f"output.interval = {case.output.interval:g}: must be <= end_time ({case.end_time:g})")

@@ -6,7 +6,9 @@ Each run folder (written by `tsph run ... --set output.snapshot_interval=0.1`) i
 on its snapshots (tsph.snapshots) by: the `edge` gauge at wet_depth = 0.05 m and 0.10 m (5 and
 10 % of H), and `top_particle`.  Wave k's maximum is taken over [t0 + (k - 1) T, t0 + k T), t0
 the case's analysis start (tsph.validation: the first developed wave reaches the shoreline), so
-wave 0 is the ramp wave.
+wave 0 is the ramp wave.  References: SPM (ACES) on the target height H, and Hunt's formula in its
+deep-water form, on H0 = H / Ks (linear shoaling, Ks = sqrt(c_g0 / c_g(d))), the form the Coastal
+Engineering Manual gives; Hunt on H itself (R_hunt) reads 7-10 % high in these flumes.
 """
 import csv
 import json
@@ -18,6 +20,7 @@ import numpy as np
 from tsph.case import case_from_dict
 from tsph.probes import make_probes
 from tsph.snapshots import load_snapshot, snapshot_files
+from tsph.runup import group_velocity, hunt
 from tsph.validation import validate
 
 GAUGES = {"edge_0.05": {"method": "edge", "wet_depth": 0.05}, "edge_0.10": {"method": "edge", "wet_depth": 0.10},
@@ -38,7 +41,9 @@ def measure(run: Path) -> list[dict]:
         for g in gauges:
             g.record(t, snap)
     val = validate(case, gauges)["runup"]
-    period = case.wavemaker.period
+    period, height = case.wavemaker.period, case.wavemaker.wave_height
+    h0 = height / np.sqrt(9.81 * period / (4 * np.pi) / group_velocity(period, case.paddle_depth))
+    slope = val[gauges[0].name]["slope"]
     rows = []
     for g in gauges:
         tab = g.table()
@@ -53,6 +58,7 @@ def measure(run: Path) -> list[dict]:
                          "wall_s": round(summary.get("wall_time_s", float("nan"))), "gauge": g.name, "wave": k,
                          "window": f"{t0 + (k - 1) * period:.1f}-{t0 + k * period:.1f}",
                          "R": round(float(tab[sel, 1].max()), 4),
+                         "R_hunt_H0": round(hunt(h0, period, slope), 4),
                          "R_hunt": round(val[g.name]["R_hunt"], 4), "R_spm": round(val[g.name]["R_spm"], 4)})
     return rows
 
