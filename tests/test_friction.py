@@ -176,3 +176,23 @@ def test_dambreak_front_slows_monotonically_as_f_grows():
         sim.run()
         fronts.append(sim.probes[0].table()[-1, 1])
     assert fronts[0] > fronts[1] > fronts[2]
+
+
+def test_a_friction_run_restored_from_its_state_continues_bitwise():
+    """The column's lowest distance carries from step to step, so a checkpoint holds it."""
+    sets = ["numerics.dp=0.0073", "end_time=0.2", "friction.method=stepped", "friction.f=0.4"]
+    first = Simulation(load_case("dambreak", sets), threads=2, out_dir=False)
+    for _ in range(300):
+        first.solver.step()
+    state = first.solver.state()
+    assert "friction_d_low" in state
+    for _ in range(200):
+        first.solver.step()
+    a = first.solver.snapshot()  # before the next Simulation re-initialises Taichi
+    again = Simulation(load_case("dambreak", sets), threads=2, out_dir=False)
+    again.solver.load_state(state)
+    for _ in range(200):
+        again.solver.step()
+    b = again.solver.snapshot()
+    for key in ("pos", "vel", "drho"):
+        assert a[key].tobytes() == b[key].tobytes(), key
