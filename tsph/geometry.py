@@ -287,8 +287,10 @@ def wall_layout(polylines, dp: float) -> np.ndarray:
 def _prune_joins(xy, group, segments, radius: float, gap: float):
     """Near the segments' ends (within `radius`), drop each particle, in order, that lies within
     `gap` of an already kept particle of another group (or exactly on any kept one)."""
-    ends = np.array([p for s in segments for p in (s.a, s.b)])
-    near = np.nonzero(np.min(np.linalg.norm(xy[:, None] - ends[None], axis=-1), axis=1) < radius)[0]
+    to_end = np.full(len(xy), np.inf)
+    for s in segments:
+        to_end = np.minimum(to_end, np.minimum(np.linalg.norm(xy - s.a, axis=1), np.linalg.norm(xy - s.b, axis=1)))
+    near = np.nonzero(to_end < radius)[0]
     keep = np.ones(len(xy), dtype=bool)
     cells: dict[tuple[int, int], list[int]] = {}  # kept particles by cell of size `gap`
     for i in near:
@@ -376,6 +378,27 @@ def piston_particles(case: Case) -> np.ndarray:
     return xy[inside]
 
 
+def _in_the_water(case: Case, xy: np.ndarray, block: int) -> np.ndarray:
+    """Which points of water block `block` lie in the water: not behind a wall nor within
+    dp/2 of its line, not behind the paddle.  Water deep behind a wall (beyond its rows) is an
+    error unless the block is clipped."""
+    w, dp = case.geometry.water[block], case.numerics.dp
+    keep = np.ones(len(xy), dtype=bool)
+    for wall in case.geometry.walls:
+        dist, side, beyond = polyline_distance(wall.points, xy)
+        behind = (side > 0) & ~beyond
+        deep = behind & (dist >= wall.layers * dp)
+        if np.any(deep) and not w.clip:
+            x, y = xy[np.argmax(deep)]
+            raise CaseError(
+                f"geometry.water[{block}].box = {list(w.box)}: water lies outside the tank "
+                f"(point ({x:.4g}, {y:.4g}) is behind wall {wall.name!r})")
+        keep &= ~behind & ~(dist < 0.5 * dp * (1 - 1e-6))
+    if case.wavemaker.kind != "none":  # no water behind or inside the paddle
+        keep &= xy[:, 0] > case.wavemaker.x0 + 0.5 * dp * (1 - 1e-6)
+    return keep
+
+
 SLOPE_CLEARANCE = 1.25  # [dp] lattice water this close to a slope gives way to the row along it
 ROW_CLEARANCE = 0.8  # [dp] ... and this close to a particle of that row
 
@@ -446,23 +469,11 @@ def build_particles(case: Case, piston_excursion: float = 0.0) -> Particles:
     slopes = [s for s in slopes if not s.axis_aligned]
     for i, w in enumerate(case.geometry.water):
         xy = _lattice(*w.box, dp)
+        xy = xy[_in_the_water(case, xy, i)]
         if slopes:  # next to a slope: one row along it, 1/2 dp off the line, replaces the lattice
             row = _slope_rows(slopes, w.box, dp)
+            row = row[_in_the_water(case, row, i)]
             xy = np.concatenate([row, xy[_clear_of(xy, slopes, row, dp)]])
-        keep = np.ones(len(xy), dtype=bool)
-        for wall in case.geometry.walls:
-            dist, side, beyond = polyline_distance(wall.points, xy)
-            behind = (side > 0) & ~beyond
-            deep = behind & (dist >= wall.layers * dp)
-            if np.any(deep) and not w.clip:
-                x, y = xy[np.argmax(deep)]
-                raise CaseError(
-                    f"geometry.water[{i}].box = {list(w.box)}: water lies outside the tank "
-                    f"(point ({x:.4g}, {y:.4g}) is behind wall {wall.name!r})")
-            keep &= ~behind & ~(dist < 0.5 * dp * (1 - 1e-6))
-        if case.wavemaker.kind != "none":  # no water behind or inside the paddle
-            keep &= xy[:, 0] > case.wavemaker.x0 + 0.5 * dp * (1 - 1e-6)
-        xy = xy[keep]
         fluid_blocks.append(xy)
         surfaces.append(np.full(len(xy), w.box[3]))
     fluid_xy = np.concatenate(fluid_blocks)
