@@ -1,12 +1,14 @@
 """Per-wave run-up of the runs in a folder, from their snapshots, with three gauges.
 
-    python docs/results/runup_convergence/analyse.py renders/i17 > docs/results/runup_convergence/runup.csv
+    python docs/results/runup_convergence/analyse.py renders/i17 renders/i17_prelim > docs/results/runup_convergence/runup.csv
 
 Each run folder (written by `tsph run ... --set output.snapshot_interval=0.1`) is measured again
-on its snapshots (tsph.snapshots) by: the `edge` gauge at wet_depth = 0.05 m and 0.10 m (5 and
-10 % of H), and `top_particle`.  Wave k's maximum is taken over [t0 + (k - 1) T, t0 + k T), t0
-the case's analysis start (tsph.validation: the first developed wave reaches the shoreline), so
-wave 0 is the ramp wave.  References: SPM (ACES) on the target height H, and Hunt's formula in its
+on its snapshots (tsph.snapshots) by: the `edge` gauge at wet_depth = 0.025, 0.05 and 0.10 m
+(2.5, 5 and 10 % of H in cases 2 and 4), and `top_particle`.  Each wave's run-up is a maximum of
+the record (`wave_peaks`); wave 0 is the paddle's ramp wave, wave 1 the first developed one.
+(Fixed windows from linear celerity, t0 + k T, missed them: case 2's wave-1 window 18.5-26.5 s
+opens on the ramp wave's backwash and closes before the developed wave's peak, at 26-28 s.)
+A run continued by extend.py (RUN_DIR.cont) is read on after its own snapshots.  References: SPM (ACES) on the target height H, and Hunt's formula in its
 deep-water form, on H0 = H / Ks (linear shoaling, Ks = sqrt(c_g0 / c_g(d))), the form the Coastal
 Engineering Manual gives; Hunt on H itself (R_hunt) reads 7-10 % high in these flumes.
 """
@@ -23,21 +25,46 @@ from tsph.snapshots import load_snapshot, snapshot_files
 from tsph.runup import group_velocity, hunt
 from tsph.validation import validate
 
-GAUGES = {"edge_0.05": {"method": "edge", "wet_depth": 0.05}, "edge_0.10": {"method": "edge", "wet_depth": 0.10},
-          "top": {"method": "top_particle"}}
+GAUGES = {"edge_0.025": {"method": "edge", "wet_depth": 0.025}, "edge_0.05": {"method": "edge", "wet_depth": 0.05},
+          "edge_0.10": {"method": "edge", "wet_depth": 0.10}, "top": {"method": "top_particle"}}
+
+
+def wave_peaks(t: np.ndarray, r: np.ndarray, period: float) -> list[tuple[float, float]]:
+    """(time, R) of each wave's run-up maximum: the record's maxima over +-0.4 T above a quarter of
+    its largest value, wave 0 first (the paddle's ramp wave); a maximum within 0.5 s of the
+    record's end, still rising, is no wave's maximum."""
+    r = np.where(np.isfinite(r), r, -np.inf)
+    half = 0.4 * period
+    level = 0.25 * np.max(r)
+    peaks = []
+    for i in np.argsort(t):
+        near = np.abs(t - t[i]) <= half
+        if r[i] >= level and r[i] == np.max(r[near]) and t[i] < t[-1] - 0.5 and not any(abs(t[i] - p) <= half for p, _ in peaks):
+            peaks.append((float(t[i]), float(r[i])))
+    return peaks
 
 
 def measure(run: Path) -> list[dict]:
     raw = json.loads((run / "case.json").read_text())
     summary = json.loads((run / "summary.json").read_text())
+    cont = run.with_name(run.name + ".cont")
+    wall_s = summary.get("wall_time_s", float("nan"))
+    files = snapshot_files(run)
+    if (cont / "summary.json").exists():  # continued to a later end (extend.py)
+        wall_s += json.loads((cont / "summary.json").read_text()).get("wall_time_s", float("nan"))
+        files += snapshot_files(cont)
     probes = [p for p in raw["output"]["probes"] if p["kind"] != "runup"]
     wall = next(p["wall"] for p in raw["output"]["probes"] if p["kind"] == "runup")
     raw["output"]["probes"] = probes + [{"kind": "runup", "name": name, "wall": wall, "layer": 2.0, **g}
                                         for name, g in GAUGES.items()]
     case = case_from_dict(raw)
     gauges = [p for p in make_probes(case, None) if p.spec.kind == "runup"]
-    for path in snapshot_files(run):
+    last = -np.inf
+    for path in files:
         t, snap = load_snapshot(path)
+        if t <= last + 1e-9:
+            continue
+        last = t
         for g in gauges:
             g.record(t, snap)
     val = validate(case, gauges)["runup"]
@@ -47,24 +74,20 @@ def measure(run: Path) -> list[dict]:
     rows = []
     for g in gauges:
         tab = g.table()
-        t0 = val[g.name]["from_t"]
-        for k in range(0, 3):
-            sel = (tab[:, 0] >= t0 + (k - 1) * period) & (tab[:, 0] < t0 + k * period) & np.isfinite(tab[:, 1])
-            if not np.any(sel) or tab[sel, 0].max() < t0 + k * period - 0.5:  # a window the run did not finish
-                continue
-            rows.append({"run": run.name, "case": case.name, "dp": case.numerics.dp,
-                         "d_over_dp": round(case.depth / case.numerics.dp), "friction": f"{case.friction.method} {case.friction.f:g}",
-                         "wall_viscosity": case.physics.wall_viscosity, "particles": summary.get("particles", {}).get("total", ""),
-                         "wall_s": round(summary.get("wall_time_s", float("nan"))), "gauge": g.name, "wave": k,
-                         "window": f"{t0 + (k - 1) * period:.1f}-{t0 + k * period:.1f}",
-                         "R": round(float(tab[sel, 1].max()), 4),
-                         "R_hunt_H0": round(hunt(h0, period, slope), 4),
+        for k, (t_peak, r) in enumerate(wave_peaks(tab[:, 0], tab[:, 1], period)):
+            rows.append({"set": run.parent.name, "run": run.name, "case": case.name, "dp": case.numerics.dp,
+                         "d_over_dp": round(case.depth / case.numerics.dp),
+                         "friction": f"{case.friction.method} {case.friction.f:g}",
+                         "wall_viscosity": case.physics.wall_viscosity,
+                         "particles": summary.get("particles", {}).get("total", ""),
+                         "wall_s": round(wall_s), "end_s": round(float(tab[-1, 0]), 2), "gauge": g.name, "wave": k,
+                         "t_peak": round(t_peak, 2), "R": round(r, 4), "R_hunt_H0": round(hunt(h0, period, slope), 4),
                          "R_hunt": round(val[g.name]["R_hunt"], 4), "R_spm": round(val[g.name]["R_spm"], 4)})
     return rows
 
 
-def main(folder: str) -> None:
-    runs = sorted(p.parent for p in Path(folder).glob("*/summary.json"))
+def main(folders: list[str]) -> None:
+    runs = sorted(p.parent for f in folders for p in Path(f).glob("*/summary.json") if not p.parent.name.endswith(".cont"))
     writer = None
     for run in runs:
         for row in measure(run):
@@ -76,4 +99,4 @@ def main(folder: str) -> None:
 
 
 if __name__ == "__main__":
-    main(sys.argv[1])
+    main(sys.argv[1:])
