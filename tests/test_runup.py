@@ -4,7 +4,7 @@ import math
 import numpy as np
 import pytest
 
-from tsph.case import case_from_dict, load_case
+from tsph.case import CaseError, case_from_dict, load_case
 from tsph.geometry import FLUID, PISTON, build_particles
 from tsph.probes import RunupGauge, wave_height
 from tsph.runup import hunt, iribarren, slope_travel_time, spm, travel_time
@@ -172,3 +172,20 @@ def test_regular_wave_flume_makes_the_target_height():
     gauge = summary["validation"]["wave_height"]["g3d"]
     assert 4.0 < gauge["from_t"] < 5.0
     assert gauge["H_measured"] == pytest.approx(0.1, rel=0.10)
+
+
+def test_wet_depth_is_in_metres_and_old_min_depth_loads_as_the_same_depth():
+    """A run folder's case.json from before wet_depth says min_depth [dp]: it loads as the same
+    threshold in metres, so old runs re-measure as they were; edge without a wave maker to take
+    the default from asks for wet_depth."""
+    raw = {"name": "beach", "end_time": 1.0, "numerics": {"dp": 0.05},
+           "geometry": {"walls": [{"name": "beach", "points": [[0.0, 0.0], [10.0, 2.0]]}],
+                        "water": [{"box": [0.0, 0.0, 5.0, 1.0], "clip": True}]},
+           "output": {"probes": [{"kind": "runup", "wall": "beach", "method": "edge", "min_depth": 2.0}]}}
+    case = case_from_dict(raw)
+    assert case.output.probes[0].wet_depth == pytest.approx(0.1)
+    del raw["output"]["probes"][0]["min_depth"]
+    with pytest.raises(CaseError, match="wet_depth"):
+        RunupGauge(case_from_dict(raw).output.probes[0], case_from_dict(raw), None)
+    wavy = load_case("runup_case2", ["output.probes.2.wet_depth=0.2"])
+    assert wavy.output.probes[2].wet_depth == 0.2 and load_case("runup_case2").output.probes[2].wet_depth == 0.05
