@@ -157,6 +157,23 @@ class _Segment:
         return (u >= -eps) & (u <= self.length + eps) & (v > eps) & (v < reach - eps)
 
 
+def _along(seg: _Segment, dp: float) -> np.ndarray:
+    """Positions (i + 1/2) L/m along the segment, m = round(L/dp): the spacing closest to dp
+    that its length L allows (wall rows and the water row beside a slope share it)."""
+    m = max(1, round(seg.length / dp))
+    return (np.arange(m) + 0.5) * (seg.length / m)
+
+
+def _within(xy: np.ndarray, others: np.ndarray, radius: float) -> np.ndarray:
+    """Which points of xy lie closer than `radius` to any point of `others` (in chunks, so the
+    distance matrix stays small)."""
+    near = np.zeros(len(xy), dtype=bool)
+    for chunk in np.array_split(others, max(1, len(others) // 256)):
+        if len(chunk):
+            near |= np.min(np.linalg.norm(xy[:, None] - chunk[None], axis=-1), axis=1) < radius
+    return near
+
+
 def _lattice_near(seg: _Segment, corner: np.ndarray, across: np.ndarray, reach: float, dp: float) -> np.ndarray:
     """Lattice nodes of the bounding box of the parallelogram corner + [0, 1] across + [0, reach] n."""
     box = np.array([corner, corner + across, corner + reach * seg.n, corner + across + reach * seg.n])
@@ -173,10 +190,8 @@ def _strip(seg: _Segment, layers: int, dp: float) -> np.ndarray:
     if seg.axis_aligned:
         cand = _lattice_near(seg, seg.a, seg.b - seg.a, reach, dp)
         return cand[seg.in_strip(cand, reach, eps)]
-    m = max(1, round(seg.length / dp))
-    u = (np.arange(m) + 0.5) * (seg.length / m)
     v = (np.arange(layers) + 0.5) * dp
-    uu, vv = np.meshgrid(u, v, indexing="ij")
+    uu, vv = np.meshgrid(_along(seg, dp), v, indexing="ij")
     return seg.a + uu.reshape(-1, 1) * seg.t + vv.reshape(-1, 1) * seg.n
 
 
@@ -411,9 +426,7 @@ def _slope_rows(slopes: list[_Segment], box, dp: float) -> np.ndarray:
     x0, y0, x1, y1 = box
     rows = []
     for seg in slopes:
-        m = max(1, round(seg.length / dp))
-        u = (np.arange(m) + 0.5) * (seg.length / m)
-        xy = seg.a + u[:, None] * seg.t - 0.5 * dp * seg.n
+        xy = seg.a + _along(seg, dp)[:, None] * seg.t - 0.5 * dp * seg.n
         rows.append(xy[(xy[:, 0] > x0) & (xy[:, 0] < x1) & (xy[:, 1] > y0) & (xy[:, 1] < y1 - 0.25 * dp)])
     return np.concatenate(rows)
 
@@ -425,11 +438,7 @@ def _clear_of(xy: np.ndarray, slopes: list[_Segment], row: np.ndarray, dp: float
     for seg in slopes:
         u, v = seg.local(xy, seg.a)
         keep &= ~((u >= 0) & (u <= seg.length) & (np.abs(v) < SLOPE_CLEARANCE * dp))
-    for chunk in np.array_split(np.arange(len(row)), max(1, len(row) // 256)):
-        if len(chunk):
-            near = np.min(np.linalg.norm(xy[:, None] - row[chunk][None], axis=-1), axis=1) < ROW_CLEARANCE * dp
-            keep &= ~near
-    return keep
+    return keep & ~_within(xy, row, ROW_CLEARANCE * dp)
 
 
 def _check_stroke(case: Case, excursion: float, wall_xy: np.ndarray, fluid_xy: np.ndarray) -> None:
@@ -458,10 +467,7 @@ def build_particles(case: Case, piston_excursion: float = 0.0) -> Particles:
     wall_xy = wall_layout(walls, dp) if walls else np.zeros((0, 2))
     piston_xy = piston_particles(case)
     if len(piston_xy) and len(wall_xy):  # the paddle replaces wall particles it covers
-        covered = np.zeros(len(wall_xy), dtype=bool)
-        for xy in np.array_split(piston_xy, max(1, len(piston_xy) // 256)):
-            covered |= np.min(np.linalg.norm(wall_xy[:, None] - xy[None], axis=-1), axis=1) < 0.5 * dp
-        wall_xy = wall_xy[~covered]
+        wall_xy = wall_xy[~_within(wall_xy, piston_xy, 0.5 * dp)]
 
     fluid_blocks, surfaces = [], []
     slopes = [_Segment(np.asarray(a, float), np.asarray(b, float)) for wall in case.geometry.walls
