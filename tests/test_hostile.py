@@ -122,7 +122,7 @@ def _load_and_build(raw: dict) -> None:
         case = case_from_dict(raw)
         motion = motion_for(case)
         if case.numerics.dp >= 0.004:  # keeps each example small; capacity is checked first anyway
-            build_particles(case, motion.max_excursion if motion else 0.0)
+            build_particles(case, motion.stroke_range if motion else (0.0, 0.0))
     except CaseError as err:
         assert str(err) and "\n" not in str(err)
 

@@ -97,12 +97,12 @@ def test_paper_case_files_load_and_build(n, T, s, H, d):
     assert case.end_time >= 30.0 and case.end_time >= developed + 2 * T
     assert case.end_time == 30.0 or case.end_time < developed + 2 * T + 5.0
     motion = make_motion(wm, case.depth, 9.81, case.end_time)
-    p = build_particles(case, motion.max_excursion)
+    p = build_particles(case, motion.stroke_range)
     fluid = p.pos[p.kind == FLUID]
     beach_y = np.where(fluid[:, 0] > x0, (fluid[:, 0] - x0) / s, -np.inf)
     assert np.all(fluid[:, 1] > beach_y) and fluid[:, 1].max() < d  # none under the beach, none above d
     assert fluid[:, 0].min() > 0 and np.sum(p.kind == PISTON) > 0
-    assert p.domain_lo[0] < -motion.max_excursion  # room for the back stroke
+    assert p.domain_lo[0] < -motion.stroke_range[0]  # room for the back stroke
     assert load_case(f"runup_case{n}", ["numerics.dp=0.02"]).numerics.dp == 0.02  # paper's resolution
 
 
@@ -132,7 +132,7 @@ def test_csv_paddle_motion_and_a_bad_series(tmp_path):
         '[[geometry.walls]]\npoints = [[-1.0, 0.0], [3.0, 0.0]]\n[[geometry.water]]\nbox = [0.0, 0.0, 2.0, 0.5]\n')
     case = load_case(case_file)
     motion = make_motion(case.wavemaker, case.depth, 9.81, case.end_time)
-    assert motion.position(0.5) == pytest.approx(0.05) and motion.max_excursion == pytest.approx(0.1)
+    assert motion.position(0.5) == pytest.approx(0.05) and motion.stroke_range == pytest.approx((0.1, 0.1))
     from tsph.case import CaseError
     with pytest.raises(CaseError, match="wavemaker.csv = .*bad.csv.*not a 't, x' time series"):
         make_motion(load_case(case_file, [f"wavemaker.csv={bad}"]).wavemaker, 0.5, 9.81, 1.0)

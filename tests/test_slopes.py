@@ -8,7 +8,8 @@ import pytest
 from tsph.arch import init_taichi
 from tsph.case import case_from_dict
 from tsph.geometry import FLUID, WALL, Particles, build_particles, ghost_offsets, polyline_distance, wall_layout
-from tsph.sph.kernel import dwdr_numpy
+from tsph.packing import pairs_within
+from tsph.sph.kernel import dwdr_numpy, w_numpy
 from tsph.simulation import Simulation
 from tsph.sph.solver import Solver
 
@@ -58,7 +59,8 @@ def test_wall_rows_follow_each_segment_with_closed_joins(name):
 def test_a_slope_is_as_smooth_as_a_flat_bed():
     """The first wall row of a 1:10 beach lies 1/2 dp under its line everywhere (the lattice
     layout put it anywhere in (0, 1] dp: steps one dp high every 10 dp), and the water next to
-    it stands 1/2 dp above the line, 1 dp from the wall, as over a flat bed."""
+    it stands about 1/2 dp above the line, 1 dp from the wall, as over a flat bed (packing moves
+    it by up to a tenth of dp: 0.39-0.49 dp)."""
     case = case_from_dict({"name": "beach", "end_time": 1.0, "numerics": {"dp": DP},
                            "geometry": {"walls": [{"name": "bed", "points": [[0, 0.3], [0, 0], [0.3, 0]]},
                                                   {"name": "beach", "points": _beach(1 / 10)}],
@@ -72,9 +74,64 @@ def test_a_slope_is_as_smooth_as_a_flat_bed():
     np.testing.assert_allclose(dist_w[side_w > 0][first_row], 0.5 * DP, rtol=1e-9)
     dist_f, side_f, _ = polyline_distance(beach, mid(fluid))
     assert np.all(side_f < 0)
-    np.testing.assert_allclose(np.sort(dist_f)[:40], 0.5 * DP, rtol=1e-6)
+    first = np.sort(dist_f)[:40]
+    assert np.all((first > 0.35 * DP) & (first < 0.6 * DP)) and abs(first.mean() - 0.5 * DP) < 0.1 * DP
     gap = np.min(np.linalg.norm(fluid[:, None] - wall[None], axis=-1), axis=1)
     assert gap.min() >= 0.8 * DP
+
+
+def test_pairs_within_finds_every_close_pair():
+    rng = np.random.default_rng(3)
+    a, b = rng.uniform(0, 1, (300, 2)), rng.uniform(-0.2, 1.2, (500, 2))
+    i, j = pairs_within(a, b, 0.07)
+    brute = np.argwhere(np.linalg.norm(a[:, None] - b[None], axis=-1) < 0.07)
+    assert sorted(zip(i.tolist(), j.tolist())) == sorted(map(tuple, brute.tolist()))
+
+
+def _sums(case, pos, kind):
+    """Per water particle: the kernel sum sum_b dp^2 W_ab and |sum_b dp^2 grad W_ab| h over all
+    particles and the mirror image of the water across its still-water level (brute force)."""
+    water = pos[kind == FLUID]
+    top = case.geometry.water[0].box[3]
+    image = water[top - water[:, 1] < 3 * case.h] * [1, -1] + [0, 2 * top]
+    others = np.concatenate([pos, image])
+    r = water[:, None] - others[None]
+    dist = np.linalg.norm(r, axis=-1)
+    f = np.where(dist > 0, dwdr_numpy(dist, case.h) / np.maximum(dist, 1e-30), 0.0)
+    grad = np.einsum("ab,abk->ak", f, r) * DP * DP
+    return (w_numpy(dist, case.h).sum(axis=1) * DP * DP, np.linalg.norm(grad, axis=1) * case.h)
+
+
+def test_packing_evens_out_the_water_next_to_a_slope():
+    """Where the lattice meets the row along a 1:10 beach, the SPH sums are those of a lattice
+    after packing: |sum V grad W| h from 0.15-0.3 to < 0.02, the kernel sum as in the open water
+    within 1 %; the same particles, none closer than 0.8 dp to another or higher than the top row
+    (unless it started higher), none
+    moved further than 1 dp."""
+    raw = {"name": "beach", "end_time": 1.0, "numerics": {"dp": DP},
+           "geometry": {"walls": [{"name": "bed", "points": [[0, 0.3], [0, 0], [0.3, 0]]},
+                                  {"name": "beach", "points": _beach(1 / 10)}],
+                        "water": [{"box": [0, 0, 1.8, 0.1], "clip": True}]}}
+    before = build_particles(case_from_dict(raw, ["numerics.packing=false"]))
+    case = case_from_dict(raw)
+    after = build_particles(case)
+    np.testing.assert_array_equal(before.kind, after.kind)
+    fluid = after.kind == FLUID
+    moved = np.linalg.norm(after.pos[fluid] - before.pos[fluid], axis=1)
+    assert moved.max() < DP and moved.max() > 0.1 * DP
+    beach = np.asarray(_beach(1 / 10))
+    dist, side, _ = polyline_distance(beach, before.pos[fluid])
+    x, y = before.pos[fluid].T
+    band = (side < 0) & (dist < 3 * DP) & (x > 0.5) & (x < 1.5) & (y < 0.1 - 3 * case.h)
+    open_water = (x < 0.25) & (y > 3 * case.h) & (y < 0.1 - 3 * case.h)
+    shepard0, grad0 = _sums(case, before.pos, before.kind)
+    shepard, grad = _sums(case, after.pos, after.kind)
+    assert grad0[band].mean() > 0.1 and grad[band].max() < 0.02
+    assert np.abs(shepard[band] / shepard[open_water].mean() - 1).max() < 0.01
+    water = after.pos[fluid]
+    gaps = np.linalg.norm(water[:, None] - after.pos[None], axis=-1)
+    gaps[np.arange(len(water)), np.flatnonzero(fluid)] = np.inf
+    assert gaps.min() > 0.8 * DP and np.all(water[:, 1] <= np.maximum(y, 0.1 - 0.5 * DP) + 1e-12)
 
 
 def _wall_force(snap, sim) -> np.ndarray:
@@ -94,28 +151,31 @@ def _wall_force(snap, sim) -> np.ndarray:
 
 @pytest.mark.parametrize("slope", [1 / 3, 1 / 10], ids=["1:3", "1:10"])
 def test_water_at_rest_over_a_slope(slope):
-    """A tank whose right side is a beach (mDBC, as the run-up cases), H = 10 dp: no particle
-    inside a wall; the walls carry the water's weight (within 2 %, averaged over the residual
-    acoustic oscillation); the motion left from the lattice start does not grow.
-    Measured (README: known limitations): the water over a slope rearranges from its lattice
-    start (the wedge where the lattice meets the slope), max speeds 5-10 % of sqrt(g H) at
-    H = 10 dp that decay slowly; a flat tank stays below 1 % (test_physics)."""
+    """A tank whose right side is a beach (mDBC, as the run-up cases), H = 10 dp, packed start
+    (tsph.packing): no particle inside a wall; the walls carry the water's weight (within 2 %,
+    averaged over the residual acoustic oscillation); the motion left from the start decays.
+    Measured (docs/smooth-walls.md), in % of sqrt(g H) over t = 2-3 s: 99th-percentile speed
+    0.6-0.9 on 1:10, 1.0-1.6 on 1:3 (a slosh of the short tank, largest over its flat part; 0.6
+    at t = 4 s), the fastest particle 0.7-1.1 and 1.0-2.5; without packing 5-8 (p99), a
+    circulation up the slope along the bed that decays over tens of seconds."""
     H, toe = 0.1, 0.2
     top = 1.6 * H
     x_end = toe + top / slope
-    raw = {"name": "slope_tank", "end_time": 1.5, "numerics": {"dp": DP}, "physics": {"boundary": "mdbc"},
+    raw = {"name": "slope_tank", "end_time": 3.0, "numerics": {"dp": DP}, "physics": {"boundary": "mdbc"},
            "geometry": {"walls": [{"name": "bed", "points": [[0, top], [0, 0], [toe, 0]]},
                                   {"name": "beach", "points": [[toe, 0], [x_end, top]]}],
                         "water": [{"box": [0, 0, x_end, H], "clip": True}]},
            "output": {"interval": 0.1}, "render": {"enabled": False}}
     sim = Simulation(case_from_dict(raw), threads=2, out_dir=False)
-    vmax, force = [], []
-    for k in range(15):
+    vmax, p99, force = [], [], []
+    for k in range(30):
         assert sim.run(end_time=0.1 * (k + 1))["status"] == "ok"
         snap = sim.solver.snapshot()
         fluid = snap["kind"] == FLUID
-        vmax.append(np.linalg.norm(snap["vel"][fluid], axis=1).max())
-        if k >= 9:
+        speed = np.linalg.norm(snap["vel"][fluid], axis=1)
+        vmax.append(speed.max())
+        p99.append(np.percentile(speed, 99))
+        if k >= 19:
             force.append(_wall_force(snap, sim))
     weight = sim.solver.mass * sim.solver.n_fluid * 9.81
     fx, fy = np.mean(force, axis=0)
@@ -125,8 +185,8 @@ def test_water_at_rest_over_a_slope(slope):
     dist, side, beyond = polyline_distance(beach, pos)
     assert np.all((side < 0) | beyond | (dist < 0.25 * DP)) and pos[:, 1].min() > 0.25 * DP
     scale = math.sqrt(9.81 * H)
-    assert max(vmax[5:]) < 0.15 * scale
-    assert max(vmax[10:]) < 1.5 * max(vmax[5:10])
+    assert max(p99[20:]) < 0.025 * scale and max(vmax[20:]) < 0.04 * scale
+    assert max(p99[20:]) < max(p99[:10])  # it does not grow
 
 
 def _incline(rows=4, length=2.0, run_length=6.0, slope=0.1, friction=None, wall_viscosity=False, alpha=0.01):

@@ -4,6 +4,8 @@ import math
 import numpy as np
 import pytest
 
+from tsph.case import case_from_dict
+from tsph.simulation import Simulation
 from tsph.wavemaker import RegularMotion, TabulatedMotion, biesel_height_to_stroke, solitary_motion, wavenumber
 
 
@@ -58,3 +60,32 @@ def test_solitary_and_tabulated_motions():
     assert tab.position(0.5) == pytest.approx(0.25) and tab.velocity(0.0) == pytest.approx(0.5)
     with pytest.raises(ValueError):
         TabulatedMotion(np.array([0.0, 0.0]), np.array([0.0, 1.0]))
+
+
+def test_solitary_paddle_starts_at_rest_and_only_moves_forward():
+    """Goring's path from the rest position: x(0) = 0, u(0) ~ 0 (the crest is far away), then
+    forward only, by the stroke 2H/(Kd) (it used to start half a stroke behind the rest position)."""
+    m = solitary_motion(height=0.3, depth=1.0, duration=12.0)
+    assert m.position(0.0) == 0.0 and abs(m.velocity(0.0)) < 0.01 * math.sqrt(9.81 * 1.3) * 0.3
+    assert np.all(np.diff(m.x) >= -1e-12) and m.x.min() == 0.0
+    assert m.stroke_range[0] == 0.0 and m.stroke_range[1] == pytest.approx(2 * 0.3 / (math.sqrt(3 * 0.3 / 4.0) * 1.0), rel=0.02)
+
+
+def test_a_solitary_wave_two_depths_from_the_paddle_has_its_height_and_one_crest():
+    """d = 0.2 m, H/d = 0.3, dp = d/20: the gauge two depths ahead of the paddle's rest position
+    sees one crest within 3 % of H and no trough deeper than 3 % of H before it (the old path
+    opened a gap at t = 0: eta = -0.24 H there, and a bore with two crests followed)."""
+    d, H = 0.2, 0.06
+    raw = {"name": "solitary", "end_time": 2.4, "numerics": {"dp": d / 20},
+           "wavemaker": {"kind": "solitary", "height": 2 * d, "wave_height": H},
+           "geometry": {"walls": [{"name": "bed", "points": [[-0.05, 0.0], [4.0, 0.0], [4.0, 2 * d]]}],
+                        "water": [{"box": [0.0, 0.0, 4.0, d]}]},
+           "output": {"interval": 0.01, "probes": [{"kind": "wave_gauge", "name": "g2d", "x": 2 * d}]}}
+    sim = Simulation(case_from_dict(raw), threads=2, out_dir=False)
+    assert sim.run()["status"] == "ok"
+    t, eta = sim.probes[0].table().T
+    peak = int(np.argmax(eta))
+    assert eta[peak] == pytest.approx(H, rel=0.03)
+    assert eta[:peak].min() > -0.03 * H
+    crests = np.flatnonzero((eta[1:-1] > eta[:-2]) & (eta[1:-1] >= eta[2:]) & (eta[1:-1] > 0.3 * H))
+    assert len(crests) == 1, t[crests + 1]

@@ -75,6 +75,8 @@ class Numerics:
                                  doc="cell margin for reusing the neighbour grid, in units of h: the grid is "
                                      "rebuilt only when a particle has moved 0.45 skin h since the last build "
                                      "(0: rebuilt every step)")
+    packing: bool = _opt(True, doc="relax the water next to sloped walls to an even arrangement before t = 0 "
+                                   "(tsph.packing): the water at rest stays at rest")
     cells_per_support: int = _opt(2, lo=1, hi=2,
                                   doc="neighbour-grid cells across the search radius 2h + skin: 1 (3 x 3 cells "
                                       "scanned) or 2 (5 x 5 half-size cells: fewer candidates per particle)")

@@ -24,6 +24,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from .case import Case, CaseError
+from .packing import BAND, pack
 
 FLUID, WALL, PISTON = 0, 1, 2
 EXCLUDED = 3  # a fluid particle that left the domain or the density band: out of the physics, counted
@@ -414,8 +415,8 @@ def _in_the_water(case: Case, xy: np.ndarray, block: int) -> np.ndarray:
     return keep
 
 
-SLOPE_CLEARANCE = 1.25  # [dp] lattice water this close to a slope gives way to the row along it
-ROW_CLEARANCE = 0.8  # [dp] ... and this close to a particle of that row
+SLOPE_CLEARANCE = 1.0  # [dp] lattice water this close to a slope gives way to the row along it
+ROW_CLEARANCE = 0.5  # [dp] ... and this close to a particle of that row
 
 
 def _slope_rows(slopes: list[_Segment], box, dp: float) -> np.ndarray:
@@ -441,11 +442,20 @@ def _clear_of(xy: np.ndarray, slopes: list[_Segment], row: np.ndarray, dp: float
     return keep & ~_within(xy, row, ROW_CLEARANCE * dp)
 
 
-def _check_stroke(case: Case, excursion: float, wall_xy: np.ndarray, fluid_xy: np.ndarray) -> None:
+def _near_slopes(xy: np.ndarray, slopes: list[_Segment], reach: float) -> np.ndarray:
+    """Which points lie closer than `reach` to a sloped segment (within its length)."""
+    near = np.zeros(len(xy), dtype=bool)
+    for seg in slopes:
+        u, v = seg.local(xy, seg.a)
+        near |= (u >= -reach) & (u <= seg.length + reach) & (np.abs(v) < reach)
+    return near
+
+
+def _check_stroke(case: Case, stroke: tuple[float, float], wall_xy: np.ndarray, fluid_xy: np.ndarray) -> None:
     """The paddle's stroke must fit the flume: its back stroke stays over the bed, its forward
     stroke inside the water."""
     wm, dp = case.wavemaker, case.numerics.dp
-    back, front = wm.x0 - excursion, wm.x0 + excursion
+    back, front = wm.x0 - stroke[0], wm.x0 + stroke[1]
     bed_end = float(wall_xy[:, 0].min()) if len(wall_xy) else wm.x0
     if back < bed_end + wm.layers * dp:
         raise CaseError(f"wavemaker: the paddle's back stroke reaches x = {back:.4g} m, so the bed must reach "
@@ -457,8 +467,9 @@ def _check_stroke(case: Case, excursion: float, wall_xy: np.ndarray, fluid_xy: n
                         f"(which ends at x = {water_end:.4g} m); the stroke is larger than the flume")
 
 
-def build_particles(case: Case, piston_excursion: float = 0.0) -> Particles:
-    """The initial particles; `piston_excursion` (the paddle's largest |x_p|) widens the domain."""
+def build_particles(case: Case, stroke: tuple[float, float] = (0.0, 0.0)) -> Particles:
+    """The initial particles; `stroke` (how far the paddle goes behind and ahead of its rest
+    position, `PistonMotion.stroke_range`) widens the domain."""
     check_capacity(case)
     dp, ph = case.numerics.dp, case.physics
     b_coef = case.c0**2 * ph.rho0 / ph.gamma
@@ -486,8 +497,8 @@ def build_particles(case: Case, piston_excursion: float = 0.0) -> Particles:
     if len(fluid_xy) == 0:
         raise CaseError("geometry.water: the water blocks hold no particle at this dp")
     surface = np.concatenate(surfaces)
-    if len(piston_xy) and piston_excursion > 0.0:
-        _check_stroke(case, piston_excursion, wall_xy, fluid_xy)
+    if len(piston_xy) and max(stroke) > 0.0:
+        _check_stroke(case, stroke, wall_xy, fluid_xy)
 
     def hydrostatic_drho(depth):
         p = ph.rho0 * ph.gravity * np.clip(depth, 0.0, None)
@@ -502,11 +513,14 @@ def build_particles(case: Case, piston_excursion: float = 0.0) -> Particles:
         solid_surface[under] = np.maximum(solid_surface[under], w.box[3])
     wet = np.isfinite(solid_surface)
     solid_drho = np.where(wet, hydrostatic_drho(np.where(wet, solid_surface, 0.0) - solid_xy[:, 1]), 0.0)
+    if slopes and case.numerics.packing:  # the seam between lattice and slope rows, evened out
+        fluid_xy = pack(fluid_xy, surface, solid_xy, solid_surface, _near_slopes(fluid_xy, slopes, BAND * dp),
+                        case.h, dp)
 
     pos = np.concatenate([fluid_xy, solid_xy])
     kind = np.concatenate([np.full(len(fluid_xy), FLUID), solid_kind]).astype(np.int32)
     drho = np.concatenate([hydrostatic_drho(surface - fluid_xy[:, 1]), solid_drho])
-    lo, hi = _domain(case, pos, piston_excursion)
+    lo, hi = _domain(case, pos, stroke)
     outside = np.any((pos < lo) | (pos > hi), axis=1)
     if np.any(outside[kind == FLUID]):
         x, y = pos[np.argmax(outside & (kind == FLUID))]
@@ -518,11 +532,11 @@ def build_particles(case: Case, piston_excursion: float = 0.0) -> Particles:
     return Particles(pos, kind, drho[keep], ph.rho0 * dp * dp, lo, hi, ghost)
 
 
-def _domain(case: Case, pos: np.ndarray, piston_excursion: float = 0.0) -> tuple[tuple[float, float], tuple[float, float]]:
+def _domain(case: Case, pos: np.ndarray, stroke: tuple[float, float] = (0.0, 0.0)) -> tuple[tuple[float, float], tuple[float, float]]:
     d = case.domain
     lo, hi = pos.min(axis=0), pos.max(axis=0)
-    lo[0] -= piston_excursion  # the paddle moves back and forth
-    hi[0] += piston_excursion
+    lo[0] -= stroke[0]  # the paddle moves back and forth
+    hi[0] += stroke[1]
     size = hi - lo
     pad = np.maximum(d.margin * size, 4.0 * case.h)
     auto_lo = lo - pad

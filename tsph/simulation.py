@@ -77,7 +77,7 @@ class Simulation:
         self.case = case
         # everything that can reject the input comes before the output folder and Taichi
         self.motion = motion_for(case)
-        self.particles = build_particles(case, self.motion.max_excursion if self.motion else 0.0)
+        self.particles = build_particles(case, self.motion.stroke_range if self.motion else (0.0, 0.0))
         self.out_dir = None if out_dir is False else writable_dir(Path(out_dir) if out_dir else None, case.name)
         self.arch_requested = arch
         self.arch = current_arch() if arch is None else init_taichi(arch, threads, case.numerics.precision, allow_fallback)

@@ -5,7 +5,8 @@
   H/S = 2 (cosh 2kd - 1) / (sinh 2kd + 2kd); x_p = (S/2) sin(omega t), ramped in over
   `ramp_periods` periods with r(t) = (1 - cos(pi t / t_r)) / 2, so x_p, u_p and a_p all start at 0.
 * solitary: Goring's (1978) method: dx_p/dt = c eta(x_p, t) / (d + eta), eta the solitary wave
-  H sech^2(K (c t - x_p - x_0)), K = sqrt(3H / 4d^3), c = sqrt(g (d + H)), started at the trough.
+  H sech^2(K (c t - x_p - x_0)), K = sqrt(3H / 4d^3), c = sqrt(g (d + H)), started at rest at the
+  rest position, 3.8/K + S/2 ahead of the crest (eta/H < 0.002), the stroke S = 2H / (K d) forward.
 * csv: any motion from a two-column time series (t [s], x [m]); velocity by central differences.
 
 Positions are evaluated from t, never accumulated, so the paddle does not drift.
@@ -50,8 +51,9 @@ class PistonMotion:
         raise NotImplementedError
 
     @property
-    def max_excursion(self) -> float:
-        """Largest |x_p| over the run (for the domain)."""
+    def stroke_range(self) -> tuple[float, float]:
+        """How far the paddle goes behind and ahead of its rest position over the run (both >= 0),
+        for the domain and the flume's checks."""
         raise NotImplementedError
 
 
@@ -80,8 +82,8 @@ class RegularMotion(PistonMotion):
         return s * (self.omega * math.cos(self.omega * t) * r + math.sin(self.omega * t) * dr)
 
     @property
-    def max_excursion(self) -> float:
-        return 0.5 * self.stroke
+    def stroke_range(self) -> tuple[float, float]:
+        return 0.5 * self.stroke, 0.5 * self.stroke
 
 
 class TabulatedMotion(PistonMotion):
@@ -100,8 +102,8 @@ class TabulatedMotion(PistonMotion):
         return float(np.interp(t, self.t, self.u))
 
     @property
-    def max_excursion(self) -> float:
-        return float(np.max(np.abs(self.x)))
+    def stroke_range(self) -> tuple[float, float]:
+        return max(0.0, -float(self.x.min())), max(0.0, float(self.x.max()))
 
     @classmethod
     def from_csv(cls, path: str | Path) -> "TabulatedMotion":
@@ -140,7 +142,7 @@ def solitary_motion(height: float, depth: float, duration: float, g: float = 9.8
         k3 = rate(ti + h / 2, xi + h / 2 * k2)
         k4 = rate(ti + h, xi + h * k3)
         x[i] = xi + h / 6 * (k1 + 2 * k2 + 2 * k3 + k4)
-    return TabulatedMotion(t, x - 0.5 * stroke)  # centred on the rest position
+    return TabulatedMotion(t, x)  # from the rest position forward: the water never sees a gap open
 
 
 def motion_for(case) -> PistonMotion | None:
