@@ -7,7 +7,7 @@ import pytest
 from tsph.case import CaseError, case_from_dict, load_case
 from tsph.geometry import FLUID, PISTON, build_particles
 from tsph.probes import RunupGauge, wave_height
-from tsph.runup import hunt, iribarren, slope_travel_time, spm, travel_time
+from tsph.runup import hunt, iribarren, references, slope_travel_time, spm, travel_time
 from tsph.simulation import Simulation
 from tsph.wavemaker import make_motion
 
@@ -106,8 +106,12 @@ def test_paper_case_files_load_and_build(n, T, s, H, d):
     assert load_case(f"runup_case{n}", ["numerics.dp=0.02"]).numerics.dp == 0.02  # paper's resolution
 
 
-def test_paddle_particles_follow_the_motion_exactly():
-    case = load_case("runup_case1", ["numerics.dp=0.1", "end_time=0.6", "output.interval=0.3"])
+@pytest.mark.parametrize("absorption", [False, True])
+def test_paddle_particles_follow_the_motion_exactly(absorption):
+    """The paddle's particles sit at rest + x_p(t) and move at u_p(t); with absorption u_p
+    changes at the end of each step, after they moved, so only their position is checked."""
+    case = load_case("runup_case1", ["numerics.dp=0.1", "end_time=0.6", "output.interval=0.3",
+                                     f"wavemaker.absorption={str(absorption).lower()}"])
     sim = Simulation(case, threads=2, out_dir=False)
     rest = sim.particles.pos[sim.particles.kind == PISTON]
     summary = sim.run()
@@ -118,7 +122,8 @@ def test_paddle_particles_follow_the_motion_exactly():
     assert xp > 0 and up > 0  # pushing, early in the ramp
     np.testing.assert_allclose(moved[:, 0] - rest[:, 0], xp, atol=1e-6)
     np.testing.assert_allclose(moved[:, 1], rest[:, 1], atol=0)
-    np.testing.assert_allclose(snap["vel"][snap["kind"] == PISTON][:, 0], up, rtol=1e-5)
+    if not absorption:
+        np.testing.assert_allclose(snap["vel"][snap["kind"] == PISTON][:, 0], up, rtol=1e-5)
 
 
 def test_csv_paddle_motion_and_a_bad_series(tmp_path):
@@ -132,7 +137,7 @@ def test_csv_paddle_motion_and_a_bad_series(tmp_path):
         '[[geometry.walls]]\npoints = [[-1.0, 0.0], [3.0, 0.0]]\n[[geometry.water]]\nbox = [0.0, 0.0, 2.0, 0.5]\n')
     case = load_case(case_file)
     motion = make_motion(case.wavemaker, case.depth, 9.81, case.end_time)
-    assert motion.position(0.5) == pytest.approx(0.05) and motion.stroke_range == pytest.approx((0.1, 0.1))
+    assert motion.position(0.5) == pytest.approx(0.05) and motion.stroke_range == pytest.approx((0.0, 0.1))  # forward only
     from tsph.case import CaseError
     with pytest.raises(CaseError, match="wavemaker.csv = .*bad.csv.*not a 't, x' time series"):
         make_motion(load_case(case_file, [f"wavemaker.csv={bad}"]).wavemaker, 0.5, 9.81, 1.0)
@@ -165,13 +170,21 @@ def test_regular_wave_flume_makes_the_target_height():
            "geometry": {"walls": [{"name": "bed", "points": [[-0.3, 0.0], [5.0, 0.0]]},
                                   {"name": "beach", "points": [[5.0, 0.0], [7.4, 0.8]]}],
                         "water": [{"box": [0.0, 0.0, 6.2, 0.4], "clip": True}]},
-           "output": {"interval": 0.02, "probes": [{"kind": "wave_gauge", "name": "g3d", "x": 1.2}]}}
+           "output": {"interval": 0.02, "probes": [{"kind": "wave_gauge", "name": "g3d", "x": 1.2},
+                                                   {"kind": "wave_gauge", "name": "ga", "x": 0.86},
+                                                   {"kind": "wave_gauge", "name": "gb", "x": 1.6},
+                                                   {"kind": "wave_gauge", "name": "on_beach", "x": 5.3}]}}
     sim = Simulation(case_from_dict(raw), threads=2, out_dir=False)
     summary = sim.run()
     assert summary["status"] == "ok"
     gauge = summary["validation"]["wave_height"]["g3d"]
     assert 4.0 < gauge["from_t"] < 5.0
     assert gauge["H_measured"] == pytest.approx(0.1, rel=0.10)
+    # the three gauges over the flat bed (not the one on the beach) separate the waves, before
+    # the beach's reflection is back: incident height as the gauge's, little reflected
+    sep = summary["validation"]["reflection"]
+    assert sep["gauges_x"] == [1.2, 0.86, 1.6] and sep["periods"] == 1 and sep["conditioning"] > 3.0
+    assert sep["H_incident"] == pytest.approx(gauge["H_measured"], rel=0.10) and sep["K_r"] < 0.15
 
 
 def test_wet_depth_is_in_metres_and_old_min_depth_loads_as_the_same_depth():
@@ -187,5 +200,36 @@ def test_wet_depth_is_in_metres_and_old_min_depth_loads_as_the_same_depth():
     del raw["output"]["probes"][0]["min_depth"]
     with pytest.raises(CaseError, match="wet_depth"):
         RunupGauge(case_from_dict(raw).output.probes[0], case_from_dict(raw), None)
-    wavy = load_case("runup_case2", ["output.probes.2.wet_depth=0.2"])
-    assert wavy.output.probes[2].wet_depth == 0.2 and load_case("runup_case2").output.probes[2].wet_depth == 0.05
+    runup = [p.name for p in load_case("runup_case2").output.probes].index("runup")
+    wavy = load_case("runup_case2", [f"output.probes.{runup}.wet_depth=0.2"])
+    assert wavy.output.probes[runup].wet_depth == 0.2 and load_case("runup_case2").output.probes[runup].wet_depth == 0.05
+
+
+# (T, H, d, tan beta) of the seven cases and their references computed by hand (linear shoaling
+# Ks = sqrt(c_g0 / c_g), H0 = H / Ks, xi0 = tan beta / sqrt(H0 / L0), Hunt R = xi0 H0, Miche's
+# non-breaking limit sqrt(pi / (2 beta)) H), independently of tsph.runup
+SEVEN = {1: ((4, 0.5, 2, 0.1), 0.9547, 0.691, 0.3617, 1.9850, "hunt"),
+         2: ((8, 1.0, 2, 0.1), 1.2256, 1.107, 0.9029, 3.9699, "hunt"),
+         3: ((8, 1.0, 2, 0.2), 1.2256, 2.213, 1.8059, 2.8209, "hunt"),
+         4: ((8, 1.0, 2, 1 / 3), 1.2256, 3.689, 3.0098, 2.2095, "nonbreaking"),
+         5: ((10, 2.0, 4, 0.1), 1.1626, 0.953, 1.6389, 7.9398, "hunt"),
+         6: ((10, 2.0, 4, 0.2), 1.1626, 1.905, 3.2778, 5.6418, "hunt"),
+         7: ((10, 2.0, 4, 1 / 3), 1.1626, 3.176, 5.4630, 4.4191, "nonbreaking")}
+
+
+@pytest.mark.parametrize("case", sorted(SEVEN))
+def test_references_on_the_deep_water_height(case):
+    """Hunt on H0 (not on the height at depth d), valid below xi0 = 2.3; beyond it (cases 4 and
+    7) the non-breaking limit is the reference; the bundled case files carry these waves."""
+    (period, height, depth, slope), ks, xi0, r_hunt, r_nb, valid = SEVEN[case]
+    ref = references(height, period, depth, slope)
+    assert ref["Ks"] == pytest.approx(ks, abs=1e-4) and ref["H0"] == pytest.approx(height / ks, rel=1e-4)
+    assert ref["xi0"] == pytest.approx(xi0, abs=1e-3)
+    assert ref["R_hunt"] == pytest.approx(r_hunt, abs=1e-4) and ref["R_nonbreaking"] == pytest.approx(r_nb, abs=1e-4)
+    assert ref["reference"] == valid
+    assert ref["R_reference"] == ref["R_hunt" if valid == "hunt" else "R_nonbreaking"]
+    assert ref["R_hunt_on_H"] == pytest.approx(r_hunt * ks**0.5, rel=1e-3)  # R = tan(beta) sqrt(H L0)
+    c = load_case(f"runup_case{case}")
+    beach = next(w for w in c.geometry.walls if w.name == "beach").points
+    assert (c.wavemaker.period, c.wavemaker.wave_height, c.paddle_depth) == (period, height, depth)
+    assert (beach[1][1] - beach[0][1]) / (beach[1][0] - beach[0][0]) == pytest.approx(slope)

@@ -5,6 +5,7 @@ import numpy as np
 import pytest
 
 from tsph.case import case_from_dict
+from tsph.reflection import separate
 from tsph.simulation import Simulation
 from tsph.wavemaker import RegularMotion, TabulatedMotion, biesel_height_to_stroke, solitary_motion, wavenumber
 
@@ -89,3 +90,61 @@ def test_a_solitary_wave_two_depths_from_the_paddle_has_its_height_and_one_crest
     assert eta[:peak].min() > -0.03 * H
     crests = np.flatnonzero((eta[1:-1] > eta[:-2]) & (eta[1:-1] >= eta[2:]) & (eta[1:-1] > 0.3 * H))
     assert len(crests) == 1, t[crests + 1]
+
+
+def _wall_flume(absorption: bool):
+    """d = 0.3 m, T = 2.5 s (kd = 0.45, L = 4.1 m), H = 0.06 m, dp = d/15: a regular wave train
+    against a vertical wall 4 m from the paddle; the incident wave at three gauges 1.2-2.2 m
+    from the paddle (Mansard & Funke's spacing, L/10 and L/4), per window of two periods."""
+    d, period, xs = 0.3, 2.5, [1.2, 1.6, 2.2]
+    raw = {"name": "wall_flume", "end_time": 14.0, "numerics": {"dp": 0.02},
+           "wavemaker": {"kind": "regular", "height": 2 * d, "wave_height": 0.06, "period": period,
+                         "ramp_periods": 1.0, "absorption": absorption},
+           "geometry": {"walls": [{"name": "tank", "points": [[-0.5, 0.0], [4.0, 0.0], [4.0, 3 * d]]}],
+                        "water": [{"box": [0.0, 0.0, 4.0, d]}]},
+           "output": {"interval": 0.02, "probes": [{"kind": "wave_gauge", "name": f"g{i}", "x": x}
+                                                   for i, x in enumerate(xs)]}}
+    sim = Simulation(case_from_dict(raw), threads=2, out_dir=False)
+    assert sim.run()["status"] == "ok"
+    t = sim.probes[0].table()[:, 0]
+    eta = np.array([p.table()[:, 1] for p in sim.probes])
+    return [separate(t, eta, np.array(xs), period, d, a, a + 2 * period) for a in (3.5, 9.0)]
+
+
+def test_absorption_lets_the_wave_reflected_by_a_wall_leave_at_the_paddle():
+    """The wall reflects the wave (K_r ~ 0.85 at the gauges); back at the paddle, a rigid paddle
+    reflects it again and the incident wave grows (measured 0.063 -> 0.088 m, +40 %); the
+    absorbing paddle lets it out: the incident height stays within 5 % of the first window's
+    (0.056-0.058 m, the target 0.06), so the paddle's own reflection coefficient, at most
+    |dH_I| / H_R, is below 0.1."""
+    early, late = _wall_flume(absorption=True)
+    assert late["K_r"] > 0.7
+    assert abs(late["H_incident"] / early["H_incident"] - 1) < 0.05
+    assert abs(late["H_incident"] - early["H_incident"]) / late["H_reflected"] < 0.1
+    assert late["H_incident"] == pytest.approx(0.06, rel=0.1)
+    early0, late0 = _wall_flume(absorption=False)
+    assert late0["H_incident"] / early0["H_incident"] - 1 > 0.25
+
+
+def test_an_absorbing_run_restored_from_its_state_continues_bitwise():
+    """The absorber's correction carries from step to step, so the solver's state (and so a
+    checkpoint) holds it."""
+    raw = {"name": "flume", "end_time": 3.0, "numerics": {"dp": 0.03},
+           "wavemaker": {"kind": "regular", "height": 0.6, "wave_height": 0.06, "period": 2.5, "ramp_periods": 0.5},
+           "geometry": {"walls": [{"name": "tank", "points": [[-0.4, 0.0], [2.0, 0.0], [2.0, 0.6]]}],
+                        "water": [{"box": [0.0, 0.0, 2.0, 0.3]}]}}
+    first = Simulation(case_from_dict(raw), threads=2, out_dir=False)
+    for _ in range(400):
+        first.solver.step()
+    state = first.solver.state()
+    assert state["absorber"][0] == first.solver.time and state["absorber"][2] != 0.0
+    for _ in range(300):
+        first.solver.step()
+    a = first.solver.snapshot()
+    again = Simulation(case_from_dict(raw), threads=2, out_dir=False)
+    again.solver.load_state(state)
+    for _ in range(300):
+        again.solver.step()
+    b = again.solver.snapshot()
+    for key in ("pos", "vel", "drho"):
+        assert a[key].tobytes() == b[key].tobytes(), key

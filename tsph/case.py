@@ -134,6 +134,9 @@ class Wavemaker:
     wave_height: float = _opt(0.1, lo=0.0, lo_open=True, hi=100.0, doc="H [m] (regular, solitary)")
     period: float = _opt(1.0, lo=0.0, lo_open=True, hi=1e3, doc="T [s] (regular)")
     ramp_periods: float = _opt(2.0, lo=0.0, hi=100.0, doc="periods over which the motion ramps in")
+    absorption: bool = _opt(True, doc="regular: active wave absorption at the paddle (Schaffer & Klopman 2000): "
+                                      "a wave coming back leaves the flume instead of reflecting; the paddle may "
+                                      "then travel up to 1.75 times its half stroke each way")
     depth: Optional[float] = _opt(None, lo=0.0, lo_open=True, doc="still depth for the transfer function [m]; default: the case depth")
     csv: str = _opt("", doc="csv: path of a 't, x' time series (relative to the case file)")
 

@@ -209,8 +209,11 @@ def _print_validation(s: dict) -> None:
         if r.get("R") is None:
             print(f"tsph: run-up {name}: no wave reached the gauge after the ramp-in")
             continue
-        print(f"tsph: run-up {name}: R = {r['R']:.3f} m (R/H = {r['R_over_H']:.2f}, {r['waves']} waves); "
-              f"Hunt {r['R_hunt']:.3f} m ({100 * r['error_hunt']:+.0f} %), SPM {r['R_spm']:.3f} m ({100 * r['error_spm']:+.0f} %)")
+        valid = {"hunt": "Hunt on H0", "nonbreaking": "the non-breaking limit"}[r["reference"]]
+        print(f"tsph: run-up {name}: R = {r['R']:.3f} m (R/H = {r['R_over_H']:.2f}, {r['waves']} waves, "
+              f"xi0 = {r['xi0']:.2f}); Hunt on H0 = {r['H0']:.3f} m: {r['R_hunt']:.3f} m ({100 * r['error_hunt']:+.1f} %), "
+              f"non-breaking limit {r['R_nonbreaking']:.3f} m, SPM {r['R_spm']:.3f} m ({100 * r['error_spm']:+.1f} %); "
+              f"valid here: {valid} ({100 * r['error_reference']:+.1f} %)")
 
 
 def _cmd_bench(args) -> int:

@@ -127,7 +127,7 @@ def _runup(sim, summary, probes) -> str:
         ax.plot(tab[:, 0], tab[:, 1], lw=1, label=probe.name)
         info = info_all.get(probe.name)
         if info:
-            ax.axhline(info["R_hunt"], color="k", ls="--", lw=1, label=f"Hunt {info['R_hunt']:.3f} m")
+            ax.axhline(info["R_hunt"], color="k", ls="--", lw=1, label=f"Hunt on H0 {info['R_hunt']:.3f} m")
             ax.axhline(info["R_spm"], color="k", ls=":", lw=1, label=f"SPM {info['R_spm']:.3f} m")
             ax.axvline(info["from_t"], color="0.5", ls=":", lw=1)
             if info.get("R") is not None:

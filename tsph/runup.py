@@ -1,10 +1,17 @@
-"""Reference run-up of regular waves on smooth plane slopes (PAPER.md section 3).
+"""Reference run-up of regular waves on smooth plane slopes.
 
-* Hunt (1959):  R/H = xi,  xi = tan(beta) / sqrt(H/L0),  L0 = g T^2 / (2 pi).
-* SPM (1984) as automated in the USACE ACES program for smooth slopes: R = C H with
-  plunging C_p = 1.002 xi (xi <= 2), non-breaking C_nb = 1.087 sqrt(pi / (2 theta)) + 0.775 Pi,
-  Pi = (H/L) / tanh^3(2 pi d / L) (xi >= 3.5), a linear blend for 2 < xi < 3.5;
-  theta the slope angle [rad], L the local wavelength at depth d.
+* Hunt (1959), in the deep-water form the Coastal Engineering Manual gives (after Battjes
+  1974): R/H0 = xi0,  xi0 = tan(beta) / sqrt(H0/L0),  L0 = g T^2 / (2 pi).  H0 is the
+  deep-water height: the height H at depth d de-shoaled by linear theory, H0 = H / Ks,
+  Ks = sqrt(c_g0 / c_g(d)), c_g0 = g T / (4 pi).  It holds for breaking waves, xi0 below about
+  2.3 (HUNT_XI0_MAX); in these flumes (kd = 0.36-0.77) H = 1.16-1.23 H0 and Hunt on H itself
+  reads 7-10 % high.
+* Non-breaking waves (xi0 beyond Hunt's range): run-up saturates at the standing-wave limit of
+  Miche (1951), R/H = sqrt(pi / (2 beta)), beta the slope angle [rad], H the incident height.
+* SPM (1984) as automated in the USACE ACES program for smooth slopes (Leenknecht et al. 1992):
+  R = C H with plunging C_p = 1.002 xi (xi <= 2), non-breaking
+  C_nb = 1.087 sqrt(pi / (2 theta)) + 0.775 Pi, Pi = (H/L) / tanh^3(2 pi d / L) (xi >= 3.5), a
+  linear blend for 2 < xi < 3.5; xi on the local height H, L the local wavelength at depth d.
 """
 from __future__ import annotations
 
@@ -22,7 +29,37 @@ def iribarren(height: float, period: float, slope: float, g: float = 9.81) -> fl
 
 
 def hunt(height: float, period: float, slope: float, g: float = 9.81) -> float:
+    """R = xi H for the height given; Hunt's formula proper takes the deep-water H0."""
     return iribarren(height, period, slope, g) * height
+
+
+HUNT_XI0_MAX = 2.3  # Hunt's formula holds for breaking waves, xi0 below about this
+
+
+def shoaling_coefficient(period: float, depth: float, g: float = 9.81) -> float:
+    """Ks = H / H0 = sqrt(c_g0 / c_g(d)) of linear waves, c_g0 = g T / (4 pi)."""
+    return math.sqrt(g * period / (4.0 * math.pi) / group_velocity(period, depth, g))
+
+
+def nonbreaking_limit(height: float, slope: float) -> float:
+    """Miche's (1951) standing-wave run-up R = sqrt(pi / (2 beta)) H of a non-breaking wave."""
+    return math.sqrt(math.pi / (2.0 * math.atan(slope))) * height
+
+
+def references(height: float, period: float, depth: float, slope: float, g: float = 9.81) -> dict:
+    """The reference run-ups of a wave of height H at depth d (the incident height where it
+    was measured, else the wave maker's target) and which one is valid: Hunt on H0 where
+    xi0 < HUNT_XI0_MAX, else the non-breaking limit; SPM beside them, and Hunt on H itself
+    (the form that reads high) for comparison."""
+    ks = shoaling_coefficient(period, depth, g)
+    h0 = height / ks
+    xi0 = iribarren(h0, period, slope, g)
+    out = {"H": height, "T": period, "d": depth, "slope": slope, "Ks": ks, "H0": h0, "xi0": xi0,
+           "xi": iribarren(height, period, slope, g), "R_hunt": hunt(h0, period, slope, g),
+           "R_hunt_on_H": hunt(height, period, slope, g), "R_spm": spm(height, period, depth, slope, g),
+           "R_nonbreaking": nonbreaking_limit(height, slope)}
+    valid = "hunt" if xi0 < HUNT_XI0_MAX else "nonbreaking"
+    return {**out, "reference": valid, "R_reference": out["R_hunt" if valid == "hunt" else "R_nonbreaking"]}
 
 
 def spm(height: float, period: float, depth: float, slope: float, g: float = 9.81) -> float:
@@ -63,14 +100,14 @@ def slope_travel_time(x_toe: float, x_shore: float, depth: float, g: float = 9.8
 def runup_summary(t: np.ndarray, runup: np.ndarray, height: float, period: float, depth: float,
                   slope: float, t_from: float, g: float = 9.81) -> dict:
     """Measured run-up (overall max and the mean of the per-wave maxima after t_from) against
-    Hunt and SPM."""
+    the `references` for a wave of height H at depth d."""
     sel = (t >= t_from) & np.isfinite(runup)
-    out = {"H": height, "T": period, "d": depth, "slope": slope, "xi": iribarren(height, period, slope, g),
-           "R_hunt": hunt(height, period, slope, g), "R_spm": spm(height, period, depth, slope, g)}
+    out = references(height, period, depth, slope, g)
     if not np.any(sel):
         return {**out, "R": None, "waves": 0}
     waves = [runup[sel & (t >= a) & (t < a + period)] for a in np.arange(t_from, t[-1] - period + 1e-9, period)]
     per_wave = [float(np.max(w)) for w in waves if len(w)]
     r = float(np.mean(per_wave)) if per_wave else float(np.max(runup[sel]))
     return {**out, "R": r, "R_max": float(np.max(runup[sel])), "R_over_H": r / height, "waves": len(per_wave),
-            "per_wave": per_wave, "error_hunt": r / out["R_hunt"] - 1.0, "error_spm": r / out["R_spm"] - 1.0}
+            "per_wave": per_wave, "error_hunt": r / out["R_hunt"] - 1.0, "error_spm": r / out["R_spm"] - 1.0,
+            "error_reference": r / out["R_reference"] - 1.0}

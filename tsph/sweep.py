@@ -17,8 +17,8 @@ from pathlib import Path
 from .case import CaseError, case_from_dict, case_to_dict, load_case
 
 COLUMNS = ("case", "param", "value", "reused", "status", "particles", "steps", "wall_time_s", "particle_steps_per_s",
-           "R", "R_over_H", "R_hunt", "R_spm", "error_hunt", "error_spm",
-           "front_rms_no_shift", "front_rms_gate_shift", "run_dir", "error")
+           "R", "R_over_H", "H0", "xi0", "R_hunt", "R_nonbreaking", "R_spm", "error_hunt", "error_spm",
+           "reference", "error_reference", "front_rms_no_shift", "front_rms_gate_shift", "run_dir", "error")
 
 
 def _run_one(job: dict) -> dict:
@@ -49,7 +49,8 @@ def summary_row(s: dict, run_dir: Path) -> dict:
             "run_dir": str(run_dir), "error": s["error"] or "", **validation_columns(s["validation"])}
 
 
-RESULT_COLUMNS = ("R", "R_over_H", "R_hunt", "R_spm", "error_hunt", "error_spm")
+RESULT_COLUMNS = ("R", "R_over_H", "H0", "xi0", "R_hunt", "R_nonbreaking", "R_spm", "error_hunt", "error_spm",
+                  "reference", "error_reference")
 
 
 def validation_columns(validation: dict) -> dict:

@@ -7,7 +7,8 @@ from importlib import resources
 import numpy as np
 
 from .probes import wave_height
-from .runup import runup_summary, slope_travel_time, travel_time
+from .reflection import separate
+from .runup import references, runup_summary, slope_travel_time, travel_time
 
 
 def load_reference(name: str) -> np.ndarray:
@@ -57,16 +58,27 @@ def validate(case, probes) -> dict:
 
 
 def _runup_validation(case, probes) -> dict:
-    """Run-up against Hunt and SPM for regular waves, and the gauges' measured wave heights.
-    Each record is analysed from when fully developed waves can be there: the ramp-in, the
-    travel from the paddle (group velocity over the flat bed, then integral dx / sqrt(g h)
-    = 2 L_slope / sqrt(g d) up a plane slope to the shoreline); a gauge waits one more
-    period, for the first full wave to pass it whole."""
+    """Run-up against its references for regular waves, the gauges' measured wave heights and,
+    from three or more gauges over the paddle's flat bed, the incident and reflected waves
+    (tsph.reflection); the references then take the measured incident height (the target's
+    stay beside them, `on_target`).  Each record is analysed from when fully developed waves
+    can be there: the ramp-in, the travel from the paddle (group velocity over the flat bed,
+    then integral dx / sqrt(g h) = 2 L_slope / sqrt(g d) up a plane slope to the shoreline); a
+    gauge waits one more period, for the first full wave to pass it whole."""
     wm, out = case.wavemaker, {}
     if wm.kind != "regular":
         return out
     g, depth = case.physics.gravity, case.paddle_depth
     t_ramp = wm.ramp_periods * wm.period
+    height = wm.wave_height
+    array = _gauge_array(case, probes)
+    if array is not None:
+        t, eta, x = array
+        t_from = t_ramp + travel_time(wm.x0, float(x.max()), wm.period, depth, g) + wm.period
+        sep = separate(t, eta, x, wm.period, depth, t_from, g=g)
+        out["reflection"] = {**sep, "gauges_x": x.tolist(), "H_target": wm.wave_height}
+        if sep["periods"] > 0 and math.isfinite(sep["H_incident"]):
+            height = sep["H_incident"]
     for probe in probes:
         tab = probe.table()
         if probe.spec.kind == "wave_gauge" and len(tab):
@@ -81,6 +93,34 @@ def _runup_validation(case, probes) -> dict:
             t_from = (t_ramp + travel_time(wm.x0, x0, wm.period, depth, g)
                       + slope_travel_time(x0, x_shore, depth, g))
             out.setdefault("runup", {})[probe.name] = {
-                **runup_summary(tab[:, 0], tab[:, 1], wm.wave_height, wm.period, depth, slope, t_from, g),
-                "from_t": t_from}
+                **runup_summary(tab[:, 0], tab[:, 1], height, wm.period, depth, slope, t_from, g),
+                "from_t": t_from, "height_from": "incident (measured)" if height != wm.wave_height else "target",
+                "on_target": references(wm.wave_height, wm.period, depth, slope, g)}
     return out
+
+
+def _bed_under(case, x: float) -> float:
+    """Elevation of the highest wall under the still water at station x (-inf: none)."""
+    bed = -math.inf
+    for wall in case.geometry.walls:
+        for (x0, y0), (x1, y1) in zip(wall.points[:-1], wall.points[1:]):
+            if min(x0, x1) <= x <= max(x0, x1) and x0 != x1:
+                y = y0 + (y1 - y0) * (x - x0) / (x1 - x0)
+                if y <= case.still_level:
+                    bed = max(bed, y)
+    return bed
+
+
+def _gauge_array(case, probes):
+    """(t, eta[p], x) of the wave gauges standing over the flat bed at the paddle's depth, if
+    three or more do (on their common times), else None."""
+    depth, gauges = case.paddle_depth, []
+    for probe in probes:
+        if probe.spec.kind == "wave_gauge" and len(probe.table()) > 1:
+            if abs(case.still_level - _bed_under(case, probe.spec.x) - depth) < 1e-6 * max(depth, 1.0):
+                gauges.append(probe)
+    if len(gauges) < 3:
+        return None
+    tables = [p.table() for p in gauges]
+    n = min(len(tab) for tab in tables)
+    return tables[0][:n, 0], np.array([tab[:n, 1] for tab in tables]), np.array([p.spec.x for p in gauges], float)

@@ -86,6 +86,73 @@ class RegularMotion(PistonMotion):
         return 0.5 * self.stroke, 0.5 * self.stroke
 
 
+DRIFT_PERIODS = 4.0  # the absorbing correction's displacement returns to 0 over this many periods
+SMOOTH_PERIODS = 0.05  # ... and the measured elevation is smoothed over this fraction of a period
+GAUGE_DEPTHS = 0.5  # the surface is read this many depths ahead of the face (the evanescent modes have
+                    # decayed to exp(-pi / 2) = 0.2 there)
+CORRECTION_LIMIT = 0.75  # ... and held within this fraction of the target's half stroke (a wave reflected
+                         # by a 1:3 beach, K_r ~ 0.6, needs about 0.6)
+
+
+class AbsorbingMotion(PistonMotion):
+    """A regular-wave paddle with active absorption: the linear shallow-water absorption of
+    Schaffer & Klopman (2000, J. Waterway Port Coastal Ocean Eng. 126(2)), as DualSPHysics' AWAS
+    applies it (Altomare et al. 2017, Coastal Eng. 127).  To its target velocity the paddle adds
+
+        u_c = -sqrt(g / d) (eta - eta_T),   eta_T = (H / 2) r(t) cos(omega t),
+
+    eta the surface elevation measured at its face (`absorb`, each step) and eta_T the target
+    wave's there (the progressive mode of Biesel's solution is in phase with the paddle's
+    velocity), so a wave that comes back to the paddle leaves the flume as through an endless
+    one instead of being reflected.  The surface is read GAUGE_DEPTHS d ahead of the face (where
+    the evanescent modes have decayed) and compared with the target wave there; the error is
+    smoothed over SMOOTH_PERIODS T (it is read from particles) and its mean over DRIFT_PERIODS T
+    taken off (the highest particle reads the surface ~dp/2 high in waves; a mean error would walk
+    the paddle away), the correction's own displacement x_c is drawn back to 0 over DRIFT_PERIODS
+    T and held within CORRECTION_LIMIT of the target's half stroke.  Between two calls the correction moves at constant velocity, so
+    the paddle's path stays continuous; `state` is what a checkpoint keeps."""
+
+    def __init__(self, base: RegularMotion, height: float, period: float, depth: float, g: float = 9.81):
+        self.base = base
+        self.gain = math.sqrt(g / depth)
+        self.gauge_distance = GAUGE_DEPTHS * depth
+        self.half_height, self.omega = 0.5 * height, 2.0 * math.pi / period
+        self.drift_time, self.smooth_time = DRIFT_PERIODS * period, SMOOTH_PERIODS * period
+        self.limit = CORRECTION_LIMIT * 0.5 * base.stroke
+        self.state = np.zeros(5)  # t_c, x_c(t_c), u_c, the smoothed error, its slow mean
+
+    def eta_target(self, t: float) -> float:
+        """The target wave at `gauge_distance` from the face: (H/2) r(t) cos(omega t - k a)."""
+        return self.half_height * self.base._ramp(t)[0] * math.cos(self.omega * t - self.base.k * self.gauge_distance)
+
+    def _correction(self, t: float) -> float:
+        t_c, x_c, u_c = self.state[:3]
+        return x_c + u_c * (t - t_c)
+
+    def position(self, t: float) -> float:
+        return self.base.position(t) + self._correction(t)
+
+    def velocity(self, t: float) -> float:
+        return self.base.velocity(t) + self.state[2]
+
+    def absorb(self, t: float, eta: float) -> None:
+        """Take the elevation eta measured at the paddle's face at time t (NaN: none there)."""
+        t_c, _, u_c, err, mean = self.state
+        x_c = self._correction(t)
+        if math.isfinite(eta):
+            dt = max(t - t_c, 0.0)
+            err += (1.0 - math.exp(-dt / self.smooth_time)) * (eta - self.eta_target(t) - err)
+            mean += (1.0 - math.exp(-dt / self.drift_time)) * (err - mean)
+            u_c = -self.gain * (err - mean) - x_c / self.drift_time
+        if abs(x_c) >= self.limit and u_c * x_c > 0.0:  # at the limit: no further out
+            u_c = 0.0
+        self.state = np.array([t, x_c, u_c, err, mean])
+
+    @property
+    def stroke_range(self) -> tuple[float, float]:
+        return 0.5 * self.base.stroke + self.limit, 0.5 * self.base.stroke + self.limit
+
+
 class TabulatedMotion(PistonMotion):
     """A motion given as samples (t_i, x_i); linear interpolation, velocity by differences."""
 
@@ -172,7 +239,8 @@ def _make_motion(spec, depth: float, g: float, end_time: float) -> PistonMotion 
         if spec.wave_height > limit:
             raise CaseError(f"wavemaker.wave_height = {spec.wave_height:g}: no such regular wave at T = {spec.period:g} s "
                             f"in d = {depth:g} m; it must be <= {limit:.3g} m (Miche's breaking limit)")
-        return RegularMotion(spec.wave_height, spec.period, depth, g, spec.ramp_periods)
+        motion = RegularMotion(spec.wave_height, spec.period, depth, g, spec.ramp_periods)
+        return AbsorbingMotion(motion, spec.wave_height, spec.period, depth, g) if spec.absorption else motion
     if spec.kind == "solitary":
         if spec.wave_height > 0.78 * depth:
             raise CaseError(f"wavemaker.wave_height = {spec.wave_height:g}: a solitary wave in d = {depth:g} m "

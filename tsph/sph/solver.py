@@ -26,6 +26,7 @@ as DualSPHysics' RhopOut) is excluded (kind EXCLUDED): at rest, out of the neigh
 the physics from then on; the run counts them (tsph.guard).
 """
 
+import math
 import time
 
 import numpy as np
@@ -108,6 +109,11 @@ class Solver:
         self.use_piston = motion is not None and bool(np.any(particles.kind == PISTON))
         if self.use_piston:
             self.pos_rest = vec()
+        # active absorption: the surface at the paddle's face, read after every step
+        self.absorbing = self.use_piston and hasattr(motion, "absorb")
+        if self.absorbing:
+            self.paddle_x0, self.still_level = case.wavemaker.x0, case.still_level
+            self.face_top = ti.field(float, ())
         if self.verlet:
             self.vel_prev, self.drho_prev = vec(), scal()
         else:
@@ -565,7 +571,24 @@ class Solver:
             self._lap("update", t)
         self.steps += 1
         self.time += dt
+        if self.absorbing:
+            self.motion.absorb(self.time, self.paddle_eta())
         return dt
+
+    def paddle_eta(self) -> float:
+        """Surface elevation above the still level in front of the paddle (tsph.wavemaker's
+        AbsorbingMotion): the highest water particle within dp of its gauge, + dp/2; NaN if none."""
+        at = self.paddle_x0 + self.motion.position(self.time) + self.motion.gauge_distance
+        self._highest_in(at - self.dp, at + self.dp)
+        top = float(self.face_top[None])
+        return top + 0.5 * self.dp - self.still_level if top > -1e29 else math.nan
+
+    @ti.kernel
+    def _highest_in(self, x_lo: float, x_hi: float):
+        self.face_top[None] = -1e30
+        for i in range(self.n):  # a maximum: the same whatever the order
+            if self.kind[i] == FLUID and x_lo <= self.pos[i][0] < x_hi:
+                ti.atomic_max(self.face_top[None], self.pos[i][1])
 
     def _boundary_and_forces(self):
         """Stage II: the mDBC wall densities (with that boundary), then the force pass."""
@@ -596,12 +619,15 @@ class Solver:
     def state(self) -> dict[str, np.ndarray]:
         """The full state between two steps, exactly (restoring it continues bit for bit)."""
         return {**{k: f.to_numpy() for k, f in self.state_fields().items()},
-                "time": np.float64(self.time), "steps": np.int64(self.steps)}
+                "time": np.float64(self.time), "steps": np.int64(self.steps),
+                **({"absorber": self.motion.state.copy()} if self.absorbing else {})}
 
     def load_state(self, state: dict) -> None:
         for k, f in self.state_fields().items():  # a KeyError names a field the state lacks
             f.from_numpy(state["pos"] if k == "pos_built" and k not in state else state[k])  # the grid is rebuilt
         self.time, self.steps = float(state["time"]), int(state["steps"])
+        if self.absorbing:
+            self.motion.state = np.array(state["absorber"], dtype=float)
         self._grid_built = False
 
     # ------------------------------------------------------------------ host views

@@ -22,7 +22,6 @@ import numpy as np
 from tsph.case import case_from_dict
 from tsph.probes import make_probes
 from tsph.snapshots import load_snapshot, snapshot_files
-from tsph.runup import group_velocity, hunt
 from tsph.validation import validate
 
 GAUGES = {"edge_0.025": {"method": "edge", "wet_depth": 0.025}, "edge_0.05": {"method": "edge", "wet_depth": 0.05},
@@ -68,9 +67,7 @@ def measure(run: Path) -> list[dict]:
         for g in gauges:
             g.record(t, snap)
     val = validate(case, gauges)["runup"]
-    period, height = case.wavemaker.period, case.wavemaker.wave_height
-    h0 = height / np.sqrt(9.81 * period / (4 * np.pi) / group_velocity(period, case.paddle_depth))
-    slope = val[gauges[0].name]["slope"]
+    period = case.wavemaker.period
     rows = []
     for g in gauges:
         tab = g.table()
@@ -81,8 +78,8 @@ def measure(run: Path) -> list[dict]:
                          "wall_viscosity": case.physics.wall_viscosity,
                          "particles": summary.get("particles", {}).get("total", ""),
                          "wall_s": round(wall_s), "end_s": round(float(tab[-1, 0]), 2), "gauge": g.name, "wave": k,
-                         "t_peak": round(t_peak, 2), "R": round(r, 4), "R_hunt_H0": round(hunt(h0, period, slope), 4),
-                         "R_hunt": round(val[g.name]["R_hunt"], 4), "R_spm": round(val[g.name]["R_spm"], 4)})
+                         "t_peak": round(t_peak, 2), "R": round(r, 4), "R_hunt_H0": round(val[g.name]["R_hunt"], 4),
+                         "R_hunt": round(val[g.name]["R_hunt_on_H"], 4), "R_spm": round(val[g.name]["R_spm"], 4)})
     return rows
 
 
