@@ -7,7 +7,7 @@ import pytest
 from tsph.case import CaseError, case_from_dict, load_case
 from tsph.geometry import FLUID, PISTON, build_particles
 from tsph.probes import RunupGauge, wave_height
-from tsph.runup import hunt, iribarren, references, slope_travel_time, spm, travel_time
+from tsph.runup import hunt, iribarren, references, runup_summary, slope_travel_time, spm, travel_time, wave_maxima
 from tsph.simulation import Simulation
 from tsph.wavemaker import make_motion
 
@@ -233,3 +233,24 @@ def test_references_on_the_deep_water_height(case):
     beach = next(w for w in c.geometry.walls if w.name == "beach").points
     assert (c.wavemaker.period, c.wavemaker.wave_height, c.paddle_depth) == (period, height, depth)
     assert (beach[1][1] - beach[0][1]) / (beach[1][0] - beach[0][0]) == pytest.approx(slope)
+
+
+def test_run_up_is_read_per_wave_from_the_records_maxima():
+    """A synthetic record, T = 8 s: a ramp wave (0.7 m at 17 s), four developed waves 2 s later
+    each period than linear celerity would say (1.0, 1.1, 0.9, 1.0 m), each with a backwash
+    shoulder, and a rise cut by the record's end: the ramp wave is left out, each developed
+    wave's maximum counts once, the rise does not; R is their mean and the spread is reported."""
+    t = np.arange(0.0, 58.0, 0.05)
+    peaks = [(17.0, 0.7), (27.0, 1.0), (35.0, 1.1), (43.0, 0.9), (51.0, 1.0)]
+    r = np.full_like(t, -0.2)
+    for tp, height in peaks:
+        r = np.maximum(r, height * np.exp(-((t - tp) / 1.2) ** 2))
+        r = np.maximum(r, 0.4 * height * np.exp(-((t - tp - 2.5) / 0.6) ** 2))  # the backwash shoulder
+    r = np.maximum(r, 1.3 * np.clip((t - 57.0) / 1.0, 0, None))  # still rising at the end
+    r[(t > 30) & (t < 30.2)] = np.nan  # a gap in the record
+    assert [(round(tp, 2), round(h, 3)) for tp, h in wave_maxima(t, r, 8.0)] == peaks
+    out = runup_summary(t, r, 1.0, 8.0, 2.0, 0.1, ramp_waves=1)
+    assert out["ramp_waves"] == [0.7] and out["per_wave"] == [1.0, 1.1, 0.9, 1.0] and out["waves"] == 4
+    assert out["R"] == pytest.approx(1.0) and out["spread"] == pytest.approx(0.2)
+    assert out["error_reference"] == pytest.approx(1.0 / out["R_hunt"] - 1.0) and out["reference"] == "hunt"
+    assert runup_summary(t[:300], r[:300], 1.0, 8.0, 2.0, 0.1, ramp_waves=1)["R"] is None  # the ramp wave only

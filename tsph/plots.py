@@ -129,8 +129,8 @@ def _runup(sim, summary, probes) -> str:
         if info:
             ax.axhline(info["R_hunt"], color="k", ls="--", lw=1, label=f"Hunt on H0 {info['R_hunt']:.3f} m")
             ax.axhline(info["R_spm"], color="k", ls=":", lw=1, label=f"SPM {info['R_spm']:.3f} m")
-            ax.axvline(info["from_t"], color="0.5", ls=":", lw=1)
             if info.get("R") is not None:
+                ax.plot(info["wave_times"], info["per_wave"], "o", ms=4, color="C1")  # the waves' maxima
                 ax.axhline(info["R"], color="C1", lw=1, label=f"R = {info['R']:.3f} m (mean of {info['waves']} waves)")
     _label(ax, "t [s]", "run-up above still water [m]")
     return _save(fig, sim.out_dir / "runup.png")

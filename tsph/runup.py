@@ -97,17 +97,39 @@ def slope_travel_time(x_toe: float, x_shore: float, depth: float, g: float = 9.8
     return 2.0 * max(x_shore - x_toe, 0.0) / math.sqrt(g * depth)
 
 
+def wave_maxima(t: np.ndarray, r: np.ndarray, period: float) -> list[tuple[float, float]]:
+    """(time, R) of each wave's run-up maximum, in time order: the samples that are the record's
+    largest within +-0.4 T and above a quarter of its largest value; a maximum within 0.5 s of
+    the record's end, perhaps still rising, is no wave's.  (Windows t0 + k T from the linear
+    celerity missed them: case 2's crest travels ~30 % faster, so its first window opened on
+    the ramp wave's backwash and closed before the developed wave's peak.)"""
+    t, r = np.asarray(t, float), np.where(np.isfinite(r), r, -np.inf)
+    if len(t) == 0 or not np.any(np.isfinite(r)):
+        return []
+    half, level = 0.4 * period, 0.25 * np.max(r)
+    peaks: list[tuple[float, float]] = []
+    for i in np.argsort(-r, kind="stable"):  # highest first: a wave's maximum before its shoulders
+        if r[i] < level or t[i] >= t[-1] - 0.5:
+            continue
+        if not any(abs(t[i] - p) <= half for p, _ in peaks) and r[i] == np.max(r[np.abs(t - t[i]) <= half]):
+            peaks.append((float(t[i]), float(r[i])))
+    return sorted(peaks)
+
+
 def runup_summary(t: np.ndarray, runup: np.ndarray, height: float, period: float, depth: float,
-                  slope: float, t_from: float, g: float = 9.81) -> dict:
-    """Measured run-up (overall max and the mean of the per-wave maxima after t_from) against
-    the `references` for a wave of height H at depth d."""
-    sel = (t >= t_from) & np.isfinite(runup)
+                  slope: float, ramp_waves: int, g: float = 9.81) -> dict:
+    """Measured run-up against the `references` for a wave of height H at depth d: each wave's
+    maximum (`wave_maxima`), the first `ramp_waves` (made while the paddle's stroke ramps in)
+    left out, R the mean of the rest, and their spread (max - min) / R."""
     out = references(height, period, depth, slope, g)
-    if not np.any(sel):
+    peaks = wave_maxima(t, runup, period)
+    ramp, developed = peaks[:ramp_waves], peaks[ramp_waves:]
+    out.update(ramp_waves=[r for _, r in ramp], ramp_wave_times=[tp for tp, _ in ramp])
+    if not developed:
         return {**out, "R": None, "waves": 0}
-    waves = [runup[sel & (t >= a) & (t < a + period)] for a in np.arange(t_from, t[-1] - period + 1e-9, period)]
-    per_wave = [float(np.max(w)) for w in waves if len(w)]
-    r = float(np.mean(per_wave)) if per_wave else float(np.max(runup[sel]))
-    return {**out, "R": r, "R_max": float(np.max(runup[sel])), "R_over_H": r / height, "waves": len(per_wave),
-            "per_wave": per_wave, "error_hunt": r / out["R_hunt"] - 1.0, "error_spm": r / out["R_spm"] - 1.0,
-            "error_reference": r / out["R_reference"] - 1.0}
+    per_wave = [r for _, r in developed]
+    r = float(np.mean(per_wave))
+    return {**out, "R": r, "R_max": float(max(per_wave)), "R_over_H": r / height, "waves": len(per_wave),
+            "per_wave": per_wave, "wave_times": [tp for tp, _ in developed], "from_t": developed[0][0],
+            "spread": (max(per_wave) - min(per_wave)) / r, "error_hunt": r / out["R_hunt"] - 1.0,
+            "error_spm": r / out["R_spm"] - 1.0, "error_reference": r / out["R_reference"] - 1.0}

@@ -8,7 +8,7 @@ import numpy as np
 
 from .probes import wave_height
 from .reflection import separate
-from .runup import references, runup_summary, slope_travel_time, travel_time
+from .runup import references, runup_summary, travel_time
 
 
 def load_reference(name: str) -> np.ndarray:
@@ -61,10 +61,10 @@ def _runup_validation(case, probes) -> dict:
     """Run-up against its references for regular waves, the gauges' measured wave heights and,
     from three or more gauges over the paddle's flat bed, the incident and reflected waves
     (tsph.reflection); the references then take the measured incident height (the target's
-    stay beside them, `on_target`).  Each record is analysed from when fully developed waves
-    can be there: the ramp-in, the travel from the paddle (group velocity over the flat bed,
-    then integral dx / sqrt(g h) = 2 L_slope / sqrt(g d) up a plane slope to the shoreline); a
-    gauge waits one more period, for the first full wave to pass it whole."""
+    stay beside them, `on_target`).  Run-up is read per wave, from the record's own maxima,
+    the ramp waves left out (tsph.runup.runup_summary).  A gauge's record is analysed from when
+    fully developed waves can be there: the ramp-in and the travel from the paddle at the group
+    velocity, and one more period, for the first full wave to pass it whole."""
     wm, out = case.wavemaker, {}
     if wm.kind != "regular":
         return out
@@ -89,12 +89,9 @@ def _runup_validation(case, probes) -> dict:
         if probe.spec.kind == "runup" and len(tab):
             (x0, y0), (x1, y1) = probe.points[0], probe.points[-1]
             slope = (y1 - y0) / (x1 - x0)
-            x_shore = x0 + (probe.still_level - y0) / slope
-            t_from = (t_ramp + travel_time(wm.x0, x0, wm.period, depth, g)
-                      + slope_travel_time(x0, x_shore, depth, g))
             out.setdefault("runup", {})[probe.name] = {
-                **runup_summary(tab[:, 0], tab[:, 1], height, wm.period, depth, slope, t_from, g),
-                "from_t": t_from, "height_from": "incident (measured)" if height != wm.wave_height else "target",
+                **runup_summary(tab[:, 0], tab[:, 1], height, wm.period, depth, slope, math.ceil(wm.ramp_periods), g),
+                "height_from": "incident (measured)" if height != wm.wave_height else "target",
                 "on_target": references(wm.wave_height, wm.period, depth, slope, g)}
     return out
 

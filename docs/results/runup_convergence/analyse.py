@@ -5,7 +5,7 @@
 Each run folder (written by `tsph run ... --set output.snapshot_interval=0.1`) is measured again
 on its snapshots (tsph.snapshots) by: the `edge` gauge at wet_depth = 0.025, 0.05 and 0.10 m
 (2.5, 5 and 10 % of H in cases 2 and 4), and `top_particle`.  Each wave's run-up is a maximum of
-the record (`wave_peaks`); wave 0 is the paddle's ramp wave, wave 1 the first developed one.
+the record (`tsph.runup.wave_maxima`); wave 0 is the paddle's ramp wave, wave 1 the first developed one.
 (Fixed windows from linear celerity, t0 + k T, missed them: case 2's wave-1 window 18.5-26.5 s
 opens on the ramp wave's backwash and closes before the developed wave's peak, at 26-28 s.)
 A run continued by extend.py (RUN_DIR.cont) is read on after its own snapshots.  References: SPM (ACES) on the target height H, and Hunt's formula in its
@@ -21,26 +21,12 @@ import numpy as np
 
 from tsph.case import case_from_dict
 from tsph.probes import make_probes
+from tsph.runup import wave_maxima
 from tsph.snapshots import load_snapshot, snapshot_files
 from tsph.validation import validate
 
 GAUGES = {"edge_0.025": {"method": "edge", "wet_depth": 0.025}, "edge_0.05": {"method": "edge", "wet_depth": 0.05},
           "edge_0.10": {"method": "edge", "wet_depth": 0.10}, "top": {"method": "top_particle"}}
-
-
-def wave_peaks(t: np.ndarray, r: np.ndarray, period: float) -> list[tuple[float, float]]:
-    """(time, R) of each wave's run-up maximum: the record's maxima over +-0.4 T above a quarter of
-    its largest value, wave 0 first (the paddle's ramp wave); a maximum within 0.5 s of the
-    record's end, still rising, is no wave's maximum."""
-    r = np.where(np.isfinite(r), r, -np.inf)
-    half = 0.4 * period
-    level = 0.25 * np.max(r)
-    peaks = []
-    for i in np.argsort(t):
-        near = np.abs(t - t[i]) <= half
-        if r[i] >= level and r[i] == np.max(r[near]) and t[i] < t[-1] - 0.5 and not any(abs(t[i] - p) <= half for p, _ in peaks):
-            peaks.append((float(t[i]), float(r[i])))
-    return peaks
 
 
 def measure(run: Path) -> list[dict]:
@@ -71,7 +57,7 @@ def measure(run: Path) -> list[dict]:
     rows = []
     for g in gauges:
         tab = g.table()
-        for k, (t_peak, r) in enumerate(wave_peaks(tab[:, 0], tab[:, 1], period)):
+        for k, (t_peak, r) in enumerate(wave_maxima(tab[:, 0], tab[:, 1], period)):
             rows.append({"set": run.parent.name, "run": run.name, "case": case.name, "dp": case.numerics.dp,
                          "d_over_dp": round(case.depth / case.numerics.dp),
                          "friction": f"{case.friction.method} {case.friction.f:g}",
