@@ -75,16 +75,24 @@ def test_solitary_paddle_starts_at_rest_and_only_moves_forward():
 def test_a_solitary_wave_two_depths_from_the_paddle_has_its_height_and_one_crest():
     """d = 0.2 m, H/d = 0.3, dp = d/20: the gauge two depths ahead of the paddle's rest position
     sees one crest within 3 % of H and no trough deeper than 3 % of H before it (the old path
-    opened a gap at t = 0: eta = -0.24 H there, and a bore with two crests followed)."""
+    opened a gap at t = 0: eta = -0.24 H there, and a bore with two crests followed); the summary
+    reports the gauge's height and the largest run-up on a 1:5 beach, R/H."""
     d, H = 0.2, 0.06
-    raw = {"name": "solitary", "end_time": 2.4, "numerics": {"dp": d / 20},
+    raw = {"name": "solitary", "end_time": 3.5, "numerics": {"dp": d / 20},
            "wavemaker": {"kind": "solitary", "height": 2 * d, "wave_height": H},
-           "geometry": {"walls": [{"name": "bed", "points": [[-0.05, 0.0], [4.0, 0.0], [4.0, 2 * d]]}],
-                        "water": [{"box": [0.0, 0.0, 4.0, d]}]},
-           "output": {"interval": 0.01, "probes": [{"kind": "wave_gauge", "name": "g2d", "x": 2 * d}]}}
+           "geometry": {"walls": [{"name": "bed", "points": [[-0.05, 0.0], [2.0, 0.0]]},
+                                  {"name": "beach", "points": [[2.0, 0.0], [4.0, 0.4]]}],
+                        "water": [{"box": [0.0, 0.0, 4.0, d], "clip": True}]},
+           "output": {"interval": 0.01, "probes": [{"kind": "wave_gauge", "name": "g2d", "x": 2 * d},
+                                                   {"kind": "runup", "name": "runup", "wall": "beach",
+                                                    "method": "edge"}]}}
     sim = Simulation(case_from_dict(raw), threads=2, out_dir=False)
-    assert sim.run()["status"] == "ok"
+    summary = sim.run()
+    assert summary["status"] == "ok"
     t, eta = sim.probes[0].table().T
+    gauge, runup = summary["validation"]["wave_height"]["g2d"], summary["validation"]["runup"]["runup"]
+    assert gauge["H_measured"] == pytest.approx(eta.max()) and gauge["H_target"] == H
+    assert H < runup["R"] < 4 * H and runup["R_over_H"] == pytest.approx(runup["R"] / H)
     peak = int(np.argmax(eta))
     assert eta[peak] == pytest.approx(H, rel=0.03)
     assert eta[:peak].min() > -0.03 * H

@@ -204,10 +204,15 @@ def _print_validation(s: dict) -> None:
     for name, g in s.get("validation", {}).get("wave_height", {}).items():
         measured = (f"{g['H_measured']:.3f} m" if math.isfinite(g["H_measured"])
                     else "n/a (no complete wave after the ramp-in)")
-        print(f"tsph: wave gauge {name}: H = {measured} (target {g['H_target']:g} m)")
+        target = f"target {g['H_target']:g} m" if g["H_target"] is not None else "no target"
+        print(f"tsph: wave gauge {name}: H = {measured} ({target})")
     for name, r in s.get("validation", {}).get("runup", {}).items():
         if r.get("R") is None:
             print(f"tsph: run-up {name}: no wave reached the gauge after the ramp-in")
+            continue
+        if r["reference"] is None:  # one wave: solitary or a time series
+            ratio = f", R/H = {r['R_over_H']:.2f}" if r["R_over_H"] is not None else ""
+            print(f"tsph: run-up {name}: R = {r['R']:.3f} m at t = {r['t_max']:.2f} s{ratio}")
             continue
         valid = {"hunt": "Hunt on H0", "nonbreaking": "the non-breaking limit"}[r["reference"]]
         print(f"tsph: run-up {name}: R = {r['R']:.3f} m (R/H = {r['R_over_H']:.2f}, {r['waves']} waves, "

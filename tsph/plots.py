@@ -126,12 +126,14 @@ def _runup(sim, summary, probes) -> str:
         tab = probe.table()
         ax.plot(tab[:, 0], tab[:, 1], lw=1, label=probe.name)
         info = info_all.get(probe.name)
-        if info:
+        if info and info.get("reference"):
             ax.axhline(info["R_hunt"], color="k", ls="--", lw=1, label=f"Hunt on H0 {info['R_hunt']:.3f} m")
             ax.axhline(info["R_spm"], color="k", ls=":", lw=1, label=f"SPM {info['R_spm']:.3f} m")
-            if info.get("R") is not None:
-                ax.plot(info["wave_times"], info["per_wave"], "o", ms=4, color="C1")  # the waves' maxima
-                ax.axhline(info["R"], color="C1", lw=1, label=f"R = {info['R']:.3f} m (mean of {info['waves']} waves)")
+        if info and info.get("reference") and info.get("R") is not None:
+            ax.plot(info["wave_times"], info["per_wave"], "o", ms=4, color="C1")  # the waves' maxima
+            ax.axhline(info["R"], color="C1", lw=1, label=f"R = {info['R']:.3f} m (mean of {info['waves']} waves)")
+        elif info and info.get("R") is not None:  # one wave
+            ax.plot([info["t_max"]], [info["R"]], "o", ms=4, color="C1", label=f"R = {info['R']:.3f} m")
     _label(ax, "t [s]", "run-up above still water [m]")
     return _save(fig, sim.out_dir / "runup.png")
 

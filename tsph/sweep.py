@@ -58,7 +58,7 @@ def validation_columns(validation: dict) -> dict:
     out = {}
     runup = next(iter(validation.get("runup", {}).values()), None)
     if runup and runup.get("R") is not None:
-        out.update({k: runup[k] for k in RESULT_COLUMNS})
+        out.update({k: runup.get(k) for k in RESULT_COLUMNS})  # a solitary wave has no references
     front = validation.get("front_error")
     if isinstance(front, dict):
         out.update(front_rms_no_shift=front["no_shift"]["rms_Z"], front_rms_gate_shift=front["gate_shift"]["rms_Z"])

@@ -66,6 +66,8 @@ def _runup_validation(case, probes) -> dict:
     fully developed waves can be there: the ramp-in and the travel from the paddle at the group
     velocity, and one more period, for the first full wave to pass it whole."""
     wm, out = case.wavemaker, {}
+    if wm.kind in ("solitary", "csv"):
+        return _single_wave_validation(case, probes)
     if wm.kind != "regular":
         return out
     g, depth = case.physics.gravity, case.paddle_depth
@@ -93,6 +95,32 @@ def _runup_validation(case, probes) -> dict:
                 **runup_summary(tab[:, 0], tab[:, 1], height, wm.period, depth, slope, math.ceil(wm.ramp_periods), g),
                 "height_from": "incident (measured)" if height != wm.wave_height else "target",
                 "on_target": references(wm.wave_height, wm.period, depth, slope, g)}
+    return out
+
+
+def _single_wave_validation(case, probes) -> dict:
+    """A solitary wave (or any motion from a time series): each gauge's measured height (a
+    solitary wave's is its crest above the still level; a series' its largest crest to its
+    deepest trough) and the largest run-up, R/H on the solitary wave's target height."""
+    wm, out = case.wavemaker, {}
+    target = wm.wave_height if wm.kind == "solitary" else None
+    for probe in probes:
+        tab = probe.table()
+        if not len(tab):
+            continue
+        t, v = tab[:, 0], tab[:, 1]
+        good = np.isfinite(v)
+        if probe.spec.kind == "wave_gauge" and np.any(good):
+            crest = int(np.argmax(np.where(good, v, -np.inf)))
+            height = float(v[crest]) if target is not None else float(np.nanmax(v) - np.nanmin(v))
+            out.setdefault("wave_height", {})[probe.name] = {
+                "H_measured": height, "H_target": target, "t_crest": float(t[crest]), "from_t": float(t[0])}
+        if probe.spec.kind == "runup":
+            r_max = float(np.nanmax(v)) if np.any(good) else None
+            out.setdefault("runup", {})[probe.name] = {
+                "R": r_max, "R_max": r_max, "waves": 1 if r_max is not None else 0, "reference": None,
+                "t_max": float(t[int(np.nanargmax(v))]) if r_max is not None else None,
+                "R_over_H": r_max / target if (r_max is not None and target) else None, "H": target}
     return out
 
 
