@@ -17,7 +17,8 @@ COLOUR = {"none 0": "tab:blue", "smoothed 0.1": "tab:red"}
 
 
 def main(path: str) -> None:
-    rows = [r for r in csv.DictReader(open(path)) if r["wall_viscosity"] == "False"]
+    # the runs with the artificial viscosity's nu held at d/40's (run names ending _nu40) are not of the series
+    rows = [r for r in csv.DictReader(open(path)) if r["wall_viscosity"] == "False" and "_nu" not in r["run"]]
     final = {r["run"] for r in rows if r["set"] == "i17"}
     rows = [r for r in rows if r["set"] == "i17" or r["run"] not in final]  # a rerun on the final layout wins
     panels = sorted({(r["case"], int(r["wave"])) for r in rows})

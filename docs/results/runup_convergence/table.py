@@ -10,7 +10,8 @@ GAUGES = ("edge_0.05", "edge_0.10", "edge_0.025", "top")
 
 
 def main(path: str) -> None:
-    rows = [r for r in csv.DictReader(open(path)) if r["wall_viscosity"] == "False"]
+    # the runs with the artificial viscosity's nu held at d/40's (run names ending _nu40) are not of the series
+    rows = [r for r in csv.DictReader(open(path)) if r["wall_viscosity"] == "False" and "_nu" not in r["run"]]
     final = {r["run"] for r in rows if r["set"] == "i17"}
     rows = [r for r in rows if r["set"] == "i17" or r["run"] not in final]  # a rerun on the final layout wins
     res = sorted({int(r["d_over_dp"]) for r in rows})
