@@ -9,7 +9,8 @@
   rest position, 3.8/K + S/2 ahead of the crest (eta/H < 0.002), the stroke S = 2H / (K d) forward.
 * csv: any motion from a two-column time series (t [s], x [m]); velocity by central differences.
 
-Positions are evaluated from t, never accumulated, so the paddle does not drift.
+Positions are evaluated from t, never accumulated, so the paddle does not drift; the absorbing
+paddle (AbsorbingMotion) adds a correction that follows the measured surface.
 """
 from __future__ import annotations
 
@@ -99,18 +100,17 @@ class AbsorbingMotion(PistonMotion):
     Schaffer & Klopman (2000, J. Waterway Port Coastal Ocean Eng. 126(2)), as DualSPHysics' AWAS
     applies it (Altomare et al. 2017, Coastal Eng. 127).  To its target velocity the paddle adds
 
-        u_c = -sqrt(g / d) (eta - eta_T),   eta_T = (H / 2) r(t) cos(omega t),
+        u_c = -sqrt(g / d) (eta - eta_T),   eta_T = (H / 2) r(t) cos(omega t - k a),
 
-    eta the surface elevation measured at its face (`absorb`, each step) and eta_T the target
-    wave's there (the progressive mode of Biesel's solution is in phase with the paddle's
-    velocity), so a wave that comes back to the paddle leaves the flume as through an endless
-    one instead of being reflected.  The surface is read GAUGE_DEPTHS d ahead of the face (where
-    the evanescent modes have decayed) and compared with the target wave there; the error is
-    smoothed over SMOOTH_PERIODS T (it is read from particles) and its mean over DRIFT_PERIODS T
-    taken off (the highest particle reads the surface ~dp/2 high in waves; a mean error would walk
-    the paddle away), the correction's own displacement x_c is drawn back to 0 over DRIFT_PERIODS
-    T and held within CORRECTION_LIMIT of the target's half stroke.  Between two calls the correction moves at constant velocity, so
-    the paddle's path stays continuous; `state` is what a checkpoint keeps."""
+    eta the surface elevation measured (`absorb`, after each step) a = GAUGE_DEPTHS d ahead of
+    its face, where the evanescent modes have decayed, and eta_T the target wave's there (the
+    progressive mode of Biesel's solution is in phase with the paddle's velocity), so a wave that
+    comes back to the paddle leaves the flume as through an endless one instead of being
+    reflected.  The error is smoothed over SMOOTH_PERIODS T (it is read from particles) and its
+    mean over DRIFT_PERIODS T taken off (a mean error would walk the paddle away); the
+    correction's own displacement x_c is drawn back to 0 over DRIFT_PERIODS T and held within
+    CORRECTION_LIMIT of the target's half stroke.  Between two calls the correction moves at
+    constant velocity, so the paddle's path stays continuous; `state` is what a checkpoint keeps."""
 
     def __init__(self, base: RegularMotion, height: float, period: float, depth: float, g: float = 9.81):
         self.base = base
@@ -136,7 +136,7 @@ class AbsorbingMotion(PistonMotion):
         return self.base.velocity(t) + self.state[2]
 
     def absorb(self, t: float, eta: float) -> None:
-        """Take the elevation eta measured at the paddle's face at time t (NaN: none there)."""
+        """Take the elevation eta measured at the paddle's gauge at time t (NaN: no water there)."""
         t_c, _, u_c, err, mean = self.state
         x_c = self._correction(t)
         if math.isfinite(eta):
