@@ -206,6 +206,15 @@ def _print_validation(s: dict) -> None:
                     else "n/a (no complete wave after the ramp-in)")
         target = f"target {g['H_target']:g} m" if g["H_target"] is not None else "no target"
         print(f"tsph: wave gauge {name}: H = {measured} ({target})")
+    sep = s.get("validation", {}).get("reflection")
+    if sep:
+        where = ", ".join(f"{x:g}" for x in sep["gauges_x"])
+        if sep["periods"] > 0:
+            print(f"tsph: incident / reflected waves at x = {where} m: H_I = {sep['H_incident']:.3f} m "
+                  f"(target {sep['H_target']:g} m), H_R = {sep['H_reflected']:.3f} m, K_r = {sep['K_r']:.2f} "
+                  f"({sep['periods']} periods; Mansard & Funke)")
+        else:
+            print(f"tsph: incident / reflected waves at x = {where} m: n/a (no whole period after the ramp-in)")
     for name, r in s.get("validation", {}).get("runup", {}).items():
         if r.get("R") is None:
             print(f"tsph: run-up {name}: no wave reached the gauge after the ramp-in")
@@ -215,7 +224,7 @@ def _print_validation(s: dict) -> None:
             print(f"tsph: run-up {name}: R = {r['R']:.3f} m at t = {r['t_max']:.2f} s{ratio}")
             continue
         valid = {"hunt": "Hunt on H0", "nonbreaking": "the non-breaking limit"}[r["reference"]]
-        print(f"tsph: run-up {name}: R = {r['R']:.3f} m (R/H = {r['R_over_H']:.2f}, {r['waves']} waves, "
+        print(f"tsph: run-up {name}: R = {r['R']:.3f} m (R/H = {r['R_over_H']:.2f}, {r['waves']} wave{'s' if r['waves'] != 1 else ''}, "
               f"xi0 = {r['xi0']:.2f}); Hunt on H0 = {r['H0']:.3f} m: {r['R_hunt']:.3f} m ({100 * r['error_hunt']:+.1f} %), "
               f"non-breaking limit {r['R_nonbreaking']:.3f} m, SPM {r['R_spm']:.3f} m ({100 * r['error_spm']:+.1f} %); "
               f"valid here: {valid} ({100 * r['error_reference']:+.1f} %)")
