@@ -435,19 +435,16 @@ def _slope_rows(slopes: list[_Segment], box, dp: float) -> np.ndarray:
 def _clear_of(xy: np.ndarray, slopes: list[_Segment], row: np.ndarray, dp: float) -> np.ndarray:
     """Lattice nodes further than SLOPE_CLEARANCE dp from every sloped segment and ROW_CLEARANCE dp
     from every particle of the rows along them."""
-    keep = np.ones(len(xy), dtype=bool)
-    for seg in slopes:
-        u, v = seg.local(xy, seg.a)
-        keep &= ~((u >= 0) & (u <= seg.length) & (np.abs(v) < SLOPE_CLEARANCE * dp))
-    return keep & ~_within(xy, row, ROW_CLEARANCE * dp)
+    return ~_near_slopes(xy, slopes, SLOPE_CLEARANCE * dp) & ~_within(xy, row, ROW_CLEARANCE * dp)
 
 
-def _near_slopes(xy: np.ndarray, slopes: list[_Segment], reach: float) -> np.ndarray:
-    """Which points lie closer than `reach` to a sloped segment (within its length)."""
+def _near_slopes(xy: np.ndarray, slopes: list[_Segment], reach: float, past_ends: float = 0.0) -> np.ndarray:
+    """Which points lie closer than `reach` to the line of a sloped segment, between its ends
+    (or up to `past_ends` beyond them)."""
     near = np.zeros(len(xy), dtype=bool)
     for seg in slopes:
         u, v = seg.local(xy, seg.a)
-        near |= (u >= -reach) & (u <= seg.length + reach) & (np.abs(v) < reach)
+        near |= (u >= -past_ends) & (u <= seg.length + past_ends) & (np.abs(v) < reach)
     return near
 
 
@@ -514,7 +511,7 @@ def build_particles(case: Case, stroke: tuple[float, float] = (0.0, 0.0)) -> Par
     wet = np.isfinite(solid_surface)
     solid_drho = np.where(wet, hydrostatic_drho(np.where(wet, solid_surface, 0.0) - solid_xy[:, 1]), 0.0)
     if slopes and case.numerics.packing:  # the seam between lattice and slope rows, evened out
-        fluid_xy = pack(fluid_xy, surface, solid_xy, solid_surface, _near_slopes(fluid_xy, slopes, BAND * dp),
+        fluid_xy = pack(fluid_xy, surface, solid_xy, solid_surface, _near_slopes(fluid_xy, slopes, BAND * dp, BAND * dp),
                         case.h, dp)
 
     pos = np.concatenate([fluid_xy, solid_xy])

@@ -139,13 +139,15 @@ def _bed_under(case, x: float) -> float:
 def _gauge_array(case, probes):
     """(t, eta[p], x) of the wave gauges standing over the flat bed at the paddle's depth, if
     three or more do (on their common times), else None."""
-    depth, gauges = case.paddle_depth, []
+    depth, tables, x = case.paddle_depth, [], []
     for probe in probes:
-        if probe.spec.kind == "wave_gauge" and len(probe.table()) > 1:
-            if abs(case.still_level - _bed_under(case, probe.spec.x) - depth) < 1e-6 * max(depth, 1.0):
-                gauges.append(probe)
-    if len(gauges) < 3:
+        if probe.spec.kind == "wave_gauge" and abs(case.still_level - _bed_under(case, probe.spec.x) - depth) \
+                < 1e-6 * max(depth, 1.0):
+            tab = probe.table()
+            if len(tab) > 1:
+                tables.append(tab)
+                x.append(probe.spec.x)
+    if len(tables) < 3:
         return None
-    tables = [p.table() for p in gauges]
     n = min(len(tab) for tab in tables)
-    return tables[0][:n, 0], np.array([tab[:n, 1] for tab in tables]), np.array([p.spec.x for p in gauges], float)
+    return tables[0][:n, 0], np.array([tab[:n, 1] for tab in tables]), np.array(x, float)
