@@ -1,0 +1,83 @@
+"""The seven run-up cases with no friction, stepped and smoothed friction: one row per run.
+
+    bash docs/results/seven_cases/queue.sh            # the runs (d/40, the case files' defaults)
+    python docs/results/seven_cases/table.py renders/i18t/c*_* > docs/results/seven_cases/table.csv
+    python docs/results/seven_cases/table.py --plot docs/results/seven_cases/table.png renders/i18t/c*_*
+    python docs/results/absorption/collect.py renders/i18t/c*_* > docs/results/seven_cases/waves.csv
+
+Columns: the incident and reflected heights and K_r of the gauge array (Mansard & Funke), the
+run-up R of the `edge` gauge (5 % H) per developed wave and their mean, the `top_particle`
+gauge's mean beside it, the valid reference on the measured incident height, the error against
+it, particles and wall time.  A run still going (no summary.json) is left out.
+"""
+import csv
+import json
+import sys
+from pathlib import Path
+
+VARIANTS = ("none", "stepped", "smoothed")
+
+
+def row(run: Path) -> dict | None:
+    try:
+        summary = json.loads((run / "summary.json").read_text())
+        case = json.loads((run / "case.json").read_text())
+    except OSError:
+        return None
+    val = summary["validation"]
+    ref = val.get("reflection", {})
+    edge = val.get("runup", {}).get("runup", {})
+    top = val.get("runup", {}).get("runup_top", {})
+    fr = case["friction"]
+    method = fr["method"] if fr["f"] > 0 else "none"
+    fmt = lambda v, n=4: "" if v is None else round(float(v), n)
+    return {"case": int(case["name"][-1]), "friction": method, "f": fr["f"], "dp": case["numerics"]["dp"],
+            "status": summary["status"], "H_I": fmt(ref.get("H_incident")), "H_R": fmt(ref.get("H_reflected")),
+            "K_r": fmt(ref.get("K_r"), 3), "height_from": edge.get("height_from", ""),
+            "ramp_R": fmt((edge.get("ramp_waves") or [None])[0]),
+            "waves": edge.get("waves", 0), "R_per_wave": " ".join(f"{r:.3f}" for r in edge.get("per_wave") or []),
+            "R": fmt(edge.get("R")), "spread": fmt(edge.get("spread"), 3), "R_top": fmt(top.get("R")),
+            "reference": edge.get("reference", ""), "R_reference": fmt(edge.get("R_reference")),
+            "error_reference": fmt(edge.get("error_reference"), 4), "R_spm": fmt(edge.get("R_spm")),
+            "error_spm": fmt(edge.get("error_spm"), 4),
+            "particles": summary["particles"]["total"], "wall_s": round(summary["wall_time_s"])}
+
+
+def plot(rows: list[dict], path: str) -> None:
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    fig, ax = plt.subplots(figsize=(7, 4))
+    cases = sorted({r["case"] for r in rows})
+    for k, variant in enumerate(VARIANTS):
+        got = [r for r in rows if r["friction"] == variant and r["R"] != ""]
+        ax.bar([r["case"] + (k - 1) * 0.27 for r in got], [r["R"] / r["R_reference"] for r in got], 0.25,
+               label=f"{variant}" + ("" if variant == "none" else " f = 0.1"))
+    ax.axhline(1.0, color="k", lw=0.8)
+    ax.axhspan(0.9, 1.1, color="0.85", zorder=0, label="reference ± 10 %")
+    ax.set_xticks(cases)
+    ax.set_xlabel("case")
+    ax.set_ylabel("R / R_reference (valid reference on H_I)")
+    ax.set_title("Run-up of the developed waves, d/40, absorbing paddle")
+    ax.legend(fontsize=8)
+    fig.tight_layout()
+    fig.savefig(path, dpi=120)
+
+
+def main(args: list[str]) -> None:
+    out_png = None
+    if args[:1] == ["--plot"]:
+        out_png, args = args[1], args[2:]
+    rows = [r for r in (row(Path(a)) for a in args) if r]
+    rows.sort(key=lambda r: (r["case"], VARIANTS.index(r["friction"]), r["f"]))
+    if out_png:
+        plot(rows, out_png)
+        return
+    writer = csv.DictWriter(sys.stdout, fieldnames=list(rows[0]))
+    writer.writeheader()
+    writer.writerows(rows)
+
+
+if __name__ == "__main__":
+    main(sys.argv[1:])
