@@ -1,5 +1,5 @@
 """The force pass against a brute-force NumPy evaluation (float64, every pair) of the same
-equations (PAPER.md section 1): continuity with delta-SPH diffusion, momentum with artificial
+equations (docs/method.md): continuity with delta-SPH diffusion, momentum with artificial
 viscosity, DBC and Adami walls, the largest approach rate for the time step.  The solver's pass
 walks only the grid's candidates with vectorised, branch-free pair code; this checks it against
 the equations written out plainly, on a disordered, moving state."""

@@ -44,7 +44,7 @@ class Physics:
     rho0: float = _opt(1000.0, lo=1.0, hi=1e5, doc="reference density [kg/m^3]")
     gravity: float = _opt(9.81, lo=0.0, lo_open=True, hi=100.0, doc="gravitational acceleration [m/s^2], acts along -y")
     coefsound: float = _opt(10.0, lo=1.0, hi=200.0,
-                            doc="c0 = coefsound * sqrt(g * depth), depth = deepest water (PAPER 1)")
+                            doc="c0 = coefsound * sqrt(g * depth), depth = deepest water (Monaghan 1994)")
     c0: Optional[float] = _opt(None, lo=0.0, lo_open=True, hi=1e4,
                                doc="speed of sound [m/s]; overrides coefsound when given")
     gamma: float = _opt(7.0, lo=1.0, hi=10.0, doc="Tait exponent")
@@ -94,7 +94,7 @@ FRICTION_METHODS = ("none", "stepped", "smoothed")
 
 @dataclass(frozen=True)
 class Friction:
-    """Case-wide bed friction default (PAPER.md section 2): tau = 1/2 rho f |u_t| u_t."""
+    """Case-wide bed friction default (Kobayashi & Wurjanto 1992, docs/method.md): tau = 1/2 rho f |u_t| u_t."""
     method: str = _opt("none", choices=FRICTION_METHODS)
     f: float = _opt(0.0, lo=0.0, hi=10.0, doc="bed friction coefficient")
 

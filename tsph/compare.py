@@ -1,6 +1,6 @@
 """`tsph compare`: variants of one case (e.g. without and with bed friction) run side by side in
 one process and rendered stacked in one animation, at the same simulated times and on the
-same colour scale (PAPER.md Figs. 2 and 5), optionally with a zoomed window of each.
+same colour scale (the paper's Figs. 2 and 5, docs/method.md), optionally with a zoomed window of each.
 
     tsph compare runup_case2 --param friction.method --values none,smoothed --set friction.f=0.1
 """

@@ -1,5 +1,5 @@
 """Plots of what runs measured (matplotlib, off-screen Agg backend): one PNG per probe of a run,
-and the study plots of `tsph sweep` / `tsph compare` (PAPER.md Figs. 4, 6, 7-8).
+and the study plots of `tsph sweep` / `tsph compare` (the paper's Figs. 4, 6, 7-8, docs/method.md).
 
 Every function takes tables already in memory and returns the file names it wrote; a plot
 that fails is reported, never allowed to lose the run's other outputs.
@@ -145,7 +145,7 @@ def _profiles(sim, summary, probes) -> str:
 
 
 def plot_velocity_profiles(tables: dict[str, np.ndarray], path: Path, title: str = "") -> str:
-    """Horizontal velocity over height, one line per table (t, height, u, n) - PAPER.md Fig. 4."""
+    """Horizontal velocity over height, one line per table (t, height, u, n) - the paper's Fig. 4."""
     plt = _pyplot()
     fig, ax = plt.subplots(figsize=(4.5, 5))
     for name, tab in tables.items():
@@ -161,7 +161,7 @@ def plot_velocity_profiles(tables: dict[str, np.ndarray], path: Path, title: str
 
 # ----------------------------------------------------------------------------- studies
 def plot_sweep(rows: list[dict], param: str, path: Path) -> str | None:
-    """Run-up error against the swept value, one line per case (PAPER.md Fig. 6); None when
+    """Run-up error against the swept value, one line per case (the paper's Fig. 6); None when
     the values are not numbers or no run measured a run-up."""
     rows = finished_runup(rows)
     try:
@@ -183,7 +183,7 @@ def plot_sweep(rows: list[dict], param: str, path: Path) -> str | None:
 
 
 def plot_runup_table(rows: list[dict], path: Path) -> str | None:
-    """Computed run-up against SPM and Hunt, one marker per swept value (PAPER.md Figs. 7-8)."""
+    """Computed run-up against SPM and Hunt, one marker per swept value (the paper's Figs. 7-8)."""
     rows = finished_runup(rows)
     if not rows:
         return None

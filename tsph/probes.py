@@ -102,7 +102,7 @@ class WaterHeight(Probe):
 
 
 class VelocityProfile(Probe):
-    """Horizontal velocity over height at station x (PAPER.md Fig. 4), sampled once, at the
+    """Horizontal velocity over height at station x (the paper's Fig. 4, docs/method.md), sampled once, at the
     first output at or after `time`: fluid particles within a column `layer` dp wide, binned
     by height above `bed_y` in bins of dp; one row per non-empty bin (mean u, particle count)."""
     columns = ("t", "height", "u", "n")

@@ -1,7 +1,7 @@
 """`tsph bench --report`: the performance report under renders/bench/<time>/.
 
 * arch comparison on one case and particle count: CPU 1 thread, CPU all threads, CUDA where
-  there is a GPU - particle-steps/s, wall seconds per simulated second, speed-ups (PAPER Fig. 9);
+  there is a GPU - particle-steps/s, wall seconds per simulated second, speed-ups (the paper's Fig. 9, docs/method.md);
 * the stage split of each (neighbours, forces, update, other) (Figs. 10-11);
 * scaling: cost per particle-step from ~10 k particles up;
 * features: what density diffusion, viscosity, friction and the wave maker cost when a scene

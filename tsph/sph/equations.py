@@ -1,4 +1,4 @@
-"""The WCSPH equations of PAPER.md section 1, as small Taichi functions the force pass composes.
+"""The WCSPH equations (docs/method.md), as small Taichi functions the force pass composes.
 
 Notation: a is the particle being updated, b a neighbour, r_ab = r_a - r_b, v_ab = v_a - v_b,
 F_ab = grad_a W_ab / r_ab (kernel.wendland_f), m the particle mass, rho = rho0 + drho.

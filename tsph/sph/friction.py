@@ -1,4 +1,4 @@
-"""Bed friction, the paper's contribution (PAPER.md section 2).
+"""Bed friction, the paper's contribution (docs/method.md).
 
 Bed shear stress from the quadratic law (Kobayashi & Wurjanto 1992; Hu et al.):
 

@@ -1,6 +1,6 @@
 """The WCSPH solver: one object owning the Taichi fields of all particles and the step loop.
 
-One step (PAPER.md section 1, the three stages the paper times):
+One step (docs/method.md: the three stages the paper times):
   I.   neighbours: bin particles into cells and reorder all particle data by cell, or, while
        no particle has moved a fraction of the skin since, keep the grid (grid reuse);
   II.  forces: one fused neighbour walk computing d rho/dt and dv/dt together;
