@@ -4,7 +4,7 @@ from pathlib import Path
 
 import pytest
 
-from tsph import stress
+from tsph.studies import stress
 
 ROOT = Path(__file__).resolve().parent.parent
 sys.path.insert(0, str(ROOT))

@@ -1,7 +1,6 @@
 """Hostile input: every kind of bad case, file or folder gives one clear line (exit 2) before any
 heavy work, and a fuzzed case loader never raises anything but CaseError."""
 import dataclasses
-import math
 import typing
 
 import pytest

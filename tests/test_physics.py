@@ -5,7 +5,7 @@ import sys
 import numpy as np
 import pytest
 
-from tsph import stress
+from tsph.studies import stress
 from tsph.case import case_from_dict, load_case
 from tsph.geometry import FLUID
 from tsph.simulation import Simulation
@@ -34,7 +34,7 @@ def test_hydrostatic_tank_stays_at_rest_with_hydrostatic_pressure(boundary):
     # the bed pressure, as the force of the water on the middle half of the bed per length
     # (averaged over the residual +/-2 % acoustic oscillation), is rho0 g H, the weight per
     # length; the particles' own pressure profile extrapolated to the bed is within 3 % (2-3 %
-    # high: see tsph.stress.tank_bed_pressure)
+    # high: see tsph.studies.stress.tank_bed_pressure)
     assert np.mean(bed[5:]) == pytest.approx(1000.0 * 9.81 * H, rel=0.01)
     interior = (pos[:, 1] > 3 * dp) & (pos[:, 1] < H - 3 * dp)
     slope, p_bed = np.polyfit(pos[interior, 1], p[interior], 1)

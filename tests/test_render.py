@@ -12,6 +12,7 @@ from tsph.case import load_case
 from tsph.cli import main
 from tsph.geometry import FLUID, PISTON, WALL
 from tsph.render import PADDLE_GREY, WALL_GREY, Raster, colormap, compose, layout, legend
+from tsph.plots import plot_run
 from tsph.simulation import Simulation
 
 SMALL = ["numerics.dp=0.0073", "end_time=0.05", "output.interval=0.01", "render.interval=0.01",
@@ -72,7 +73,11 @@ def test_colour_bar_is_monotonic_and_frames_fit_the_encoder():
 
 def test_a_run_writes_a_playable_mp4_a_poster_and_its_plots(tmp_path):
     out = tmp_path / "run"
-    summary = Simulation(load_case("dambreak", SMALL), threads=2, out_dir=out).run()
+    sim = Simulation(load_case("dambreak", SMALL), threads=2, out_dir=out)
+    summary = sim.run()
+    assert not list(out.glob("*.png")) or list(out.glob("*.png")) == [out / "poster.png"]  # the run draws no plot
+    plots, errors = plot_run(sim.case, sim.probes, summary, out)
+    assert errors == []
     render = summary["render"]
     assert summary["status"] == "ok" and render["error"] is None
     assert render["frames"] == 6  # t = 0, 0.01, ..., 0.05
@@ -84,7 +89,7 @@ def test_a_run_writes_a_playable_mp4_a_poster_and_its_plots(tmp_path):
     assert poster.shape == frames[0].shape
     assert np.mean(np.abs(poster.astype(int) - frames[-1].astype(int))) < 8  # the last frame, lossy
     for name in ("front.png", "water_height.png", "velocity_profile.png"):
-        assert (out / name).stat().st_size > 1000 and name in summary["outputs"]
+        assert (out / name).stat().st_size > 1000 and name in plots
     assert json.loads((out / "summary.json").read_text())["render"]["frames"] == 6
 
 

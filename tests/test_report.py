@@ -2,8 +2,8 @@
 import csv
 import json
 
-from tsph.plots import pareto_front
-from tsph.report import FEATURES, run_report
+from tsph.studies.plots import pareto_front
+from tsph.studies.report import FEATURES, run_report
 
 
 def test_report_runs_every_section_and_writes_its_files(tmp_path):

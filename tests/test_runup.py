@@ -92,10 +92,9 @@ def test_paper_case_files_load_and_build(n, T, s, H, d):
     beach = [w for w in case.geometry.walls if w.name == "beach"][0]
     (x0, y0), (x1, y1) = beach.points
     assert (y1 - y0) / (x1 - x0) == pytest.approx(1.0 / s)
-    # 30 s, or longer where two fully developed waves could not reach the shoreline by then
-    developed = (wm.ramp_periods * T + travel_time(wm.x0, x0, T, d) + slope_travel_time(x0, x0 + d * s, d))
-    assert case.end_time >= 30.0 and case.end_time >= developed + 2 * T
-    assert case.end_time == 30.0 or case.end_time < developed + 2 * T + 5.0
+    # the ramp wave and four developed waves reach the shoreline, and not much more is run
+    first = (wm.ramp_periods * T + travel_time(wm.x0, x0, T, d) + slope_travel_time(x0, x0 + d * s, d))
+    assert first + 4.3 * T <= case.end_time <= first + 5 * T
     motion = make_motion(wm, case.depth, 9.81, case.end_time)
     p = build_particles(case, motion.stroke_range)
     fluid = p.pos[p.kind == FLUID]
@@ -146,7 +145,7 @@ def test_csv_paddle_motion_and_a_bad_series(tmp_path):
 
 
 def test_runup_table_and_fit_statistics():
-    from tsph.sweep import fit_stats, runup_table
+    from tsph.studies.sweep import fit_stats, runup_table
     s = fit_stats([1.1, 2.2, 3.3], [1.0, 2.0, 3.0])
     assert s["r2"] == pytest.approx(1.0) and s["rmse"] == pytest.approx(math.sqrt((0.01 + 0.04 + 0.09) / 3))
     rows = [{"case": f"c{i}", "param": "friction.method", "value": v, "R": R, "R_hunt": 1.0 * i, "R_spm": 1.1 * i,

@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 
 from tsph.cli import main
-from tsph.stress import Record, elastic_energy, energy_does_not_grow, run_stress
+from tsph.studies.stress import Record, elastic_energy, energy_does_not_grow, run_stress
 
 
 def test_tait_elastic_energy_is_the_integral_of_p_over_rho_squared():
@@ -46,7 +46,7 @@ def test_quick_stress_matrix_passes_on_the_defaults(tmp_path):
 
 def test_stress_exits_nonzero_when_a_run_fails(tmp_path, monkeypatch):
     monkeypatch.chdir(tmp_path)
-    import tsph.stress as stress
+    import tsph.studies.stress as stress
 
     def failing(rec, sim):
         return "made to fail"

@@ -1,7 +1,7 @@
 """tsph: weakly compressible SPH for coastal wave run-up with bed friction, on Taichi."""
 import os
 
-__version__ = "0.1.0"
+from .version import __version__  # noqa: E402  (first: no Taichi)
 os.environ.setdefault("ENABLE_TAICHI_HEADER_PRINT", "0")  # tsph prints the arch it got instead
 
 from .case import Case, CaseError, load_case  # noqa: E402

@@ -137,6 +137,7 @@ def _cmd_cases() -> int:
 
 
 def _cmd_run(args) -> int:
+    from .plots import plot_run
     from .simulation import Simulation
 
     render = _render_options(args)
@@ -159,14 +160,17 @@ def _cmd_run(args) -> int:
           + f", {case.numerics.precision}, {case.numerics.integrator}"
           + (f" (fallback: --arch {args.arch} is not available here)" if fell_back else ""))
     summary = sim.run(progress=not args.quiet)
-    _print_summary(summary, sim.out_dir)
+    plots, plot_errors = plot_run(sim.case, sim.probes, summary, sim.out_dir) if sim.out_dir else ([], [])
+    _print_summary(summary, sim.out_dir, plots)
+    for line in plot_errors:
+        print(f"tsph: warning: {line} (the run's records are complete)", file=sys.stderr)
     if summary["status"] == "ok":
         return 0
     print(f"tsph: error: {summary['error']}", file=sys.stderr)
     return 130 if summary["status"] == "interrupted" else 1
 
 
-def _print_summary(s: dict, out_dir: Path | None) -> None:
+def _print_summary(s: dict, out_dir: Path | None, plots: list[str] = ()) -> None:
     st = s["time_per_stage_s"]
     total = sum(st.values()) or 1.0
     rate = s["particle_steps_per_s"] or 0.0
@@ -188,8 +192,9 @@ def _print_summary(s: dict, out_dir: Path | None) -> None:
         if render["error"]:
             print(f"tsph: warning: {render['error']}", file=sys.stderr)
     if out_dir:
-        print(f"tsph: outputs in {out_dir}/: summary.json, " + ", ".join(s["outputs"]))
-        shown = [name for name in s["outputs"] if name.endswith((".mp4", ".png"))]
+        files = list(s["outputs"]) + list(plots)
+        print(f"tsph: outputs in {out_dir}/: summary.json, " + ", ".join(files))
+        shown = [name for name in files if name.endswith((".mp4", ".png"))]
         if shown:
             print("tsph: look at: " + "  ".join(str(out_dir / name) for name in shown[:4]))
 
@@ -231,14 +236,14 @@ def _print_validation(s: dict) -> None:
 
 
 def _cmd_bench(args) -> int:
-    from .bench import format_bench, run_bench
+    from .studies.bench import format_bench, run_bench
 
     for name, value, lo in (("--particles", args.particles, 100), ("--steps", args.steps, 1), ("--repeats", args.repeats, 1),
                             ("--spinup", args.spinup, 0.0)):
         if not value >= lo:
             raise CaseError(f"{name} {value:g}: must be >= {lo:g}")
     if args.report:
-        from .report import SCALING, run_report
+        from .studies.report import SCALING, run_report
 
         counts = [n for n in SCALING if n <= args.max_particles] or [args.max_particles]
         run_report(particles=args.particles, steps=args.steps, repeats=args.repeats, counts=counts,
@@ -257,7 +262,7 @@ def _cmd_bench(args) -> int:
 
 
 def _cmd_sweep(args) -> int:
-    from .sweep import run_sweep
+    from .studies.sweep import run_sweep
 
     values = [v.strip() for v in args.values.split(",") if v.strip()]
     if not values:
@@ -279,7 +284,7 @@ def _cmd_reanalyse(args) -> int:
     from .snapshots import reanalyse
 
     if (args.run_dir / "sweep.json").is_file():  # a sweep: every run, then the tables again
-        from .sweep import reanalyse_sweep
+        from .studies.sweep import reanalyse_sweep
 
         out = reanalyse_sweep(args.run_dir, tuple(args.overrides), args.out)
         print((out / "sweep.csv").read_text(), end="")
@@ -294,7 +299,7 @@ def _cmd_reanalyse(args) -> int:
 
 
 def _cmd_compare(args) -> int:
-    from .compare import run_compare
+    from .studies.compare import run_compare
 
     values = [v.strip() for v in args.values.split(",") if v.strip()]
     zoom = None
@@ -331,7 +336,7 @@ def main(argv: list[str] | None = None) -> int:
         if args.command == "reanalyse":
             return _cmd_reanalyse(args)
         if args.command == "stress":
-            from .stress import run_stress
+            from .studies.stress import run_stress
 
             _, rows = run_stress(quick=args.quick, threads=args.threads, only=args.only)
             return 0 if rows and all(r["result"] == "PASS" for r in rows) else 1

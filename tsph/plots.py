@@ -1,5 +1,6 @@
-"""Plots of what runs measured (matplotlib, off-screen Agg backend): one PNG per probe of a run,
-and the study plots of `tsph sweep` / `tsph compare` (the paper's Figs. 4, 6, 7-8, docs/method.md).
+"""Plots of what a run measured (matplotlib, off-screen Agg backend): one PNG per probe kind,
+drawn after the run by its caller (the CLI, a study), never by the run itself; the velocity
+profile is the paper's Fig. 4 (docs/method.md).  The studies' figures are `tsph.studies.plots`.
 
 Every function takes tables already in memory and returns the file names it wrote; a plot
 that fails is reported, never allowed to lose the run's other outputs.
@@ -10,8 +11,6 @@ import math
 from pathlib import Path
 
 import numpy as np
-
-from .sweep import finished_runup
 
 
 def _pyplot():
@@ -39,28 +38,26 @@ def _save(fig, path: Path) -> str:
 
 
 # ----------------------------------------------------------------------------- one run
-def plot_run(sim, summary: dict) -> list[str]:
-    """The plots a run's probes support, into its output folder."""
+def plot_run(case, probes, summary: dict, folder: Path) -> tuple[list[str], list[str]]:
+    """The plots a finished run's probes support, into `folder`: (files written, one line per
+    plot that failed)."""
     written, errors = [], []
     by_kind: dict[str, list] = {}
-    for probe in sim.probes:
+    for probe in probes:
         if len(probe.rows):
             by_kind.setdefault(probe.spec.kind, []).append(probe)
     makers = {"surge_front": _front, "water_height": _heights, "wave_gauge": _gauges,
               "runup": _runup, "velocity_profile": _profiles}
-    for kind, probes in by_kind.items():
+    for kind, group in by_kind.items():
         try:
-            written.append(makers[kind](sim, summary, probes))
+            written.append(makers[kind](case, summary, group, Path(folder)))
         except Exception as err:  # a plot must never cost the run its results
             errors.append(f"{kind} plot: {err}")
-    if errors:
-        summary["plot_errors"] = errors
-    return written
+    return written, errors
 
 
-def _front(sim, summary, probes) -> str:
+def _front(case, summary, probes, folder) -> str:
     plt = _pyplot()
-    case, fig = sim.case, None
     fig, ax = plt.subplots(figsize=(6, 4))
     v = case.validation
     for probe in probes:
@@ -84,20 +81,20 @@ def _front(sim, summary, probes) -> str:
         _label(ax, "T = t sqrt(2g/a)", "Z = x_front / a")
     else:
         _label(ax, "t [s]", "x_front [m]")
-    return _save(fig, sim.out_dir / "front.png")
+    return _save(fig, folder / "front.png")
 
 
-def _heights(sim, summary, probes) -> str:
+def _heights(case, summary, probes, folder) -> str:
     plt = _pyplot()
     fig, ax = plt.subplots(figsize=(6, 4))
     for probe in probes:
         tab = probe.table()
         ax.plot(tab[:, 0], tab[:, 1], label=f"{probe.name} (x = {probe.spec.x:g} m)")
     _label(ax, "t [s]", "water height [m]")
-    return _save(fig, sim.out_dir / "water_height.png")
+    return _save(fig, folder / "water_height.png")
 
 
-def _gauges(sim, summary, probes) -> str:
+def _gauges(case, summary, probes, folder) -> str:
     plt = _pyplot()
     fig, axes = plt.subplots(len(probes), 1, figsize=(8, 2.2 * len(probes) + 0.6), sharex=True, squeeze=False)
     heights = summary.get("validation", {}).get("wave_height", {})
@@ -115,10 +112,10 @@ def _gauges(sim, summary, probes) -> str:
         ax.set_ylabel("eta [m]")
         ax.grid(alpha=0.3)
     axes[-1, 0].set_xlabel("t [s]")
-    return _save(fig, sim.out_dir / "wave_gauges.png")
+    return _save(fig, folder / "wave_gauges.png")
 
 
-def _runup(sim, summary, probes) -> str:
+def _runup(case, summary, probes, folder) -> str:
     plt = _pyplot()
     fig, ax = plt.subplots(figsize=(8, 3.5))
     info_all = summary.get("validation", {}).get("runup", {})
@@ -135,13 +132,13 @@ def _runup(sim, summary, probes) -> str:
         elif info and info.get("R") is not None:  # one wave
             ax.plot([info["t_max"]], [info["R"]], "o", ms=4, color="C1", label=f"R = {info['R']:.3f} m")
     _label(ax, "t [s]", "run-up above still water [m]")
-    return _save(fig, sim.out_dir / "runup.png")
+    return _save(fig, folder / "runup.png")
 
 
-def _profiles(sim, summary, probes) -> str:
+def _profiles(case, summary, probes, folder) -> str:
     tables = {p.name: p.table() for p in probes}
-    return plot_velocity_profiles(tables, sim.out_dir / "velocity_profile.png",
-                                  f"{sim.case.name}: u over height at x = {probes[0].spec.x:g} m")
+    return plot_velocity_profiles(tables, folder / "velocity_profile.png",
+                                  f"{case.name}: u over height at x = {probes[0].spec.x:g} m")
 
 
 def plot_velocity_profiles(tables: dict[str, np.ndarray], path: Path, title: str = "") -> str:
@@ -157,117 +154,3 @@ def plot_velocity_profiles(tables: dict[str, np.ndarray], path: Path, title: str
     ax.grid(alpha=0.3)
     ax.legend(fontsize=8)
     return _save(fig, path)
-
-
-# ----------------------------------------------------------------------------- studies
-def plot_sweep(rows: list[dict], param: str, path: Path) -> str | None:
-    """Run-up error against the swept value, one line per case (the paper's Fig. 6); None when
-    the values are not numbers or no run measured a run-up."""
-    rows = finished_runup(rows)
-    try:
-        values = sorted({float(r["value"]) for r in rows})
-    except ValueError:
-        return None
-    if len(values) < 2:
-        return None
-    plt = _pyplot()
-    fig, ax = plt.subplots(figsize=(6, 4))
-    for case in dict.fromkeys(r["case"] for r in rows):
-        pts = sorted((float(r["value"]), 100 * r["error_spm"], 100 * r["error_hunt"]) for r in rows if r["case"] == case)
-        x = [p[0] for p in pts]
-        ax.plot(x, [p[1] for p in pts], "o-", label=f"{case} vs SPM")
-        ax.plot(x, [p[2] for p in pts], "s--", ms=3, lw=1, label=f"{case} vs Hunt")
-    ax.axhline(0.0, color="k", lw=0.8)
-    _label(ax, param, "run-up error [%]")
-    return _save(fig, path)
-
-
-def plot_runup_table(rows: list[dict], path: Path) -> str | None:
-    """Computed run-up against SPM and Hunt, one marker per swept value (the paper's Figs. 7-8)."""
-    rows = finished_runup(rows)
-    if not rows:
-        return None
-    plt = _pyplot()
-    fig, axes = plt.subplots(1, 2, figsize=(10, 4.5))
-    top = max(max(r["R"], r["R_spm"], r["R_hunt"]) for r in rows) * 1.1
-    for ax, ref, name in ((axes[0], "R_spm", "SPM (ACES)"), (axes[1], "R_hunt", "Hunt (1959)")):
-        for k, value in enumerate(dict.fromkeys(r["value"] for r in rows)):
-            sel = [r for r in rows if r["value"] == value]
-            ax.plot([r[ref] for r in sel], [r["R"] for r in sel], "osd^v<>"[k % 7], label=f"{sel[0]['param']} = {value}")
-        ax.plot([0, top], [0, top], "k-", lw=0.8)
-        ax.set_xlim(0, top)
-        ax.set_ylim(0, top)
-        ax.set_aspect("equal")
-        _label(ax, f"R, {name} [m]", "R, tsph [m]")
-    return _save(fig, path)
-
-
-# ----------------------------------------------------------------------------- performance report
-def plot_bench(report: dict, folder: Path) -> list[str]:
-    """The report's figures: arch comparison with stage split, scaling, and (when measured)
-    error against wall time with the Pareto front."""
-    plt = _pyplot()
-    written = []
-    arch = report.get("arch") or []
-    if arch:
-        fig, (ax1, ax2) = plt.subplots(1, 2, figsize=(10, 4))
-        labels = [r["label"] for r in arch]
-        ax1.bar(labels, [r["msteps_per_s"] for r in arch], color="C0")
-        ax1.set_ylabel("M particle-steps / s (median)")
-        ax1.set_title(f"{arch[0]['particles']:,} particles", fontsize=9)
-        bottom = np.zeros(len(arch))
-        for k, stage in enumerate(("neighbours", "forces", "update", "other")):
-            vals = np.array([r.get(f"{stage}_ms", 0.0) for r in arch])
-            ax2.bar(labels, vals, bottom=bottom, label=stage, color=f"C{k}")
-            bottom += vals
-        ax2.set_ylabel("ms per step")
-        ax2.legend(fontsize=8)
-        for ax in (ax1, ax2):
-            ax.tick_params(axis="x", labelsize=8)
-            ax.grid(alpha=0.3, axis="y")
-        written.append(_save(fig, folder / "arch.png"))
-    rows = report.get("scaling") or []
-    if rows:
-        fig, ax = plt.subplots(figsize=(6, 4))
-        for arch_name in dict.fromkeys(r["arch"] for r in rows):
-            sel = [r for r in rows if r["arch"] == arch_name]
-            ax.plot([r["particles"] for r in sel], [r["ns_per_particle_step"] for r in sel], "o-", label=arch_name)
-        ax.set_xscale("log")
-        ax.set_xlabel("particles")
-        ax.set_ylabel("ns per particle-step (median)")
-        ax.set_ylim(bottom=0)
-        ax.grid(alpha=0.3)
-        ax.legend(fontsize=8)
-        written.append(_save(fig, folder / "scaling.png"))
-    acc = [r for r in report.get("accuracy") or [] if r.get("error") is not None]
-    if acc:
-        groups = list(dict.fromkeys(r["case"] for r in acc))
-        fig, axes = plt.subplots(1, len(groups), figsize=(6 * len(groups), 4.5), squeeze=False)
-        for ax, name in zip(axes[0], groups):
-            sel = [r for r in acc if r["case"] == name]
-            ax.scatter([r["wall_time_s"] for r in sel], [r["error"] for r in sel], color="C0")
-            for r in sel:
-                ax.annotate(r["label"].split(", ", 1)[-1] if ", " in r["label"] else r["label"],
-                            (r["wall_time_s"], r["error"]), fontsize=7, xytext=(3, 3), textcoords="offset points")
-                if r["default"]:
-                    ax.scatter([r["wall_time_s"]], [r["error"]], marker="*", s=200, color="C3", label="default", zorder=3)
-            front = pareto_front([(r["wall_time_s"], r["error"]) for r in sel])
-            ax.plot(*zip(*front), "C1--", lw=1, label="Pareto front")
-            ax.set_xscale("log")
-            ax.set_xlabel("wall time [s]")
-            ax.set_ylabel(sel[0].get("error_unit", "error"))
-            ax.set_title(name, fontsize=9)
-            ax.grid(alpha=0.3)
-            ax.legend(fontsize=8)
-        written.append(_save(fig, folder / "pareto.png"))
-    return written
-
-
-def pareto_front(points: list[tuple[float, float]]) -> list[tuple[float, float]]:
-    """The points no other point beats in both cost and error, by increasing cost."""
-    front, best = [], float("inf")
-    for cost, err in sorted(points):
-        if err < best:
-            front.append((cost, err))
-            best = err
-    return front

@@ -2,6 +2,7 @@
 
     sim = Simulation(load_case("dambreak"), arch="cpu")
     summary = sim.run()            # writes renders/dambreak/<run>/summary.json + probe CSVs
+    plot_run(sim.case, sim.probes, summary, sim.out_dir)   # tsph.plots: the PNGs
 """
 from __future__ import annotations
 
@@ -11,15 +12,15 @@ import os
 import signal
 import threading
 import time
-from datetime import datetime
 from pathlib import Path
 
 import numpy as np
 
-from . import __version__
+from .version import __version__
 from .arch import cpu_threads, current_arch, init_taichi
 from .case import Case, CaseError, case_from_dict, case_to_dict
 from .geometry import EXCLUDED, build_particles
+from .folders import new_folder
 from .guard import BlowUp, check_state
 from .probes import make_probes
 from .snapshots import SnapshotWriter
@@ -29,24 +30,11 @@ from .wavemaker import motion_for
 RENDERS = Path("renders")
 
 
-def new_run_dir(case_name: str, root: Path = RENDERS) -> Path:
-    stamp = datetime.now().strftime("%Y%m%d-%H%M%S")
-    base = root / case_name
-    for k in range(1000):
-        path = base / (stamp if k == 0 else f"{stamp}-{k}")
-        try:
-            path.mkdir(parents=True, exist_ok=False)
-            return path
-        except FileExistsError:
-            continue
-    raise RuntimeError(f"cannot create a run folder under {base}")
-
-
 def writable_dir(path: Path | None, case_name: str) -> Path:
     """The run's output folder, created and tested for writing before any heavy work; a
     folder that cannot be written is bad input (one line), not a traceback."""
     try:
-        path = new_run_dir(case_name) if path is None else path
+        path = new_folder(RENDERS / case_name) if path is None else path
         path.mkdir(parents=True, exist_ok=True)
         probe = path / ".tsph-write-test"
         probe.write_text("")
@@ -267,7 +255,8 @@ class Simulation:
         self.error = f"blow-up at step {self.solver.steps}, t = {self.t:.6g} s: {err}"
 
     def finish(self) -> dict:
-        """Close the probes and the animation, write summary.json and the plots."""
+        """Close the probes and the animation, write summary.json.  The plots are drawn from the
+        records by the caller (`tsph.plots.plot_run`), not here."""
         for probe in self.probes:
             probe.close()
         if self.checkpoint_every is not None and self.status == "ok":
@@ -279,10 +268,6 @@ class Simulation:
         if render is not None:
             summary["render"] = render
             summary["outputs"] += render["files"]
-        if self.out_dir:
-            from .plots import plot_run
-
-            summary["outputs"] += plot_run(self, summary)
         self._write_outputs(summary)
         return summary
 

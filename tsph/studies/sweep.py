@@ -11,10 +11,10 @@ import json
 import math
 import multiprocessing as mp
 import os
-from datetime import datetime
 from pathlib import Path
 
-from .case import CaseError, case_from_dict, case_to_dict, load_case
+from ..case import CaseError, case_from_dict, case_to_dict, load_case
+from ..folders import new_folder
 
 COLUMNS = ("case", "param", "value", "reused", "status", "particles", "steps", "wall_time_s", "particle_steps_per_s",
            "R", "R_over_H", "H0", "xi0", "R_hunt", "R_nonbreaking", "R_spm", "error_hunt", "error_spm",
@@ -23,7 +23,8 @@ COLUMNS = ("case", "param", "value", "reused", "status", "particles", "steps", "
 
 def _run_one(job: dict) -> dict:
     """Worker: one simulation; returns its table row (never raises)."""
-    from .simulation import Simulation
+    from ..plots import plot_run
+    from ..simulation import Simulation
 
     row = {"case": job["case"], "param": job["param"], "value": job["value"]}
     try:
@@ -31,6 +32,7 @@ def _run_one(job: dict) -> dict:
         sim = Simulation(case, arch=job["arch"], threads=job["threads"], out_dir=Path(job["out_dir"]),
                          render=job["render"])
         s = sim.run()
+        plot_run(sim.case, sim.probes, s, sim.out_dir)  # a failing plot costs the row nothing
     except Exception as err:  # a bad value must not take the other runs down
         lines = [ln for ln in str(err).splitlines() if ln.strip()]
         return {**row, "status": "error", "error": f"{type(err).__name__}: {lines[-1] if lines else ''}"}
@@ -114,14 +116,7 @@ def run_sweep(cases: list[str], param: str, values: list[str], overrides: tuple[
     cores = os.cpu_count() or 1
     workers = max(1, min(workers or cores, len(cases) * len(values)))
     threads = max(1, cores // workers) if arch == "cpu" else None
-    stamp = datetime.now().strftime("%Y%m%d-%H%M%S")
-    folder = out_root / stamp
-    for n in range(2, 1000):  # two sweeps started within a second get a folder each
-        try:
-            folder.mkdir(parents=True)
-            break
-        except FileExistsError:
-            folder = out_root / f"{stamp}-{n}"
+    folder = new_folder(out_root)
     jobs = [{"case": c, "param": param, "value": v, "overrides": [*overrides, f"{param}={v}"], "arch": arch,
              "threads": threads, "render": render, "out_dir": str(folder / run_name(c, param, v))}
             for c in cases for v in values if prints[(c, v)] not in done]
@@ -163,15 +158,16 @@ def write_tables(folder: Path, rows: list[dict], info: dict) -> None:
             csv.writer(fh).writerows(table)
     from .plots import plot_runup_table, plot_sweep
 
-    plots = [p for p in (plot_sweep(rows, info["param"], folder / "sweep.png"),
-                         plot_runup_table(rows, folder / "runup_table.png")) if p]
+    measured = finished_runup(rows)
+    plots = [p for p in (plot_sweep(measured, info["param"], folder / "sweep.png"),
+                         plot_runup_table(measured, folder / "runup_table.png")) if p]
     (folder / "sweep.json").write_text(json.dumps({**info, "plots": plots, "runs": rows}, indent=2) + "\n")
 
 
 def reanalyse_sweep(folder: Path, overrides: tuple[str, ...] = (), out: Path | None = None) -> Path:
     """Every run of a sweep measured again on its snapshots (tsph.snapshots.reanalyse), and the
     sweep's tables and plots rebuilt from them, into `out` (default folder/reanalysis/)."""
-    from .snapshots import reanalyse, snapshot_files
+    from ..snapshots import reanalyse, snapshot_files
 
     folder = Path(folder)
     try:

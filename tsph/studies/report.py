@@ -18,18 +18,18 @@ import csv
 import json
 import os
 import statistics
-from datetime import datetime
 from pathlib import Path
 
 from .bench import bench_case_dict, run_bench
-from .case import case_from_dict, load_case
+from ..case import case_from_dict, load_case
+from ..folders import new_folder
 
 SCALING = (10_000, 20_000, 40_000, 80_000, 160_000, 320_000, 640_000, 1_000_000)
 GPU_SCALING = SCALING + (2_000_000, 4_000_000)
 
 
 def gpu_present() -> bool:
-    from .arch import _missing_driver
+    from ..arch import _missing_driver
     import taichi as ti
 
     return _missing_driver(ti.cuda) is None
@@ -90,9 +90,9 @@ def feature_costs(particles: int, steps: int, repeats: int, threads: int | None)
     """Every FEATURES variant built in one Taichi runtime, then timed in turn, repeat by repeat
     (A B C ... A B C ...), so the machine's noise falls on all of them alike; each row also
     gives its speed relative to the first variant of its group (the default scene)."""
-    from .arch import init_taichi
+    from ..arch import init_taichi
     from .bench import bench_result, time_steps
-    from .simulation import Simulation
+    from ..simulation import Simulation
 
     init_taichi("cpu", threads)
     sims = []
@@ -124,7 +124,7 @@ def render_overhead(repeats: int, end_time: float, threads: int | None, override
     alternated `repeats` times; the medians' ratio is the overhead."""
     import tempfile
 
-    from .simulation import Simulation
+    from ..simulation import Simulation
 
     walls = {"render": [], "none": []}
     frames = 0
@@ -166,7 +166,7 @@ def _accuracy_runs(quick: bool) -> list[tuple[str, str, tuple[str, ...], bool]]:
 
 
 def accuracy(threads: int | None, quick: bool = False) -> list[dict]:
-    from .simulation import Simulation
+    from ..simulation import Simulation
 
     rows = []
     for label, name, overrides, default in _accuracy_runs(quick):
@@ -203,8 +203,7 @@ def run_report(out_root: Path = Path("renders") / "bench", particles: int = 2100
     """Every section in turn (each prints as it finishes); returns the report folder."""
     from . import plots
 
-    folder = out_root / datetime.now().strftime("%Y%m%d-%H%M%S")
-    folder.mkdir(parents=True, exist_ok=True)
+    folder = new_folder(out_root)
     gpu = gpu_present()
     cores = os.cpu_count() or 1
     report = {"machine": {"cpu_cores": cores, "gpu": "cuda" if gpu else "none (no CUDA driver here)"}}

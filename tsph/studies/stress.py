@@ -19,14 +19,14 @@ import math
 import time
 from collections import deque
 from dataclasses import dataclass, field
-from datetime import datetime
 from pathlib import Path
 
 import numpy as np
 
-from .case import case_from_dict, load_case
-from .geometry import FLUID
-from .sph.kernel import dwdr_numpy
+from ..case import case_from_dict, load_case
+from ..geometry import FLUID
+from ..sph.kernel import dwdr_numpy
+from ..folders import new_folder
 
 A = 0.146  # dam-break column width [m]
 
@@ -219,7 +219,7 @@ def matrix(quick: bool = False) -> list[dict]:
 
 def judge(run: dict, threads: int | None = None) -> dict:
     """One run to its end (or its failure) and its verdict; never raises."""
-    from .simulation import Simulation
+    from ..simulation import Simulation
 
     row = {"run": run["name"], "settings": " ".join(run["overrides"][-2:]) or "defaults"}
     start = time.perf_counter()
@@ -257,8 +257,7 @@ COLUMNS = ("run", "settings", "result", "failure", "particles", "excluded", "ste
 
 def run_stress(out_root: Path = Path("renders") / "stress", quick: bool = False, threads: int | None = None,
                only: str | None = None, log=print) -> tuple[Path, list[dict]]:
-    folder = out_root / datetime.now().strftime("%Y%m%d-%H%M%S")
-    folder.mkdir(parents=True, exist_ok=True)
+    folder = new_folder(out_root)
     rows = []
     with open(folder / "stress.csv", "w", newline="") as fh:
         writer = csv.DictWriter(fh, fieldnames=COLUMNS)

@@ -7,12 +7,12 @@ same colour scale (the paper's Figs. 2 and 5, docs/method.md), optionally with a
 from __future__ import annotations
 
 import json
-from datetime import datetime
 from pathlib import Path
 
-from .arch import init_taichi
-from .case import CaseError, load_case
-from .guard import BlowUp
+from ..arch import init_taichi
+from ..case import CaseError, load_case
+from ..guard import BlowUp
+from ..folders import new_folder
 
 
 def run_compare(case_name: str, param: str, values: list[str], overrides: tuple[str, ...] = (),
@@ -21,8 +21,8 @@ def run_compare(case_name: str, param: str, values: list[str], overrides: tuple[
                 progress: bool = True) -> tuple[Path, list[dict]]:
     """Run every variant to the end; returns the folder (comparison.mp4, poster.png, one
     sub-folder per variant with its own probes and summary) and the variants' summaries."""
-    from .render import FrameRenderer, check_view, scene_view
-    from .simulation import Simulation
+    from ..render import FrameRenderer, check_view, scene_view
+    from ..simulation import Simulation
 
     if len(values) < 2:
         raise CaseError(f"--values {','.join(values)!r}: give at least two variants to compare")
@@ -33,8 +33,7 @@ def run_compare(case_name: str, param: str, values: list[str], overrides: tuple[
     if zoom is not None or cases[0].render.zoom is not None:
         zooms.append(check_view("--zoom" if zoom is not None else "render.zoom", zoom or cases[0].render.zoom))
     init_taichi(arch, threads, cases[0].numerics.precision, allow_fallback)
-    folder = out_root / cases[0].name / ("compare-" + datetime.now().strftime("%Y%m%d-%H%M%S"))
-    folder.mkdir(parents=True, exist_ok=True)
+    folder = new_folder(out_root / cases[0].name, "compare-")
     sims = [Simulation(c, arch=None, out_dir=folder / f"{param}={v}", render=False) for c, v in zip(cases, values)]
     views = [scene_view(cases[0], sims[0].particles), *zooms]
     frames = FrameRenderer(cases[0], [(s.solver, f"{param} = {v}") for s, v in zip(sims, values)], folder, views,
@@ -70,7 +69,7 @@ def run_compare(case_name: str, param: str, values: list[str], overrides: tuple[
     profiles = {f"{param} = {v}": p.table() for sim, v in zip(sims, values)
                 for p in sim.probes if p.spec.kind == "velocity_profile" and len(p.rows)}
     if profiles:
-        from .plots import plot_velocity_profiles
+        from ..plots import plot_velocity_profiles
 
         outputs.append(plot_velocity_profiles(profiles, folder / "velocity_profiles.png",
                                               f"{cases[0].name}: u over height, {param}"))

@@ -10,8 +10,8 @@ import math
 import statistics
 import time
 
-from .case import case_from_dict
-from .sph.solver import STAGES
+from ..case import case_from_dict
+from ..sph.solver import STAGES
 
 DSPH_REFERENCE = 2.1e6  # particle-steps/s, DualSPHysics 5.4 CPU, 2 threads (built from source, measured side by side, README: Performance)
 
@@ -39,7 +39,7 @@ def run_bench(particles: int = 21000, steps: int = 300, repeats: int = 5, warmup
     bench dam break.  `spinup` [simulated s]: run the flow that long first, so the timing is of
     a developed, disordered state rather than the starting lattice (whose regular row lengths
     ran the force pass 1.7x faster on run-up case 1 before the padded row ranges)."""
-    from .simulation import Simulation
+    from ..simulation import Simulation
 
     if case is None:
         case = case_from_dict(bench_case_dict(particles, h_over_dp), overrides)

@@ -1,0 +1,213 @@
+"""The wall particles' pressure: one object per boundary model (`physics.boundary`).
+
+Fluid and boundary particles share the solver's arrays; a boundary particle's velocity is
+prescribed (zero for fixed walls, the paddle's for the piston), and its pressure comes from its
+density through the equation of state.  The models differ in where that density comes from:
+
+* `DynamicBoundary` ('dbc', Crespo et al. 2007): evolved by the continuity equation with the
+  fluid near it, never below rho0.  It keeps a wall particle's density once the water has left
+  (its continuity sum is zero without fluid motion), so a drying slope holds pressure patches
+  that pin a thin backwash sheet.
+* `RelaxedDynamicBoundary` ('dbc' with `physics.wall_relaxation` > 0): DBC's density relaxed
+  toward Adami's value over that many h/c0, so a wall keeps DBC's response to an impact (much
+  faster than the relaxation) and loses, within a fraction of a wave period, the pressure of
+  water that has left.  The paddle, always under water, keeps pure DBC.
+* `AdamiBoundary` ('adami', Adami et al. 2012): the pressure of the fluid around it,
+  hydrostatically extrapolated, each step.
+* `ModifiedDynamicBoundary` ('mdbc', English et al. 2022): the pressure of the fluid around its
+  ghost node (its mirror image across the wall), carried hydrostatically back to it (the
+  pressure cloning of DualSPHysics' mDBC2); it holds none once the water has gone.
+
+The solver's force pass and update call a model through compile-time (`ti.static`) attributes
+and Taichi functions, so each run compiles exactly the code of its model:
+
+* `walks_walls`: the force pass walks the fluid around each wall particle (continuity sum);
+* `wall_pressure`: that walk also sums Adami's pressure estimate;
+* `after_walk(i, wall, ddt)`: a wall particle's d rho/dt slot after its walk;
+* `density(i, new_d, step)`: the density deviation a boundary particle moves to in the update;
+* `before_forces()`: host call before each force pass (mDBC's ghost densities);
+* `moving_fields` / `saved_fields`: per-particle fields the model owns, for the reorder and the
+  checkpoints.
+"""
+import taichi as ti
+
+from ..geometry import EXCLUDED, FLUID, WALL
+from . import equations as eq
+from .kernel import wendland_f, wendland_w
+
+
+@ti.func
+def _inf_norm(m):
+    """Infinity norm (largest absolute row sum) of a 3 x 3 matrix."""
+    return ti.max(ti.abs(m[0, 0]) + ti.abs(m[0, 1]) + ti.abs(m[0, 2]),
+                  ti.abs(m[1, 0]) + ti.abs(m[1, 1]) + ti.abs(m[1, 2]),
+                  ti.abs(m[2, 0]) + ti.abs(m[2, 1]) + ti.abs(m[2, 2]))
+
+
+@ti.data_oriented
+class DynamicBoundary:
+    """DBC: the continuity equation with the fluid in reach, never below rho0."""
+    walks_walls = True
+    wall_pressure = False
+
+    def __init__(self, solver):
+        self.s = solver
+
+    def moving_fields(self) -> list:
+        return []
+
+    def saved_fields(self) -> dict:
+        return {}
+
+    def before_forces(self) -> None:
+        pass
+
+    @ti.func
+    def drho_of_pressure(self, p):
+        """A wall particle's density deviation for pressure p, through the inverse Tait EOS;
+        no tension (p < 0 gives rho0)."""
+        s = self.s
+        return eq.tait_density_deviation(ti.max(p, 0.0), s.rho0, s.b_coef, s.gamma)
+
+    @ti.func
+    def adami_drho(self, wall):
+        """Adami et al. (2012): P = sum (P_b + rho_b g.r) W / sum W (0 with no fluid in reach),
+        from the walk's sums wall = (sum W, sum (P_b + rho_b g.r) W)."""
+        p = 0.0
+        if wall[0] > 0.0:
+            p = wall[1] / wall[0]
+        return self.drho_of_pressure(p)
+
+    @ti.func
+    def after_walk(self, i, wall, ddt):
+        return ddt
+
+    @ti.func
+    def density(self, i, new_d, step):
+        return ti.max(new_d, 0.0)
+
+
+@ti.data_oriented
+class RelaxedDynamicBoundary(DynamicBoundary):
+    """DBC relaxed toward Adami's wall pressure over `relax_time`."""
+    wall_pressure = True  # the force pass estimates Adami's value
+
+    def __init__(self, solver, relax_time: float):
+        super().__init__(solver)
+        self.relax_time = relax_time
+        self.drho_adami = ti.field(float, solver.n)  # a wall particle's density from the fluid's pressure
+
+    @ti.func
+    def after_walk(self, i, wall, ddt):
+        self.drho_adami[i] = self.adami_drho(wall)  # what the DBC density relaxes toward (rho0 with no fluid)
+        return ddt
+
+    @ti.func
+    def density(self, i, new_d, step):
+        """The continuity update decays toward Adami's value exactly, d = d_A + (d - d_A)
+        exp(-step/tau) (unconditionally stable) on fixed walls; the paddle keeps pure DBC."""
+        d = ti.max(new_d, 0.0)
+        if self.s.kind[i] == WALL:
+            target = self.drho_adami[i]
+            d = target + (d - target) * ti.exp(-step / self.relax_time)
+        return d
+
+
+@ti.data_oriented
+class AdamiBoundary(DynamicBoundary):
+    """Adami et al. (2012): the wall's density from the fluid's pressure, every step."""
+    wall_pressure = True
+
+    @ti.func
+    def after_walk(self, i, wall, ddt):
+        return self.adami_drho(wall)  # the new density, held in the d rho/dt slot
+
+    @ti.func
+    def density(self, i, new_d, step):
+        return self.s.drho_dt[i]
+
+
+@ti.data_oriented
+class ModifiedDynamicBoundary(DynamicBoundary):
+    """mDBC: the wall's density from the fluid around its ghost node, before each force pass."""
+    walks_walls = False
+
+    def __init__(self, solver, ghost):
+        super().__init__(solver)
+        self.ghost = ti.Vector.field(2, float, solver.n)  # ghost node - position of a boundary particle
+        self.ghost.from_numpy(ghost)
+
+    def moving_fields(self) -> list:
+        return [self.ghost]
+
+    def saved_fields(self) -> dict:
+        return {"ghost": self.ghost}  # constant per particle, but held in the particles' current order
+
+    def before_forces(self) -> None:
+        self._ghost_density()
+
+    @ti.func
+    def density(self, i, new_d, step):
+        return self.s.drho[i]  # set by `_ghost_density` before the force pass
+
+    @ti.kernel
+    def _ghost_density(self):
+        """mDBC (English et al. 2022, with the pressure cloning of DualSPHysics' mDBC2): at
+        boundary particle i's ghost node g, the density by the corrected (first-order
+        consistent) SPH interpolation over the fluid particles j (x = r_j - g, V_j = m / rho_j,
+        F_j = grad W / r):
+            [rho_g, ...] = A^-1 b,   A = sum V_j [W, x W; F x, F x x^T],   b = sum V_j rho_j [W; F x]
+        and the wall particle takes the ghost's pressure carried hydrostatically back to it,
+        P_i = P(rho_g) + rho0 g.(r_i - g) (no tension: P_i >= 0).  The ghost density falls back
+        to the Shepard value sum V rho W / sum V W where the ghost's support is thin
+        (sum V W < 0.1: then at least rho0) or A is near-singular or ill-conditioned
+        (|det A| < 1e-3, or dp^2 |A|_inf |A^-1|_inf > 50); with no fluid around g, P_i = 0.
+        The paddle's acceleration (< 0.1 g in the cases) is left out of the cloning."""
+        s = self.s
+        for i in range(s.n):
+            if s.kind[i] == FLUID or s.kind[i] == EXCLUDED:
+                continue
+            g = s.pos[i] + self.ghost[i]
+            a = ti.Matrix.zero(float, 3, 3)
+            b = ti.Vector.zero(float, 3)
+            cc = s.grid.cell_coords(g)
+            for dy in ti.static(range(-s.grid.reach, s.grid.reach + 1)):
+                row = cc[1] + dy
+                if 0 <= row < s.grid.ncy:
+                    begin, end = s.grid.padded_row_range(cc[0], row, s.row_pad)
+                    for j in range(begin, end):  # branch-free, as the force pass: it vectorises
+                        x = s.pos[j] - g
+                        q = ti.sqrt(x.dot(x)) * s.inv_h
+                        fluid_j = s.kind[j] == FLUID
+                        f = wendland_f(q, s.kernel_fac)  # W and F vanish beyond the support
+                        u = ti.Vector([wendland_w(q, s.kernel_ad), f * x[0], f * x[1]])
+                        a += ti.select(fluid_j, s.mass * s.inv_rho[j], 0.0) * u.outer_product(
+                            ti.Vector([1.0, x[0], x[1]]))
+                        b += ti.select(fluid_j, s.mass, 0.0) * u  # V_j rho_j = m
+            d = 0.0
+            if a[0, 0] > 0.0:
+                rho_g = b[0] / a[0, 0]  # Shepard
+                if a[0, 0] < 0.1:
+                    rho_g = ti.max(rho_g, s.rho0)
+                elif ti.abs(a.determinant()) >= 1e-3:
+                    inv = a.inverse()
+                    if s.dp * s.dp * _inf_norm(a) * _inf_norm(inv) <= 50.0:
+                        rho_g = (inv @ b)[0]
+                p = eq.tait_pressure(rho_g - s.rho0, s.rho0, s.b_coef, s.gamma) - \
+                    s.rho0 * s.gravity.dot(self.ghost[i])  # + rho0 g.(r_i - g)
+                d = self.drho_of_pressure(p)
+            s.drho[i] = d
+            s._derive(i)
+
+
+def boundary_for(case, solver, particles):
+    """The boundary model the case asks for (`physics.boundary`, `physics.wall_relaxation`)."""
+    ph = case.physics
+    if ph.boundary == "adami":
+        return AdamiBoundary(solver)
+    if ph.boundary == "mdbc":
+        from ..arch import host_real
+
+        return ModifiedDynamicBoundary(solver, particles.ghost.astype(host_real()))
+    relax_time = ph.wall_relaxation * case.h / case.c0  # the case allows it only with dbc
+    return RelaxedDynamicBoundary(solver, relax_time) if relax_time > 0.0 else DynamicBoundary(solver)
