@@ -25,6 +25,7 @@ import numpy as np
 
 from .case import Case, CaseError
 from .packing import BAND, pack
+from .eos import density_deviation, tait_b
 
 FLUID, WALL, PISTON = 0, 1, 2
 EXCLUDED = 3  # a fluid particle that left the domain or the density band: out of the physics, counted
@@ -469,7 +470,7 @@ def build_particles(case: Case, stroke: tuple[float, float] = (0.0, 0.0)) -> Par
     position, `PistonMotion.stroke_range`) widens the domain."""
     check_capacity(case)
     dp, ph = case.numerics.dp, case.physics
-    b_coef = case.c0**2 * ph.rho0 / ph.gamma
+    b_coef = tait_b(case.c0, ph.rho0, ph.gamma)
 
     walls = [(w.points, w.layers) for w in case.geometry.walls]
     wall_xy = wall_layout(walls, dp) if walls else np.zeros((0, 2))
@@ -499,7 +500,7 @@ def build_particles(case: Case, stroke: tuple[float, float] = (0.0, 0.0)) -> Par
 
     def hydrostatic_drho(depth):
         p = ph.rho0 * ph.gravity * np.clip(depth, 0.0, None)
-        return ph.rho0 * ((1.0 + p / b_coef) ** (1.0 / ph.gamma) - 1.0)
+        return density_deviation(p, ph.rho0, b_coef, ph.gamma)
 
     # boundary particles under water start at the pressure of the water above them
     solid_xy = np.concatenate([wall_xy, piston_xy])

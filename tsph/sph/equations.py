@@ -5,11 +5,12 @@ F_ab = grad_a W_ab / r_ab (kernel.wendland_f), m the particle mass, rho = rho0 +
 """
 import taichi as ti
 
+from .. import eos
 
-@ti.func
-def tait_pressure(drho, rho0, b_coef, gamma):
-    """Tait equation of state: P = B [(rho/rho0)^gamma - 1], B = c0^2 rho0 / gamma."""
-    return b_coef * (ti.pow(1.0 + drho / rho0, gamma) - 1.0)
+
+# The Tait equation of state and its inverse (tsph.eos, the one place they are written)
+tait_pressure = ti.func(eos.pressure)
+tait_density_deviation = ti.func(eos.density_deviation)
 
 
 @ti.func

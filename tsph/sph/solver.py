@@ -6,20 +6,8 @@ One step (docs/method.md: the three stages the paper times):
   II.  forces: one fused neighbour walk computing d rho/dt and dv/dt together;
   III. update: the CFL time step and the Verlet (or symplectic) integration.
 
-Fluid and boundary particles share the arrays; a boundary particle's velocity is prescribed
-(zero for fixed walls) and its pressure comes, by `physics.boundary`, from its density evolved
-by the continuity equation with the fluid near it (dynamic boundary particles, DBC, Crespo et
-al. 2007), or from the pressure of the fluid around it, hydrostatically extrapolated (Adami et
-al. 2012), as density through the EOS.  DBC keeps a wall particle's density once the water has
-left it (its continuity sum is zero without fluid motion), so a drying slope holds pressure
-patches that pin a thin backwash sheet; Adami's follows the water.  `physics.wall_relaxation`
-> 0 blends the two: DBC's density, relaxed toward Adami's value over that many h/c0, so a wall
-keeps DBC's response to an impact (much faster than the relaxation) and loses, within a
-fraction of a wave period, the pressure of water that has left.  `mdbc` (English et al. 2022)
-sets a wall particle's pressure each step from the fluid around its ghost node (its mirror image
-across the wall): the ghost's density by a first-order consistent SPH interpolation, its
-pressure carried hydrostatically back to the particle (DualSPHysics' mDBC2 cloning), so the
-wall's pressure follows the water and holds none once the water has gone.
+Fluid and boundary particles share the arrays; where a wall particle's pressure comes from is
+the boundary model's (`tsph.sph.boundary`, `physics.boundary`).
 Density is stored as drho = rho - rho0 so f32 keeps its increments (rho's f32 ULP is 6e-5).
 A fluid particle that leaves the domain or the density band (|rho/rho0 - 1| > density_band,
 as DualSPHysics' RhopOut) is excluded (kind EXCLUDED): at rest, out of the neighbour grid and
@@ -33,8 +21,10 @@ import numpy as np
 import taichi as ti
 
 from ..arch import current_arch, host_real
-from ..geometry import EXCLUDED, FLUID, PISTON, WALL, Particles
+from ..geometry import EXCLUDED, FLUID, PISTON, Particles
+from ..eos import pressure as tait_pressure, tait_b
 from . import equations as eq
+from .boundary import boundary_for
 from .friction import NONE, FrictionBeds, FrictionField
 from .grid import NeighbourGrid
 from .kernel import alpha_d, wendland_f, wendland_w
@@ -48,14 +38,6 @@ ROW_PAD = 16
 REBUILD_AT = 0.45  # grid reuse: rebuild once a particle moved this fraction of the skin
 
 
-@ti.func
-def _inf_norm(m):
-    """Infinity norm (largest absolute row sum) of a 3 x 3 matrix."""
-    return ti.max(ti.abs(m[0, 0]) + ti.abs(m[0, 1]) + ti.abs(m[0, 2]),
-                  ti.abs(m[1, 0]) + ti.abs(m[1, 1]) + ti.abs(m[1, 2]),
-                  ti.abs(m[2, 0]) + ti.abs(m[2, 1]) + ti.abs(m[2, 2]))
-
-
 @ti.data_oriented
 class Solver:
     def __init__(self, case, particles: Particles, motion=None):
@@ -65,17 +47,12 @@ class Solver:
         self.n_fluid = particles.n_fluid
         self.dp, self.h = nu.dp, case.h
         self.rho0, self.c0, self.gamma = ph.rho0, case.c0, ph.gamma
-        self.b_coef = self.c0**2 * self.rho0 / self.gamma  # Tait B = c0^2 rho0 / gamma
+        self.b_coef = tait_b(self.c0, self.rho0, self.gamma)
         self.mass = particles.mass
         self.alpha = ph.alpha
         self.use_viscosity = ph.alpha > 0.0
         self.wall_viscosity = ph.wall_viscosity
         self.use_diffusion = ph.density_diffusion and ph.delta > 0.0
-        self.adami = ph.boundary == "adami"
-        self.mdbc = ph.boundary == "mdbc"
-        self.relax_time = ph.wall_relaxation * self.h / self.c0  # the case allows it only with dbc
-        self.relaxed = self.relax_time > 0.0  # DBC relaxed toward Adami's wall pressure
-        self.wall_pressure = self.adami or self.relaxed  # the force pass estimates Adami's value
         self.diffusion_coef = 2.0 * ph.delta * self.h * self.c0
         self.gravity = ti.Vector([0.0, -ph.gravity])
         self.hydro_coef = self.rho0 / self.c0**2  # (rho_a - rho_b)^H = rho0 g.r_ab / c0^2
@@ -93,10 +70,7 @@ class Solver:
         self.pos, self.vel, self.acc = vec(), vec(), vec()
         self.drho, self.drho_dt, self.pr = scal(), scal(), scal()  # pr = P / rho^2
         self.inv_rho = scal()  # 1 / rho
-        if self.relaxed:
-            self.drho_adami = scal()  # a wall particle's density deviation from the fluid's pressure
-        if self.mdbc:
-            self.ghost = vec()  # mDBC ghost node - position of a boundary particle (tsph.geometry)
+        self.boundary = boundary_for(case, self, particles)
         # Grid reuse (a Verlet skin on the cells): cells of (2h + skin) / reach, binned by the
         # positions at the last build; rebuilt once a particle has moved REBUILD_AT * skin since.
         self.skin = nu.neighbour_skin * self.h
@@ -126,8 +100,7 @@ class Solver:
         self._diffused = self.drho_prev if self.verlet else self.drho
         # the state that moves with a particle when the grid reorders them, and its buffers
         self._vec_fields = [self.pos, self.vel] + ([self.vel_prev] if self.verlet else []) + (
-            [self.pos_rest] if self.use_piston else []) + ([self.pos_built] if self.skin > 0 else []) + (
-            [self.ghost] if self.mdbc else [])
+            [self.pos_rest] if self.use_piston else []) + ([self.pos_built] if self.skin > 0 else []) + self.boundary.moving_fields()
         self._scal_fields = [self.drho] + ([self.drho_prev] if self.verlet else [])
         self._int_fields = [self.kind, self.pid]
         self._vec_tmp = [vec() for _ in self._vec_fields]
@@ -165,8 +138,6 @@ class Solver:
             self.pos_rest.copy_from(self.pos)
         if self.skin > 0:
             self.pos_built.copy_from(self.pos)
-        if self.mdbc:
-            self.ghost.from_numpy(particles.ghost.astype(host_real()))
         self.steps = 0
         self.time = 0.0  # simulated time [s], accumulated in double precision on the host
         self.stage_time = dict.fromkeys(STAGES, 0.0)
@@ -294,7 +265,7 @@ class Solver:
         fluid_j = self.kind[j] == FLUID
         ddt = ti.select(fluid_j, eq.continuity(self.mass, wendland_f(q, self.kernel_fac), v_i - self.vel[j], r_ij), 0.0)
         wall = ti.Vector([0.0, 0.0])
-        if ti.static(self.wall_pressure):
+        if ti.static(self.boundary.wall_pressure):
             w_ij = ti.select(fluid_j, wendland_w(q, self.kernel_ad), 0.0)
             rho_j = 1.0 / self.inv_rho[j]
             wall = ti.Vector([w_ij, eq.wall_pressure_term(self.pr[j] * rho_j * rho_j, rho_j, self.gravity, r_ij, w_ij)])
@@ -326,9 +297,9 @@ class Solver:
                     bed = self.friction.locate(i, p_i)
             cc = self.grid.cell_coords(self.pos_built[i])  # the cell i was binned into
             # a boundary particle with no fluid in reach has nothing to compute (DBC), nor has
-            # an excluded particle; mDBC walls take their density from `_mdbc_density`
+            # an excluded particle; mDBC walls take their density from their ghost nodes
             wall_active = False
-            if ti.static(not self.mdbc):
+            if ti.static(self.boundary.walks_walls):
                 wall_active = not fluid_i and self.kind[i] != EXCLUDED and self.grid.fluid_near(cc)
             for dy in ti.static(range(-self.grid.reach, self.grid.reach + 1)):
                 row = cc[1] + dy
@@ -348,12 +319,9 @@ class Solver:
                             d, w = self._wall_pair(j, p_i, v_i)
                             ddt += d
                             wall += w
-            if ti.static(self.adami):
-                if not fluid_i:  # the wall particle's new density (held in drho_dt), from the fluid's pressure
-                    ddt = self._wall_drho(wall)
-            if ti.static(self.relaxed):
-                if not fluid_i:  # what the DBC density relaxes toward (rho0 with no fluid in reach)
-                    self.drho_adami[i] = self._wall_drho(wall)
+            if ti.static(self.boundary.wall_pressure):
+                if not fluid_i:
+                    ddt = self.boundary.after_walk(i, wall, ddt)
             self.drho_dt[i] = ddt
             acc = acc + self.gravity if fluid_i else ti.Vector([0.0, 0.0])  # walls do not move
             self.acc[i] = acc
@@ -367,87 +335,6 @@ class Solver:
             # 1-D field they stayed global compare-and-swap loops: ~40 % of this pass)
             ti.atomic_max(self.max_acc2[None], acc.dot(acc))
             ti.atomic_max(self.max_mu[None], ti.bit_cast(mu_bits, float))
-
-    @ti.kernel
-    def _mdbc_density(self):
-        """mDBC (English et al. 2022, with the pressure cloning of DualSPHysics' mDBC2): at
-        boundary particle i's ghost node g, the density by the corrected (first-order
-        consistent) SPH interpolation over the fluid particles j (x = r_j - g, V_j = m / rho_j,
-        F_j = grad W / r):
-            [rho_g, ...] = A^-1 b,   A = sum V_j [W, x W; F x, F x x^T],   b = sum V_j rho_j [W; F x]
-        and the wall particle takes the ghost's pressure carried hydrostatically back to it,
-        P_i = P(rho_g) + rho0 g.(r_i - g) (no tension: P_i >= 0).  The ghost density falls back
-        to the Shepard value sum V rho W / sum V W where the ghost's support is thin
-        (sum V W < 0.1: then at least rho0) or A is near-singular or ill-conditioned
-        (|det A| < 1e-3, or dp^2 |A|_inf |A^-1|_inf > 50); with no fluid around g, P_i = 0.
-        The paddle's acceleration (< 0.1 g in the cases) is left out of the cloning."""
-        for i in range(self.n):
-            if self.kind[i] == FLUID or self.kind[i] == EXCLUDED:
-                continue
-            g = self.pos[i] + self.ghost[i]
-            a = ti.Matrix.zero(float, 3, 3)
-            b = ti.Vector.zero(float, 3)
-            cc = self.grid.cell_coords(g)
-            for dy in ti.static(range(-self.grid.reach, self.grid.reach + 1)):
-                row = cc[1] + dy
-                if 0 <= row < self.grid.ncy:
-                    begin, end = self.grid.padded_row_range(cc[0], row, self.row_pad)
-                    for j in range(begin, end):  # branch-free, as the force pass: it vectorises
-                        x = self.pos[j] - g
-                        q = ti.sqrt(x.dot(x)) * self.inv_h
-                        fluid_j = self.kind[j] == FLUID
-                        f = wendland_f(q, self.kernel_fac)  # W and F vanish beyond the support
-                        u = ti.Vector([wendland_w(q, self.kernel_ad), f * x[0], f * x[1]])
-                        a += ti.select(fluid_j, self.mass * self.inv_rho[j], 0.0) * u.outer_product(
-                            ti.Vector([1.0, x[0], x[1]]))
-                        b += ti.select(fluid_j, self.mass, 0.0) * u  # V_j rho_j = m
-            d = 0.0
-            if a[0, 0] > 0.0:
-                rho_g = b[0] / a[0, 0]  # Shepard
-                if a[0, 0] < 0.1:
-                    rho_g = ti.max(rho_g, self.rho0)
-                elif ti.abs(a.determinant()) >= 1e-3:
-                    inv = a.inverse()
-                    if self.dp * self.dp * _inf_norm(a) * _inf_norm(inv) <= 50.0:
-                        rho_g = (inv @ b)[0]
-                p = eq.tait_pressure(rho_g - self.rho0, self.rho0, self.b_coef, self.gamma) - \
-                    self.rho0 * self.gravity.dot(self.ghost[i])  # + rho0 g.(r_i - g)
-                d = self._drho_of_pressure(p)
-            self.drho[i] = d
-            self._derive(i)
-
-    @ti.func
-    def _wall_drho(self, wall):
-        """Adami et al. (2012): P = sum (P_b + rho_b g.r) W / sum W (0 with no fluid in reach)."""
-        p = 0.0
-        if wall[0] > 0.0:
-            p = wall[1] / wall[0]
-        return self._drho_of_pressure(p)
-
-    @ti.func
-    def _drho_of_pressure(self, p):
-        """A wall particle's density deviation for pressure p, through the inverse Tait EOS;
-        no tension (p < 0 gives rho0)."""
-        return self.rho0 * (ti.pow(1.0 + ti.max(p, 0.0) / self.b_coef, 1.0 / self.gamma) - 1.0)
-
-    @ti.func
-    def _wall_density(self, i, new_d, step):
-        """The density deviation a boundary particle moves to: DBC's continuity update over
-        `step` (never below rho0), or Adami's value from the force pass; relaxed DBC: the
-        continuity update decays toward Adami's value exactly, d = d_A + (d - d_A) exp(-step/tau)
-        (unconditionally stable, and it leaves DBC's response to an impact intact) on fixed
-        walls; the paddle, always under water, keeps pure DBC (Adami's value at rest would miss
-        its acceleration)."""
-        d = ti.max(new_d, 0.0)
-        if ti.static(self.adami):
-            d = self.drho_dt[i]
-        if ti.static(self.mdbc):  # set by `_mdbc_density` before the force pass
-            d = self.drho[i]
-        if ti.static(self.relaxed):
-            if self.kind[i] == WALL:
-                target = self.drho_adami[i]
-                d = target + (d - target) * ti.exp(-step / self.relax_time)
-        return d
 
     # ------------------------------------------------------------------ stage III: update
     @ti.func
@@ -508,7 +395,7 @@ class Solver:
                 self.drho[i] = new_d
                 self._exclude_if_out(i)
             else:
-                self.drho[i] = self._wall_density(i, new_d, (1.0 if euler else 2.0) * dt)  # DBC: never below rho0
+                self.drho[i] = self.boundary.density(i, new_d, (1.0 if euler else 2.0) * dt)  # DBC: never below rho0
                 self._move_solid(i, xp, up)
             self._track(i)
 
@@ -523,7 +410,7 @@ class Solver:
                 self.vel[i] += 0.5 * dt * self._acceleration(i, 0.5 * dt)
                 self.drho[i] = d
             else:
-                self.drho[i] = self._wall_density(i, d, 0.5 * dt)
+                self.drho[i] = self.boundary.density(i, d, 0.5 * dt)
                 self._move_solid(i, xp, up)
             self._derive(i)
 
@@ -540,7 +427,7 @@ class Solver:
                 self.drho[i] = d
                 self._exclude_if_out(i)
             else:
-                self.drho[i] = self._wall_density(i, d, dt)
+                self.drho[i] = self.boundary.density(i, d, dt)
                 self._move_solid(i, xp, up)
             self._track(i)
 
@@ -591,9 +478,9 @@ class Solver:
                 ti.atomic_max(self.face_top[None], self.pos[i][1])
 
     def _boundary_and_forces(self):
-        """Stage II: the mDBC wall densities (with that boundary), then the force pass."""
-        if self.mdbc:
-            self._mdbc_density()
+        """Stage II: the boundary model's work before the force pass (mDBC: the ghost nodes'
+        densities), then the force pass."""
+        self.boundary.before_forces()
         self.forces()
 
     def _paddle(self, t: float) -> tuple[float, float]:
@@ -610,8 +497,7 @@ class Solver:
         fields = {k: getattr(self, k) for k in names if hasattr(self, k)}
         if self.skin > 0:  # the grid is rebuilt from it on restoring, as it was at its last build
             fields["pos_built"] = self.pos_built
-        if self.mdbc:  # constant per particle, but held in the particles' current order
-            fields["ghost"] = self.ghost
+        fields.update(self.boundary.saved_fields())
         if self.use_friction:  # the lowest distance of each particle's column, from the last step
             fields["friction_d_low"] = self.friction.d_low
         return fields
@@ -644,7 +530,7 @@ class Solver:
         }
 
     def pressure(self, drho: np.ndarray) -> np.ndarray:
-        return self.b_coef * ((1.0 + drho / self.rho0) ** self.gamma - 1.0)
+        return tait_pressure(drho, self.rho0, self.b_coef, self.gamma)
 
     @property
     def particle_steps(self) -> int:
