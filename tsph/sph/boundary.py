@@ -26,14 +26,14 @@ and Taichi functions, so each run compiles exactly the code of its model:
 * `after_walk(i, wall, ddt)`: a wall particle's d rho/dt slot after its walk;
 * `density(i, new_d, step)`: the density deviation a boundary particle moves to in the update;
 * `before_forces()`: host call before each force pass (mDBC's ghost densities);
-* `moving_fields` / `saved_fields`: per-particle fields the model owns, for the reorder and the
-  checkpoints.
+* `slots()`: the per-particle fields the model owns (tsph.sph.state).
 """
 import taichi as ti
 
 from ..geometry import EXCLUDED, FLUID, WALL
 from . import equations as eq
 from .kernel import wendland_f, wendland_w
+from .state import Slot
 
 
 @ti.func
@@ -53,11 +53,9 @@ class DynamicBoundary:
     def __init__(self, solver):
         self.s = solver
 
-    def moving_fields(self) -> list:
+    def slots(self) -> list:
+        """The model's part of the particle state (tsph.sph.state)."""
         return []
-
-    def saved_fields(self) -> dict:
-        return {}
 
     def before_forces(self) -> None:
         pass
@@ -137,11 +135,9 @@ class ModifiedDynamicBoundary(DynamicBoundary):
         self.ghost = ti.Vector.field(2, float, solver.n)  # ghost node - position of a boundary particle
         self.ghost.from_numpy(ghost)
 
-    def moving_fields(self) -> list:
-        return [self.ghost]
-
-    def saved_fields(self) -> dict:
-        return {"ghost": self.ghost}  # constant per particle, but held in the particles' current order
+    def slots(self) -> list:
+        return [Slot("ghost", self.ghost, doc="ghost node - position; constant per particle, but held "
+                                             "in the particles' current order")]
 
     def before_forces(self) -> None:
         self._ghost_density()

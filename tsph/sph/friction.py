@@ -44,6 +44,7 @@ import taichi as ti
 
 from ..arch import host_real
 from .kernel import alpha_d, w_numpy, wendland_w
+from .state import Slot
 
 NONE, STEPPED, SMOOTHED = 0, 1, 2
 METHOD_IDS = {"none": NONE, "stepped": STEPPED, "smoothed": SMOOTHED}
@@ -135,6 +136,11 @@ class FrictionField:
         self.d_low = ti.field(float, n)
         self.d_low.fill(0.5 * dp)
         self.contact = 2.0 * h  # a column touches the bed while its lowest particle is closer
+
+    def slots(self) -> list[Slot]:
+        """Friction's part of the particle state (tsph.sph.state)."""
+        return [Slot("friction_d_low", self.d_low, doc="distance of the lowest particle of the particle's "
+                                                       "column from the bed, from the last force pass [m]")]
 
     @ti.func
     def nearest(self, p):

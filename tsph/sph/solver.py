@@ -28,6 +28,7 @@ from .boundary import boundary_for
 from .friction import NONE, FrictionBeds, FrictionField
 from .grid import NeighbourGrid
 from .kernel import alpha_d, wendland_f, wendland_w
+from .state import ParticleState, Slot, like
 
 STAGES = ("neighbours", "forces", "update")
 # The CPU pair loops run over row ranges padded to a multiple of this many candidates: on a
@@ -98,14 +99,6 @@ class Solver:
         # t = 0.36 s).  Evaluating the diffusion at rho- makes it a forward-Euler step of 2dt,
         # stable for 2dt * lambda < 2 (here lambda dt ~ 0.3).  Symplectic uses the current density.
         self._diffused = self.drho_prev if self.verlet else self.drho
-        # the state that moves with a particle when the grid reorders them, and its buffers
-        self._vec_fields = [self.pos, self.vel] + ([self.vel_prev] if self.verlet else []) + (
-            [self.pos_rest] if self.use_piston else []) + ([self.pos_built] if self.skin > 0 else []) + self.boundary.moving_fields()
-        self._scal_fields = [self.drho] + ([self.drho_prev] if self.verlet else [])
-        self._int_fields = [self.kind, self.pid]
-        self._vec_tmp = [vec() for _ in self._vec_fields]
-        self._scal_tmp = [scal() for _ in self._scal_fields]
-        self._int_tmp = [ti.field(ti.i32, n) for _ in self._int_fields]
         # maxima for the time step: |a|^2 over fluid, |mu_ab| over pairs
         self.max_acc2, self.max_mu = ti.field(float, ()), ti.field(float, ())
         self.row_pad = ROW_PAD if current_arch() in ("x64", "arm64") else 1
@@ -115,9 +108,10 @@ class Solver:
         beds = FrictionBeds.from_case(case)
         self.use_friction = beds.n > 0
         self.friction = FrictionField(beds, n, self.h, self.dp, self.rho0) if self.use_friction else None
-        if self.use_friction:  # the column's lowest distance moves with its particle
-            self._scal_fields.append(self.friction.d_low)
-            self._scal_tmp.append(scal())
+        self.state_decl = ParticleState(self._slots() + self.boundary.slots()
+                                        + (self.friction.slots() if self.use_friction else []))
+        self._moved = self.state_decl.moved  # what the reorder gathers, and its buffers
+        self._moved_tmp = [like(f, n) for f in self._moved]
 
         self.drho_band = nu.density_band * self.rho0
         self.domain_lo = ti.Vector([float(v) for v in particles.domain_lo])
@@ -150,24 +144,31 @@ class Solver:
         self.pr[i] = eq.tait_pressure(self.drho[i], self.rho0, self.b_coef, self.gamma) / (rho * rho)
         self.inv_rho[i] = 1.0 / rho
 
+    def _slots(self) -> list[Slot]:
+        """The solver's own part of the particle state (tsph.sph.state); the rest (acc, drho_dt,
+        pr, inv_rho, the symplectic start of step) is recomputed every step."""
+        return [Slot("pos", self.pos, snapshot=True, doc="position [m]"),
+                Slot("vel", self.vel, snapshot=True, doc="velocity [m/s]"),
+                *([Slot("vel_prev", self.vel_prev, doc="Verlet: the velocity one step back"),
+                   Slot("drho_prev", self.drho_prev, doc="Verlet: the density deviation one step back")]
+                  if self.verlet else []),
+                *([Slot("pos_rest", self.pos_rest, doc="the paddle's particles at rest")] if self.use_piston else []),
+                Slot("drho", self.drho, snapshot=True, doc="rho - rho0 [kg/m^3]"),
+                Slot("kind", self.kind, snapshot=True, doc="FLUID, WALL, PISTON or EXCLUDED (tsph.geometry)"),
+                Slot("pid", self.pid, doc="persistent particle id (the index in Particles)"),
+                # the grid is rebuilt from it on restoring, as it was at its last build
+                *([Slot("pos_built", self.pos_built, doc="positions at the grid's last build")] if self.skin > 0 else [])]
+
     @ti.kernel
     def _reorder(self):
         """Gather all particle data into cell order (two passes: into the buffers, back)."""
         for j in range(self.n):
             i = self.grid.order[j]
-            for k in ti.static(range(len(self._vec_fields))):
-                self._vec_tmp[k][j] = self._vec_fields[k][i]
-            for k in ti.static(range(len(self._scal_fields))):
-                self._scal_tmp[k][j] = self._scal_fields[k][i]
-            for k in ti.static(range(len(self._int_fields))):
-                self._int_tmp[k][j] = self._int_fields[k][i]
+            for k in ti.static(range(len(self._moved))):
+                self._moved_tmp[k][j] = self._moved[k][i]
         for j in range(self.n):
-            for k in ti.static(range(len(self._vec_fields))):
-                self._vec_fields[k][j] = self._vec_tmp[k][j]
-            for k in ti.static(range(len(self._scal_fields))):
-                self._scal_fields[k][j] = self._scal_tmp[k][j]
-            for k in ti.static(range(len(self._int_fields))):
-                self._int_fields[k][j] = self._int_tmp[k][j]
+            for k in ti.static(range(len(self._moved))):
+                self._moved[k][j] = self._moved_tmp[k][j]
             self._derive(j)
 
     @ti.func
@@ -491,16 +492,9 @@ class Solver:
 
     # ------------------------------------------------------------------ checkpoints
     def state_fields(self) -> dict:
-        """Name -> field of everything a particle carries from step to step (the rest is
-        recomputed each step), in the order the fields hold it now."""
-        names = ["pos", "vel", "vel_prev", "pos_rest", "drho", "drho_prev", "kind", "pid"]
-        fields = {k: getattr(self, k) for k in names if hasattr(self, k)}
-        if self.skin > 0:  # the grid is rebuilt from it on restoring, as it was at its last build
-            fields["pos_built"] = self.pos_built
-        fields.update(self.boundary.saved_fields())
-        if self.use_friction:  # the lowest distance of each particle's column, from the last step
-            fields["friction_d_low"] = self.friction.d_low
-        return fields
+        """Name -> field of everything a particle carries from step to step (tsph.sph.state),
+        in the order the fields hold it now."""
+        return self.state_decl.saved
 
     def state(self) -> dict[str, np.ndarray]:
         """The full state between two steps, exactly (restoring it continues bit for bit)."""
@@ -522,12 +516,7 @@ class Solver:
         pid = self.pid.to_numpy()
         inv = np.empty_like(pid)
         inv[pid] = np.arange(self.n)
-        return {
-            "pos": self.pos.to_numpy()[inv],
-            "vel": self.vel.to_numpy()[inv],
-            "drho": self.drho.to_numpy()[inv],
-            "kind": self.kind.to_numpy()[inv],
-        }
+        return {name: f.to_numpy()[inv] for name, f in self.state_decl.snapshot.items()}
 
     def pressure(self, drho: np.ndarray) -> np.ndarray:
         return tait_pressure(drho, self.rho0, self.b_coef, self.gamma)
