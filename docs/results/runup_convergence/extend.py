@@ -22,7 +22,8 @@ import numpy as np
 
 from tsph.arch import host_real
 from tsph.case import case_from_dict
-from tsph.geometry import PISTON, Particles, ghost_offsets
+from tsph.particles import PISTON, Particles
+from tsph.walls import ghost_offsets
 from tsph.simulation import Simulation
 from tsph.snapshots import load_snapshot, snapshot_files
 
