@@ -7,7 +7,8 @@ import numpy as np
 import pytest
 
 from tsph.case import case_from_dict
-from tsph.geometry import FLUID
+from tsph.particles import FLUID
+from tsph.sph.boundary import AdamiBoundary
 from tsph.simulation import Simulation
 from tsph.sph.kernel import alpha_d
 
@@ -27,7 +28,7 @@ def disordered_state(physics):
     pos[fluid] += rng.uniform(-0.3, 0.3, (fluid.sum(), 2)) * s.dp
     vel[fluid] = rng.uniform(-0.5, 0.5, (fluid.sum(), 2))
     drho[fluid] += rng.uniform(-2.0, 2.0, fluid.sum())
-    for field, value in ((s.pos, pos), (s.vel, vel), (s.drho, drho), (s.vel_prev, vel), (s.drho_prev, drho)):
+    for field, value in ((s.pos, pos), (s.vel, vel), (s.drho, drho), (s.integrator.vel_prev, vel), (s.integrator.drho_prev, drho)):
         field.from_numpy(value.astype(real))
     if s.skin > 0:
         s.pos_built.copy_from(s.pos)
@@ -84,7 +85,7 @@ def test_force_pass_matches_brute_force_pairs(physics):
     assert got_acc == pytest.approx(acc, abs=1e-4 * np.abs(acc).max())
     assert s.max_mu[None] == pytest.approx(max_mu, rel=1e-4)
     walls = ~fluid
-    if s.adami:  # the force pass holds the wall's new density in drho_dt
+    if isinstance(s.boundary, AdamiBoundary):  # the force pass holds the wall's new density in drho_dt
         wet = wall_drho[walls] > 0
         assert wet.sum() > 20
         assert got_ddt[walls] == pytest.approx(wall_drho[walls], abs=1e-3 * wall_drho[walls].max())

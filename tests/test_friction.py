@@ -6,7 +6,7 @@ import pytest
 import taichi as ti
 
 from tsph.case import case_from_dict, load_case
-from tsph.geometry import FLUID
+from tsph.particles import FLUID
 from tsph.simulation import Simulation
 from tsph.sph.friction import METHOD_IDS, FrictionBeds, FrictionField, weights
 
@@ -52,15 +52,15 @@ def uniform_layer(method, f=0.1, speed=0.5, depth=0.06, width=0.4, dp=0.01, inte
     if jitter:
         pos[fluid] += np.random.default_rng(3).uniform(-jitter * dp, jitter * dp, size=(fluid.sum(), 2))
     s.pos.from_numpy(pos)
-    if s.verlet:
-        s.vel_prev.copy_from(s.vel)
+    if hasattr(s.integrator, "vel_prev"):  # Verlet
+        s.integrator.vel_prev.copy_from(s.vel)
     s.neighbours()
     s._boundary_and_forces()
     s._boundary_and_forces()
     return sim
 
 
-@pytest.mark.parametrize("method", ["stepped", "smoothed"])
+@pytest.mark.parametrize("method", ["stepped", "smoothed", "column"])
 def test_uniform_flow_total_friction_is_tau_times_bed_length(method):
     f, U, width, dp = 0.1, 0.5, 0.4, 0.01
     sim = uniform_layer(method, f, U, width=width, dp=dp)
@@ -124,7 +124,7 @@ def test_friction_never_reverses_or_accelerates_the_flow(integrator):
     stiffest = 0.0
     for step in range(4):  # Verlet: the Euler first step, then leapfrog steps (v+ = v- + 2 dt a)
         dt = s.step()
-        stiffest = max(stiffest, float(s.friction.rate.to_numpy().max()) * dt * (2 if step and s.verlet else 1))
+        stiffest = max(stiffest, float(s.friction.rate.to_numpy().max()) * dt * (2 if step and hasattr(s.integrator, 'vel_prev') else 1))
         snap = s.snapshot()
         fluid = snap["kind"] == FLUID
         x, y = snap["pos"][fluid, 0], snap["pos"][fluid, 1]
@@ -196,3 +196,28 @@ def test_a_friction_run_restored_from_its_state_continues_bitwise():
     b = again.solver.snapshot()
     for key in ("pos", "vel", "drho"):
         assert a[key].tobytes() == b[key].tobytes(), key
+
+
+def test_column_friction_slows_the_whole_column_by_its_mean_velocity():
+    """Column friction: tau from the column's mean tangential velocity, shared equally by all its
+    particles (a depth-averaged law), so a sheared layer feels the stress of its mean flow."""
+    f, dp, width = 0.1, 0.01, 0.4
+    sim = uniform_layer("column", f, 0.5, depth=0.06, width=width, dp=dp)
+    s = sim.solver
+    kind, pos = s.kind.to_numpy(), s.pos.to_numpy()
+    fluid = kind == FLUID
+    vel = s.vel.to_numpy()
+    vel[fluid, 0] = 0.2 + 10.0 * pos[fluid, 1]  # sheared: 0.25 m/s at the bed to 0.8 m/s at the top
+    s.vel.from_numpy(vel)
+    s._boundary_and_forces()
+    a = s.friction.acc.to_numpy()[fluid]
+    x, y, u = pos[fluid, 0], pos[fluid, 1], vel[fluid, 0]
+    middle = (x > 0.1) & (x < 0.3)
+    column = middle & (np.abs(x - x[middle][0]) < 0.5 * dp)
+    assert column.sum() == 6  # the lattice column: one bin
+    rho = 1000.0 + s.drho.to_numpy()[fluid]
+    U = u[column].mean()
+    expected = -0.5 * (rho[column] / 1000.0) * f * U * abs(U) / (column.sum() * dp)
+    assert a[column, 0] == pytest.approx(expected, rel=1e-4)
+    total = np.sum(s.mass * a[middle, 0])  # tau of each column's mean over the middle 0.2 m
+    assert -total == pytest.approx(0.5 * 1000.0 * f * U * U * 0.2, rel=0.03)

@@ -4,7 +4,9 @@ import pytest
 import taichi as ti
 
 from tsph.case import case_from_dict
-from tsph.geometry import FLUID, WALL, build_particles, polyline_distance, wall_particles
+from tsph.geometry import build_particles
+from tsph.particles import FLUID, WALL
+from tsph.walls import polyline_distance, wall_particles
 from tsph.sph.grid import NeighbourGrid
 
 from conftest import tank_case

@@ -7,7 +7,7 @@ import numpy as np
 import pytest
 
 from tsph.cli import main
-from tsph.geometry import EXCLUDED, FLUID
+from tsph.particles import EXCLUDED, FLUID
 from tsph.guard import BlowUp, check_state
 from tsph.simulation import Simulation
 from tsph import load_case

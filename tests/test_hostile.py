@@ -74,6 +74,17 @@ def test_an_output_folder_that_cannot_be_written(tmp_path, capsys):
     assert err.startswith(f"tsph: error: output folder {blocker / 'run'}: cannot be written") and "\n" not in err
 
 
+def test_a_probe_that_names_no_wall_is_refused_before_any_folder_or_taichi(tmp_path, capsys):
+    import taichi as ti
+
+    ti.reset()  # no runtime from an earlier test
+    out = tmp_path / "run"
+    assert main(["run", "runup_case1", "--quiet", "--no-render", "--set", "output.probes.3.wall=nowhere",
+                 "--out", str(out)]) == 2
+    assert "runup probe 'runup': wall = 'nowhere' is not a wall" in capsys.readouterr().err
+    assert not out.exists() and not ti.lang.impl.get_runtime().prog  # no folder, no Taichi runtime
+
+
 # ----------------------------------------------------------------------------- fuzzing
 def _field_paths(cls, prefix="") -> list[tuple[str, typing.Any]]:
     """Every dotted path of the case schema with its type (lists of tables: their first item)."""

@@ -7,7 +7,7 @@ import pytest
 
 from tsph.studies import stress
 from tsph.case import case_from_dict, load_case
-from tsph.geometry import FLUID
+from tsph.particles import FLUID
 from tsph.simulation import Simulation
 
 from conftest import ROOT, tank_case
@@ -59,7 +59,7 @@ def test_a_dry_wall_keeps_its_pressure_under_dbc_and_loses_it_when_relaxed(relax
     drho = solver.drho.to_numpy()
     drho[dry] = 10.0  # kg/m^3, ~2 kPa
     solver.drho.from_numpy(drho)
-    solver.drho_prev.from_numpy(drho)
+    solver.integrator.drho_prev.from_numpy(drho)
     assert sim.run()["status"] == "ok"
     after = solver.snapshot()["drho"][dry]
     if relaxation == 0.0:
@@ -84,7 +84,7 @@ def test_mdbc_wall_pressure_is_the_ghost_nodes_carried_hydrostatically():
     drho = np.where(kind == FLUID, field(pos), 0.0)
     solver.drho.from_numpy(drho.astype(solver.drho.to_numpy().dtype))
     solver.neighbours()  # grid, cell order, P/rho^2 and 1/rho of the fluid
-    solver._mdbc_density()
+    solver.boundary.before_forces()  # the ghost nodes' densities
     snap = solver.snapshot()
     bed = (snap["kind"] != FLUID) & (snap["pos"][:, 1] < 0) & (snap["pos"][:, 0] > 0.05) & (snap["pos"][:, 0] < 0.15)
     assert bed.sum() == 30

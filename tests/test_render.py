@@ -10,7 +10,7 @@ import taichi as ti
 from tsph.arch import init_taichi
 from tsph.case import load_case
 from tsph.cli import main
-from tsph.geometry import FLUID, PISTON, WALL
+from tsph.particles import FLUID, PISTON, WALL
 from tsph.render import PADDLE_GREY, WALL_GREY, Raster, colormap, compose, layout, legend
 from tsph.plots import plot_run
 from tsph.simulation import Simulation

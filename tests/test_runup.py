@@ -5,7 +5,8 @@ import numpy as np
 import pytest
 
 from tsph.case import CaseError, case_from_dict, load_case
-from tsph.geometry import FLUID, PISTON, build_particles
+from tsph.geometry import build_particles
+from tsph.particles import FLUID, PISTON
 from tsph.probes import RunupGauge, wave_height
 from tsph.runup import hunt, iribarren, references, runup_summary, slope_travel_time, spm, travel_time, wave_maxima
 from tsph.simulation import Simulation

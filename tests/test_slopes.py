@@ -7,7 +7,9 @@ import pytest
 
 from tsph.arch import init_taichi
 from tsph.case import case_from_dict
-from tsph.geometry import FLUID, WALL, Particles, build_particles, ghost_offsets, polyline_distance, wall_layout
+from tsph.geometry import build_particles
+from tsph.particles import FLUID, WALL, Particles
+from tsph.walls import ghost_offsets, polyline_distance, wall_layout
 from tsph.packing import pairs_within
 from tsph.sph.kernel import dwdr_numpy, w_numpy
 from tsph.simulation import Simulation
@@ -261,3 +263,17 @@ def test_friction_brings_a_sliding_layer_to_the_quadratic_laws_terminal_speed(me
     terminal = math.sqrt(2 * 9.81 * depth * math.sin(beta) / f)
     assert speed == pytest.approx(terminal, rel=0.04)
     assert depth > 3.0 * DP  # the middle of the layer is still a layer (it spreads: 4 dp at the start)
+
+
+def test_column_friction_brings_a_layer_to_the_terminal_speed_without_shearing_it():
+    """Column friction at the wave runs' alpha = 0.01: the layer reaches the quadratic law's
+    terminal speed sqrt(2 g D sin(beta) / f) as a whole; the near-bed variants shear it instead
+    (bottom row 0.93 U, top row 1.7 U at 2.3 s), because they slow only the rows they reach."""
+    f = 0.1
+    s, t, beta = _incline(friction=("column", f), alpha=0.01)
+    while s.time < 2.0:
+        s.step()
+    speed, depth = _downhill(s, t)
+    terminal = math.sqrt(2 * 9.81 * depth * math.sin(beta) / f)
+    assert speed == pytest.approx(terminal, rel=0.05)
+    assert depth > 3.0 * DP

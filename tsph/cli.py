@@ -12,7 +12,8 @@ import sys
 from pathlib import Path
 
 from .arch import ARCHES, ArchError
-from .case import CaseError, bundled_cases, load_case
+from .case import CaseError, Render, bundled_cases, load_case
+from .schema import check_option
 
 DEFAULT_CASE = "dambreak"
 
@@ -39,10 +40,9 @@ def _add_render_options(p: argparse.ArgumentParser, window: bool = True) -> None
 def _render_options(args) -> dict | bool:
     if args.no_render:
         return False
-    if args.width is not None and not 64 <= args.width <= 7680:
-        raise CaseError(f"--width {args.width}: must be in [64, 7680]")
-    if args.height is not None and not 64 <= args.height <= 4320:
-        raise CaseError(f"--height {args.height}: must be in [64, 4320]")
+    for flag, name in (("--width", "width"), ("--height", "height")):
+        if getattr(args, name) is not None:
+            check_option(flag, getattr(args, name), Render, name)  # the ranges [render] declares
     if args.frame_interval is not None and not args.frame_interval > 0:
         raise CaseError(f"--frame-interval {args.frame_interval:g}: must be > 0")
     options = {"width": args.width, "height": args.height, "interval": args.frame_interval, "png_frames": args.png_frames or None}

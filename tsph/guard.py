@@ -8,7 +8,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from .geometry import EXCLUDED, FLUID
+from .particles import EXCLUDED, FLUID
 
 
 class BlowUp(RuntimeError):

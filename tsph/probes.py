@@ -12,7 +12,8 @@ from pathlib import Path
 import numpy as np
 
 from .case import CaseError
-from .geometry import FLUID, polyline_distance, polyline_point, polyline_projection
+from .particles import FLUID
+from .walls import polyline_distance, polyline_point, polyline_projection
 
 
 def coherent_max(values: np.ndarray, gap: float) -> float:
@@ -34,11 +35,16 @@ class Probe:
         self.still_level = spec.still_level if spec.still_level is not None else case.still_level
         self.name = spec.name or spec.kind
         self.rows: list[tuple[float, ...]] = []
-        self.path = out_dir / f"{self.name}.csv" if out_dir else None
+        self.path = None
         self._fh = None
-        if self.path:
-            with open(self.path, "w", newline="") as fh:
-                csv.writer(fh).writerow(self.columns)
+        if out_dir:
+            self.open(out_dir)
+
+    def open(self, out_dir: Path) -> None:
+        """Write the records to out_dir/<name>.csv from now on (its header now)."""
+        self.path = Path(out_dir) / f"{self.name}.csv"
+        with open(self.path, "w", newline="") as fh:
+            csv.writer(fh).writerow(self.columns)
 
     def _write(self, rows) -> None:
         """Append rows to the CSV (reopened after `close`, so a run can be continued)."""
@@ -217,7 +223,9 @@ PROBES = {"surge_front": SurgeFront, "water_height": WaterHeight, "velocity_prof
           "wave_gauge": WaveGauge, "runup": RunupGauge}
 
 
-def make_probes(case, out_dir: Path | None) -> list[Probe]:
+def make_probes(case, out_dir: Path | None = None) -> list[Probe]:
+    """The case's probes, checked against it (a wall name, a method's settings): without
+    `out_dir` nothing is written, so a run builds them before its folder and Taichi exist."""
     return [PROBES[spec.kind](spec, case, out_dir) for spec in case.output.probes]
 
 

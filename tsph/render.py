@@ -22,7 +22,7 @@ import numpy as np
 import taichi as ti
 
 from .case import CaseError
-from .geometry import EXCLUDED, FLUID, PISTON
+from .particles import EXCLUDED, FLUID, PISTON
 
 BACKGROUND = (255, 255, 255)
 WALL_GREY = (150, 150, 150)

@@ -19,7 +19,8 @@ import numpy as np
 from .version import __version__
 from .arch import cpu_threads, current_arch, init_taichi
 from .case import Case, CaseError, case_from_dict, case_to_dict
-from .geometry import EXCLUDED, build_particles
+from .geometry import build_particles
+from .particles import EXCLUDED
 from .folders import new_folder
 from .guard import BlowUp, check_state
 from .probes import make_probes
@@ -66,12 +67,14 @@ class Simulation:
         # everything that can reject the input comes before the output folder and Taichi
         self.motion = motion_for(case)
         self.particles = build_particles(case, self.motion.stroke_range if self.motion else (0.0, 0.0))
+        self.probes = make_probes(case)
         self.out_dir = None if out_dir is False else writable_dir(Path(out_dir) if out_dir else None, case.name)
         self.arch_requested = arch
         self.arch = current_arch() if arch is None else init_taichi(arch, threads, case.numerics.precision, allow_fallback)
         self.threads = cpu_threads() if self.arch in ("x64", "arm64") else None
         self.solver = Solver(case, self.particles, self.motion)
-        self.probes = make_probes(case, self.out_dir)
+        for probe in self.probes if self.out_dir else ():
+            probe.open(self.out_dir)
         self.wall_time = 0.0
         self.status = "not run"
         self.error: str | None = None

@@ -27,7 +27,7 @@ import math
 
 import taichi as ti
 
-from ..geometry import EXCLUDED, FLUID
+from ..particles import EXCLUDED, FLUID
 
 SCAN_BLOCK = 512
 

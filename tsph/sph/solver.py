@@ -1,13 +1,12 @@
-"""The WCSPH solver: one object owning the Taichi fields of all particles and the step loop.
+"""The WCSPH solver: the Taichi fields of all particles and the step loop.
 
 One step (docs/method.md: the three stages the paper times):
   I.   neighbours: bin particles into cells and reorder all particle data by cell, or, while
        no particle has moved a fraction of the skin since, keep the grid (grid reuse);
   II.  forces: one fused neighbour walk computing d rho/dt and dv/dt together;
-  III. update: the CFL time step and the Verlet (or symplectic) integration.
-
-Fluid and boundary particles share the arrays; where a wall particle's pressure comes from is
-the boundary model's (`tsph.sph.boundary`, `physics.boundary`).
+  III. update: the CFL time step and the integrator (`tsph.sph.integrators`).
+Fluid and boundary particles share the arrays; a wall particle's pressure is the boundary
+model's (`tsph.sph.boundary`), the per-particle state is declared in `tsph.sph.state`.
 Density is stored as drho = rho - rho0 so f32 keeps its increments (rho's f32 ULP is 6e-5).
 A fluid particle that leaves the domain or the density band (|rho/rho0 - 1| > density_band,
 as DualSPHysics' RhopOut) is excluded (kind EXCLUDED): at rest, out of the neighbour grid and
@@ -21,12 +20,13 @@ import numpy as np
 import taichi as ti
 
 from ..arch import current_arch, host_real
-from ..geometry import EXCLUDED, FLUID, PISTON, Particles
 from ..eos import pressure as tait_pressure, tait_b
+from ..particles import EXCLUDED, FLUID, PISTON, Particles
 from . import equations as eq
 from .boundary import boundary_for
 from .friction import NONE, FrictionBeds, FrictionField
 from .grid import NeighbourGrid
+from .integrators import integrator_for
 from .kernel import alpha_d, wendland_f, wendland_w
 from .state import ParticleState, Slot, like
 
@@ -58,8 +58,6 @@ class Solver:
         self.gravity = ti.Vector([0.0, -ph.gravity])
         self.hydro_coef = self.rho0 / self.c0**2  # (rho_a - rho_b)^H = rho0 g.r_ab / c0^2
         self.cfl = nu.cfl
-        self.verlet = nu.integrator == "verlet"
-        self.euler_every = nu.verlet_euler_every
         self.support2 = (2.0 * self.h) ** 2
         self.inv_h = 1.0 / self.h
         self.eta2 = 0.01 * self.h * self.h
@@ -89,16 +87,7 @@ class Solver:
         if self.absorbing:
             self.paddle_x0, self.still_level = case.wavemaker.x0, case.still_level
             self.face_top = ti.field(float, ())
-        if self.verlet:
-            self.vel_prev, self.drho_prev = vec(), scal()
-        else:
-            self.pos0, self.vel0, self.drho0 = vec(), vec(), scal()
-        # The density the diffusion term acts on.  Verlet's leapfrog (rho+ = rho- + 2dt D) is
-        # unconditionally unstable for a diffusion term (Richardson's scheme): the odd/even
-        # density chains of a thin wall jet grew until the run blew up (dam break at a/80,
-        # t = 0.36 s).  Evaluating the diffusion at rho- makes it a forward-Euler step of 2dt,
-        # stable for 2dt * lambda < 2 (here lambda dt ~ 0.3).  Symplectic uses the current density.
-        self._diffused = self.drho_prev if self.verlet else self.drho
+        self.integrator = integrator_for(case, self)
         # maxima for the time step: |a|^2 over fluid, |mu_ab| over pairs
         self.max_acc2, self.max_mu = ti.field(float, ()), ti.field(float, ())
         self.row_pad = ROW_PAD if current_arch() in ("x64", "arm64") else 1
@@ -108,7 +97,7 @@ class Solver:
         beds = FrictionBeds.from_case(case)
         self.use_friction = beds.n > 0
         self.friction = FrictionField(beds, n, self.h, self.dp, self.rho0) if self.use_friction else None
-        self.state_decl = ParticleState(self._slots() + self.boundary.slots()
+        self.state_decl = ParticleState(self._slots() + self.integrator.slots() + self.boundary.slots()
                                         + (self.friction.slots() if self.use_friction else []))
         self._moved = self.state_decl.moved  # what the reorder gathers, and its buffers
         self._moved_tmp = [like(f, n) for f in self._moved]
@@ -126,8 +115,7 @@ class Solver:
         self.drho.from_numpy(particles.drho.astype(host_real()))
         self.kind.from_numpy(particles.kind.astype(np.int32))
         self.pid.from_numpy(np.arange(n, dtype=np.int32))
-        if self.verlet:
-            self.drho_prev.copy_from(self.drho)
+        self.integrator.start()
         if self.use_piston:
             self.pos_rest.copy_from(self.pos)
         if self.skin > 0:
@@ -149,9 +137,6 @@ class Solver:
         pr, inv_rho, the symplectic start of step) is recomputed every step."""
         return [Slot("pos", self.pos, snapshot=True, doc="position [m]"),
                 Slot("vel", self.vel, snapshot=True, doc="velocity [m/s]"),
-                *([Slot("vel_prev", self.vel_prev, doc="Verlet: the velocity one step back"),
-                   Slot("drho_prev", self.drho_prev, doc="Verlet: the density deviation one step back")]
-                  if self.verlet else []),
                 *([Slot("pos_rest", self.pos_rest, doc="the paddle's particles at rest")] if self.use_piston else []),
                 Slot("drho", self.drho, snapshot=True, doc="rho - rho0 [kg/m^3]"),
                 Slot("kind", self.kind, snapshot=True, doc="FLUID, WALL, PISTON or EXCLUDED (tsph.geometry)"),
@@ -245,7 +230,7 @@ class Solver:
         acc = eq.momentum(self.mass, pr_i, self.pr[j], visc, f_ij, r_ij)
         if ti.static(self.use_diffusion):  # fluid-fluid only (Fourtakas et al. 2019)
             ddt += ti.select(fluid_j, eq.density_diffusion(
-                self.diffusion_coef, diff_i, self._diffused[j], self.hydro_coef * self.gravity.dot(r_ij),
+                self.diffusion_coef, diff_i, self.integrator.diffused[j], self.hydro_coef * self.gravity.dot(r_ij),
                 f_ij, self.mass * self.inv_rho[j]), 0.0)
         column = 0.0
         low = 1e30
@@ -284,7 +269,7 @@ class Solver:
         no-NaN flag Taichi leaves off."""
         for i in range(self.n):
             p_i, v_i, pr_i, irho_i = self.pos[i], self.vel[i], self.pr[i], self.inv_rho[i]
-            diff_i = self._diffused[i]
+            diff_i = self.integrator.diffused[i]
             fluid_i = self.kind[i] == FLUID
             acc = ti.Vector([0.0, 0.0])
             ddt = 0.0
@@ -375,62 +360,7 @@ class Solver:
         if p[0] < lo[0] or p[1] < lo[1] or p[0] > hi[0] or p[1] > hi[1] or ti.abs(self.drho[i]) > self.drho_band:
             self.kind[i] = EXCLUDED
             self.vel[i] = ti.Vector([0.0, 0.0])
-            if ti.static(self.verlet):
-                self.vel_prev[i] = ti.Vector([0.0, 0.0])
-
-    @ti.kernel
-    def _verlet(self, dt: float, euler: ti.i32, xp: float, up: float):
-        """Verlet (Monaghan 1989): v+ = v- + 2dt a, r+ = r + dt v + dt^2/2 a, rho+ = rho- + 2dt D;
-        every `verlet_euler_every` steps an Euler step (v+ = v + dt a) decouples the two chains."""
-        self._reset_track()
-        for i in range(self.n):
-            d = self.drho[i]
-            base = d if euler else self.drho_prev[i]
-            new_d = base + (1.0 if euler else 2.0) * dt * self.drho_dt[i]
-            self.drho_prev[i] = d
-            if self.kind[i] == FLUID:
-                v, a = self.vel[i], self._acceleration(i, (1.0 if euler else 2.0) * dt)
-                self.pos[i] += dt * v + 0.5 * dt * dt * a
-                self.vel[i] = (v if euler else self.vel_prev[i]) + (1.0 if euler else 2.0) * dt * a
-                self.vel_prev[i] = v
-                self.drho[i] = new_d
-                self._exclude_if_out(i)
-            else:
-                self.drho[i] = self.boundary.density(i, new_d, (1.0 if euler else 2.0) * dt)  # DBC: never below rho0
-                self._move_solid(i, xp, up)
-            self._track(i)
-
-    @ti.kernel
-    def _predict(self, dt: float, xp: float, up: float):
-        """Symplectic predictor (half step) from the forces at t_n; re-derives P/rho^2."""
-        for i in range(self.n):
-            self.pos0[i], self.vel0[i], self.drho0[i] = self.pos[i], self.vel[i], self.drho[i]
-            d = self.drho[i] + 0.5 * dt * self.drho_dt[i]
-            if self.kind[i] == FLUID:
-                self.pos[i] += 0.5 * dt * self.vel[i]
-                self.vel[i] += 0.5 * dt * self._acceleration(i, 0.5 * dt)
-                self.drho[i] = d
-            else:
-                self.drho[i] = self.boundary.density(i, d, 0.5 * dt)
-                self._move_solid(i, xp, up)
-            self._derive(i)
-
-    @ti.kernel
-    def _correct(self, dt: float, xp: float, up: float):
-        """Symplectic corrector: v+ = v + dt a(t_n+1/2), r+ = r + dt (v + v+)/2, rho+ = rho + dt D."""
-        self._reset_track()
-        for i in range(self.n):
-            d = self.drho0[i] + dt * self.drho_dt[i]
-            if self.kind[i] == FLUID:
-                v_new = self.vel0[i] + dt * self._acceleration(i, dt)
-                self.pos[i] = self.pos0[i] + 0.5 * dt * (self.vel0[i] + v_new)
-                self.vel[i] = v_new
-                self.drho[i] = d
-                self._exclude_if_out(i)
-            else:
-                self.drho[i] = self.boundary.density(i, d, dt)
-                self._move_solid(i, xp, up)
-            self._track(i)
+            self.integrator.stop(i)
 
     # ------------------------------------------------------------------ the step
     def _lap(self, stage: str, since: float) -> float:
@@ -447,16 +377,7 @@ class Solver:
         self._boundary_and_forces()
         t = self._lap("forces", t)
         dt = self.time_step()
-        if self.verlet:
-            self._verlet(dt, int(self.steps % self.euler_every == 0), *self._paddle(self.time + dt))
-            self._lap("update", t)
-        else:
-            self._predict(dt, *self._paddle(self.time + 0.5 * dt))
-            t = self._lap("update", t)
-            self._boundary_and_forces()
-            t = self._lap("forces", t)
-            self._correct(dt, *self._paddle(self.time + dt))
-            self._lap("update", t)
+        self.integrator.advance(dt, t)  # stage III (symplectic: with a second force pass)
         self.steps += 1
         self.time += dt
         if self.absorbing:
@@ -513,9 +434,7 @@ class Solver:
     # ------------------------------------------------------------------ host views
     def snapshot(self) -> dict[str, np.ndarray]:
         """Particle state on the host, in persistent-id order (the order of `Particles`)."""
-        pid = self.pid.to_numpy()
-        inv = np.empty_like(pid)
-        inv[pid] = np.arange(self.n)
+        inv = np.argsort(self.pid.to_numpy())  # pid is a permutation: this is its inverse
         return {name: f.to_numpy()[inv] for name, f in self.state_decl.snapshot.items()}
 
     def pressure(self, drho: np.ndarray) -> np.ndarray:

@@ -24,7 +24,7 @@ from pathlib import Path
 import numpy as np
 
 from ..case import case_from_dict, load_case
-from ..geometry import FLUID
+from ..particles import FLUID
 from ..sph.kernel import dwdr_numpy
 from ..folders import new_folder
 

@@ -1,0 +1,137 @@
+"""Time integration, stage III of a step: one object per `numerics.integrator`, owning the
+fields it carries between steps.  The solver's step loop calls `advance(dt, since)` after the
+force pass; the update of each particle composes the solver's pieces: the acceleration with bed
+friction (`Solver._acceleration`), the boundary model's density (`tsph.sph.boundary`), the
+paddle's prescribed motion, the exclusion of particles that left, the grid-reuse tracking.
+"""
+import taichi as ti
+
+from ..particles import FLUID
+from .state import Slot
+
+
+@ti.data_oriented
+class Verlet:
+    """Verlet (Verlet 1967; as DualSPHysics, Crespo et al. 2015): v+ = v- + 2dt a,
+    r+ = r + dt v + dt^2/2 a, rho+ = rho- + 2dt D; every `euler_every` steps an Euler step
+    (v+ = v + dt a) decouples the two chains."""
+
+    def __init__(self, solver, euler_every: int):
+        self.s, self.euler_every = solver, euler_every
+        self.vel_prev = ti.Vector.field(2, float, solver.n)
+        self.drho_prev = ti.field(float, solver.n)
+        # The density the diffusion term acts on.  Verlet's leapfrog (rho+ = rho- + 2dt D) is
+        # unconditionally unstable for a diffusion term (Richardson's scheme): the odd/even
+        # density chains of a thin wall jet grew until the run blew up (dam break at a/80,
+        # t = 0.36 s).  Evaluating the diffusion at rho- makes it a forward-Euler step of 2dt,
+        # stable for 2dt * lambda < 2 (here lambda dt ~ 0.3).
+        self.diffused = self.drho_prev
+
+    def start(self) -> None:
+        """The initial state: rho- = rho (and v- = 0, the fields' zero)."""
+        self.drho_prev.copy_from(self.s.drho)
+
+    def slots(self) -> list[Slot]:
+        return [Slot("vel_prev", self.vel_prev, doc="Verlet: the velocity one step back"),
+                Slot("drho_prev", self.drho_prev, doc="Verlet: the density deviation one step back")]
+
+    @ti.func
+    def stop(self, i):
+        """An excluded particle comes to rest in both chains."""
+        self.vel_prev[i] = ti.Vector([0.0, 0.0])
+
+    def advance(self, dt: float, since: float) -> None:
+        s = self.s
+        self._update(dt, int(s.steps % self.euler_every == 0), *s._paddle(s.time + dt))
+        s._lap("update", since)
+
+    @ti.kernel
+    def _update(self, dt: float, euler: ti.i32, xp: float, up: float):
+        s = self.s
+        s._reset_track()
+        for i in range(s.n):
+            d = s.drho[i]
+            base = d if euler else self.drho_prev[i]
+            new_d = base + (1.0 if euler else 2.0) * dt * s.drho_dt[i]
+            self.drho_prev[i] = d
+            if s.kind[i] == FLUID:
+                v, a = s.vel[i], s._acceleration(i, (1.0 if euler else 2.0) * dt)
+                s.pos[i] += dt * v + 0.5 * dt * dt * a
+                s.vel[i] = (v if euler else self.vel_prev[i]) + (1.0 if euler else 2.0) * dt * a
+                self.vel_prev[i] = v
+                s.drho[i] = new_d
+                s._exclude_if_out(i)
+            else:
+                s.drho[i] = s.boundary.density(i, new_d, (1.0 if euler else 2.0) * dt)  # DBC: never below rho0
+                s._move_solid(i, xp, up)
+            s._track(i)
+
+
+@ti.data_oriented
+class Symplectic:
+    """Symplectic position Verlet (Leimkuhler et al. 1996; as DualSPHysics): a half-step
+    predictor from the forces at t_n, the forces again at t_n+1/2, then the corrector."""
+
+    def __init__(self, solver):
+        self.s = solver
+        n = solver.n
+        self.pos0, self.vel0, self.drho0 = ti.Vector.field(2, float, n), ti.Vector.field(2, float, n), ti.field(float, n)
+        self.diffused = solver.drho  # the current density
+
+    def start(self) -> None:
+        pass
+
+    def slots(self) -> list[Slot]:
+        return []  # the start of the step lives within one step only
+
+    @ti.func
+    def stop(self, i):
+        pass
+
+    def advance(self, dt: float, since: float) -> None:
+        s = self.s
+        self._predict(dt, *s._paddle(s.time + 0.5 * dt))
+        t = s._lap("update", since)
+        s._boundary_and_forces()
+        t = s._lap("forces", t)
+        self._correct(dt, *s._paddle(s.time + dt))
+        s._lap("update", t)
+
+    @ti.kernel
+    def _predict(self, dt: float, xp: float, up: float):
+        """The predictor (half step) from the forces at t_n; re-derives P/rho^2."""
+        s = self.s
+        for i in range(s.n):
+            self.pos0[i], self.vel0[i], self.drho0[i] = s.pos[i], s.vel[i], s.drho[i]
+            d = s.drho[i] + 0.5 * dt * s.drho_dt[i]
+            if s.kind[i] == FLUID:
+                s.pos[i] += 0.5 * dt * s.vel[i]
+                s.vel[i] += 0.5 * dt * s._acceleration(i, 0.5 * dt)
+                s.drho[i] = d
+            else:
+                s.drho[i] = s.boundary.density(i, d, 0.5 * dt)
+                s._move_solid(i, xp, up)
+            s._derive(i)
+
+    @ti.kernel
+    def _correct(self, dt: float, xp: float, up: float):
+        """The corrector: v+ = v + dt a(t_n+1/2), r+ = r + dt (v + v+)/2, rho+ = rho + dt D."""
+        s = self.s
+        s._reset_track()
+        for i in range(s.n):
+            d = self.drho0[i] + dt * s.drho_dt[i]
+            if s.kind[i] == FLUID:
+                v_new = self.vel0[i] + dt * s._acceleration(i, dt)
+                s.pos[i] = self.pos0[i] + 0.5 * dt * (self.vel0[i] + v_new)
+                s.vel[i] = v_new
+                s.drho[i] = d
+                s._exclude_if_out(i)
+            else:
+                s.drho[i] = s.boundary.density(i, d, dt)
+                s._move_solid(i, xp, up)
+            s._track(i)
+
+
+def integrator_for(case, solver):
+    nu = case.numerics
+    return Verlet(solver, nu.verlet_euler_every) if nu.integrator == "verlet" else Symplectic(solver)
