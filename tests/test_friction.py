@@ -211,7 +211,7 @@ def test_column_friction_slows_the_whole_column_by_its_mean_velocity():
     s.vel.from_numpy(vel)
     s._boundary_and_forces()
     a = s.friction.acc.to_numpy()[fluid]
-    x, y, u = pos[fluid, 0], pos[fluid, 1], vel[fluid, 0]
+    x, u = pos[fluid, 0], vel[fluid, 0]
     middle = (x > 0.1) & (x < 0.3)
     column = middle & (np.abs(x - x[middle][0]) < 0.5 * dp)
     assert column.sum() == 6  # the lattice column: one bin

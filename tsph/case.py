@@ -75,7 +75,7 @@ class Numerics:
                                    "band (they are taken out and counted); more stops the run (DualSPHysics PartsOutMax)")
 
 
-FRICTION_METHODS = ("none", "stepped", "smoothed")
+FRICTION_METHODS = ("none", "stepped", "smoothed", "column")  # column: tsph.sph.friction
 
 
 @dataclass(frozen=True)

@@ -27,6 +27,16 @@ the column touches the bed: d_low < 2h (the wall particles' kernel reaches it). 
 that (a jet over the bed) has no friction.  d_low is the column minimum of the previous step
 (the same neighbour walk computes it for the next; it starts at dp/2, the lattice's), so the
 force pass stays one walk; a step moves a particle by a small fraction of dp.
+* column: the bed stress of the depth-averaged law, tau = 1/2 rho f |U| U with U the mean
+  tangential velocity of the whole column (every fluid particle within dp along the bed, bins of
+  width dp on each segment, at any height), shared equally by all of them, as a depth-averaged
+  swash model applies it (Kobayashi & Wurjanto 1992: a = -tau / (rho D)).  Stepped and smoothed
+  read u from the particles they slow; with the small artificial viscosity of wave runs those
+  particles shear off from the column above them, the more the finer dp is (case 2's uprush,
+  0.2-0.4 m deep: u_bed / u_mean 0.60 at d/40, 0.21 at d/100, docs/results/runup_convergence),
+  so the stress they read falls with dp.  The column's U does not.  Its sums are integer
+  (fixed-point) atomics, so they are the same in any order: runs stay bitwise deterministic.
+
 The acceleration of one particle is tau dp s / m with m = rho0 dp^2:
 
     a_f = -k |u_t| u_t,   k = 1/2 (rho/rho0) f s / dp
@@ -43,11 +53,13 @@ import numpy as np
 import taichi as ti
 
 from ..arch import host_real
+from ..particles import FLUID
 from .kernel import alpha_d, w_numpy, wendland_w
 from .state import Slot
 
-NONE, STEPPED, SMOOTHED = 0, 1, 2
-METHOD_IDS = {"none": NONE, "stepped": STEPPED, "smoothed": SMOOTHED}
+NONE, STEPPED, SMOOTHED, COLUMN = 0, 1, 2, 3
+METHOD_IDS = {"none": NONE, "stepped": STEPPED, "smoothed": SMOOTHED, "column": COLUMN}
+FIXED_POINT = 2.0**20  # column sums of u_t [m/s] as integers: 1e-6 m/s, far from the i64 range
 
 
 def _layers(limit: float, dp: float) -> np.ndarray:
@@ -136,6 +148,18 @@ class FrictionField:
         self.d_low = ti.field(float, n)
         self.d_low.fill(0.5 * dp)
         self.contact = 2.0 * h  # a column touches the bed while its lowest particle is closer
+        # column friction: bins of width dp along each segment, their velocity sums and counts
+        self.use_column = bool(np.any(beds.method == COLUMN))
+        if self.use_column:
+            length = np.linalg.norm(beds.b - beds.a, axis=1)
+            nbins = np.maximum(np.ceil(length / dp - 1e-9), 1).astype(np.int32)
+            self.seg_bins, self.seg_first = ti.field(ti.i32, beds.n), ti.field(ti.i32, beds.n)
+            self.seg_bins.from_numpy(nbins)
+            self.seg_first.from_numpy(np.concatenate([[0], np.cumsum(nbins)[:-1]]).astype(np.int32))
+            total = int(nbins.sum())
+            self.bin_sum, self.bin_count = ti.field(ti.i64, total), ti.field(ti.i32, total)
+            self.bin_low = ti.field(ti.i64, total)  # the bin's lowest distance from the bed, fixed-point
+            self.bin_of = ti.field(ti.i32, n)  # each fluid particle's bin (-1: none), this step
 
     def slots(self) -> list[Slot]:
         """Friction's part of the particle state (tsph.sph.state)."""
@@ -164,7 +188,10 @@ class FrictionField:
         for d < h, smoothed the Wendland shape (zero beyond 2h)."""
         # selects, not branches: the force pass's vectorised pair loop calls this for every candidate
         smoothed = ti.select(method == SMOOTHED, wendland_w(d / self.h, 1.0), 0.0)
-        return ti.select(method == STEPPED, ti.select(d < self.h, 1.0, 0.0), smoothed)
+        w = ti.select(method == STEPPED, ti.select(d < self.h, 1.0, 0.0), smoothed)
+        if ti.static(self.use_column):
+            w = ti.select(method == COLUMN, 1.0, w)  # the whole column, at any height
+        return w
 
     @ti.func
     def locate(self, i, p):
@@ -176,7 +203,10 @@ class FrictionField:
         method = self.seg_method[s]
         d_low = self.d_low[i]
         above = d - d_low + 0.5 * self.dp
-        if self.weight(method, above) <= 0.0 or d_low >= self.contact:
+        lifted = d_low >= self.contact
+        if ti.static(self.use_column):  # a column's contact is its bin's (`bin_particle`)
+            lifted = lifted and method != COLUMN
+        if self.weight(method, above) <= 0.0 or lifted:
             method = NONE
         return ti.Vector([above, t[0], t[1], ti.cast(method, float), ti.cast(s, float), d])
 
@@ -204,10 +234,44 @@ class FrictionField:
             tangent = ti.Vector([bed[1], bed[2]])
             share = self.weight(method, d) / column
             ut = (v - self.seg_vel[s]).dot(tangent)
+            if ti.static(self.use_column):
+                if method == COLUMN:  # the column's mean velocity, an equal share each
+                    b = self.bin_of[i]
+                    count = ti.max(self.bin_count[b], 1)
+                    ut = ti.cast(self.bin_sum[b], float) / (FIXED_POINT * count)
+                    share = 1.0 / count
+                    if ti.cast(self.bin_low[b], float) >= self.contact * FIXED_POINT:
+                        share = 0.0  # the column does not touch the bed (a jet over it)
             k = 0.5 * self.seg_f[s] * share / (self.dp * self.rho0 * inv_rho)  # (rho/rho0) f s / (2 dp)
             rate = k * ti.abs(ut)
             self.acc[i] = -rate * ut * tangent
             self.rate[i] = rate
+
+    @ti.kernel
+    def clear_bins(self):
+        for b in self.bin_sum:
+            self.bin_sum[b] = 0
+            self.bin_count[b] = 0
+            self.bin_low[b] = ti.i64(1 << 62)
+
+    @ti.func
+    def bin_particle(self, i, p, v, kind):
+        """Column friction, before the force pass (after `clear_bins`): a fluid particle whose
+        nearest friction segment has method column, at any height, adds its tangential velocity
+        to its bin along that segment, and its distance to the bin's lowest."""
+        self.bin_of[i] = -1
+        if kind == FLUID:
+            d, t, s = self.nearest(p)
+            if self.seg_method[s] == COLUMN:
+                a, ab = self.seg_a[s], self.seg_b[s] - self.seg_a[s]
+                u = ti.min(ti.max((p - a).dot(ab) / ab.dot(ab), 0.0), 1.0)
+                k = ti.min(ti.cast(u * self.seg_bins[s], ti.i32), self.seg_bins[s] - 1)
+                b = self.seg_first[s] + k
+                self.bin_of[i] = b
+                ut = (v - self.seg_vel[s]).dot(t)
+                ti.atomic_add(self.bin_sum[b], ti.cast(ti.round(ut * FIXED_POINT), ti.i64))
+                ti.atomic_add(self.bin_count[b], 1)
+                ti.atomic_min(self.bin_low[b], ti.cast(d * FIXED_POINT, ti.i64))
 
     @ti.func
     def clear(self, i):
