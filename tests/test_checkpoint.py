@@ -116,3 +116,24 @@ def test_resume_names_what_a_checkpoint_lacks(tmp_path, capsys):
     np.savez(tmp_path / "checkpoint.npz", **kept)  # as a checkpoint of another version might be
     assert main(["run", "--resume", str(tmp_path), "--quiet"]) == 2
     assert "its checkpoint lacks 'vel'" in capsys.readouterr().err
+
+
+@pytest.mark.parametrize("sets", [["physics.boundary=mdbc", "friction.method=column", "friction.f=0.1"],
+                                  ["physics.boundary=dbc", "physics.wall_relaxation=1", "numerics.integrator=symplectic",
+                                   "friction.method=smoothed", "friction.f=0.1"]])
+def test_every_per_particle_field_is_declared_once(sets):
+    """tsph.sph.state: each field of n particles that the solver, its integrator, boundary model
+    and friction own is in the declared state, under one name (so the reorder cannot miss one)."""
+    import taichi as ti
+
+    from tsph.simulation import Simulation
+
+    sim = Simulation(load_case("runup_case2", ["numerics.dp=0.2", *sets]), threads=2, out_dir=False)
+    s = sim.solver
+    declared = {id(slot.field) for slot in s.state_decl.slots}
+    owners = [s, s.integrator, s.boundary, s.friction]
+    fields = {id(v): f"{type(o).__name__}.{k}" for o in owners for k, v in vars(o).items()
+              if isinstance(v, (ti.Field, ti.MatrixField)) and v.shape == (s.n,) and not k.startswith("_")}
+    assert len(fields) >= 12  # pos, vel, drho, kind, pid, acc, ... and the owners' own
+    assert set(fields) <= declared, [name for key, name in fields.items() if key not in declared]
+    assert len(s.state_decl.slots) == len({slot.name for slot in s.state_decl.slots})

@@ -33,7 +33,7 @@ import taichi as ti
 from ..particles import EXCLUDED, FLUID, WALL
 from . import equations as eq
 from .kernel import wendland_f, wendland_w
-from .state import Slot
+from .state import REAL, VEC, PerParticle, allocate
 
 
 @ti.func
@@ -93,7 +93,12 @@ class RelaxedDynamicBoundary(DynamicBoundary):
     def __init__(self, solver, relax_time: float):
         super().__init__(solver)
         self.relax_time = relax_time
-        self.drho_adami = ti.field(float, solver.n)  # a wall particle's density from the fluid's pressure
+        self._slots = allocate(self, solver.n, [PerParticle(
+            "drho_adami", REAL, "relaxed DBC: a wall particle's density from the fluid's pressure, this step",
+            moved=False, saved=False)])
+
+    def slots(self) -> list:
+        return self._slots
 
     @ti.func
     def after_walk(self, i, wall, ddt):
@@ -132,12 +137,12 @@ class ModifiedDynamicBoundary(DynamicBoundary):
 
     def __init__(self, solver, ghost):
         super().__init__(solver)
-        self.ghost = ti.Vector.field(2, float, solver.n)  # ghost node - position of a boundary particle
+        self._slots = allocate(self, solver.n, [PerParticle(
+            "ghost", VEC, "ghost node - position; constant per particle, but held in the particles' current order")])
         self.ghost.from_numpy(ghost)
 
     def slots(self) -> list:
-        return [Slot("ghost", self.ghost, doc="ghost node - position; constant per particle, but held "
-                                             "in the particles' current order")]
+        return self._slots
 
     def before_forces(self) -> None:
         self._ghost_density()

@@ -55,7 +55,7 @@ import taichi as ti
 from ..arch import host_real
 from ..particles import FLUID
 from .kernel import alpha_d, w_numpy, wendland_w
-from .state import Slot
+from .state import INT, REAL, VEC, PerParticle, allocate
 
 NONE, STEPPED, SMOOTHED, COLUMN = 0, 1, 2, 3
 METHOD_IDS = {"none": NONE, "stepped": STEPPED, "smoothed": SMOOTHED, "column": COLUMN}
@@ -141,15 +141,20 @@ class FrictionField:
         self.seg_vel.from_numpy(beds.velocity.astype(real))
         self.seg_f.from_numpy(beds.f.astype(real))
         self.seg_method.from_numpy(beds.method)
-        self.acc = ti.Vector.field(2, float, n)  # a_f = -k |u_t| u_t
-        self.rate = ti.field(float, n)  # k |u_t|  [1/s]
-        # distance of the lowest particle of each particle's column from the bed, from the last
-        # force pass: state carried from step to step (it moves with the particle)
-        self.d_low = ti.field(float, n)
+        self.use_column = bool(np.any(beds.method == COLUMN))
+        recomputed = {"moved": False, "saved": False}
+        self._slots = allocate(self, n, [
+            PerParticle("acc", VEC, "friction: a_f = -k |u_t| u_t [m/s^2]", name="friction_acc", **recomputed),
+            PerParticle("rate", REAL, "friction: k |u_t| [1/s]", name="friction_rate", **recomputed),
+            # state carried from step to step (it moves with the particle)
+            PerParticle("d_low", REAL, "distance of the lowest particle of the particle's column from the bed, "
+                                       "from the last force pass [m]", name="friction_d_low"),
+            *([PerParticle("bin_of", INT, "column friction: the particle's bin (-1: none), this step",
+                          name="friction_bin", **recomputed)]
+              if self.use_column else [])])
         self.d_low.fill(0.5 * dp)
         self.contact = 2.0 * h  # a column touches the bed while its lowest particle is closer
         # column friction: bins of width dp along each segment, their velocity sums and counts
-        self.use_column = bool(np.any(beds.method == COLUMN))
         if self.use_column:
             length = np.linalg.norm(beds.b - beds.a, axis=1)
             nbins = np.maximum(np.ceil(length / dp - 1e-9), 1).astype(np.int32)
@@ -159,12 +164,10 @@ class FrictionField:
             total = int(nbins.sum())
             self.bin_sum, self.bin_count = ti.field(ti.i64, total), ti.field(ti.i32, total)
             self.bin_low = ti.field(ti.i64, total)  # the bin's lowest distance from the bed, fixed-point
-            self.bin_of = ti.field(ti.i32, n)  # each fluid particle's bin (-1: none), this step
 
-    def slots(self) -> list[Slot]:
+    def slots(self) -> list:
         """Friction's part of the particle state (tsph.sph.state)."""
-        return [Slot("friction_d_low", self.d_low, doc="distance of the lowest particle of the particle's "
-                                                       "column from the bed, from the last force pass [m]")]
+        return self._slots
 
     @ti.func
     def nearest(self, p):

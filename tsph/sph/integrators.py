@@ -7,7 +7,7 @@ paddle's prescribed motion, the exclusion of particles that left, the grid-reuse
 import taichi as ti
 
 from ..particles import FLUID
-from .state import Slot
+from .state import REAL, VEC, PerParticle, allocate
 
 
 @ti.data_oriented
@@ -18,8 +18,9 @@ class Verlet:
 
     def __init__(self, solver, euler_every: int):
         self.s, self.euler_every = solver, euler_every
-        self.vel_prev = ti.Vector.field(2, float, solver.n)
-        self.drho_prev = ti.field(float, solver.n)
+        self._slots = allocate(self, solver.n, [
+            PerParticle("vel_prev", VEC, "Verlet: the velocity one step back"),
+            PerParticle("drho_prev", REAL, "Verlet: the density deviation one step back")])
         # The density the diffusion term acts on.  Verlet's leapfrog (rho+ = rho- + 2dt D) is
         # unconditionally unstable for a diffusion term (Richardson's scheme): the odd/even
         # density chains of a thin wall jet grew until the run blew up (dam break at a/80,
@@ -31,9 +32,8 @@ class Verlet:
         """The initial state: rho- = rho (and v- = 0, the fields' zero)."""
         self.drho_prev.copy_from(self.s.drho)
 
-    def slots(self) -> list[Slot]:
-        return [Slot("vel_prev", self.vel_prev, doc="Verlet: the velocity one step back"),
-                Slot("drho_prev", self.drho_prev, doc="Verlet: the density deviation one step back")]
+    def slots(self) -> list:
+        return self._slots
 
     @ti.func
     def stop(self, i):
@@ -74,15 +74,16 @@ class Symplectic:
 
     def __init__(self, solver):
         self.s = solver
-        n = solver.n
-        self.pos0, self.vel0, self.drho0 = ti.Vector.field(2, float, n), ti.Vector.field(2, float, n), ti.field(float, n)
+        self._slots = allocate(self, solver.n, [  # the start of the step, within one step only
+            PerParticle(name, kind, "symplectic: the start of the step", moved=False, saved=False)
+            for name, kind in (("pos0", VEC), ("vel0", VEC), ("drho0", REAL))])
         self.diffused = solver.drho  # the current density
 
     def start(self) -> None:
         pass
 
-    def slots(self) -> list[Slot]:
-        return []  # the start of the step lives within one step only
+    def slots(self) -> list:
+        return self._slots
 
     @ti.func
     def stop(self, i):

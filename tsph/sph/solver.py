@@ -28,7 +28,7 @@ from .friction import NONE, FrictionBeds, FrictionField
 from .grid import NeighbourGrid
 from .integrators import integrator_for
 from .kernel import alpha_d, wendland_f, wendland_w
-from .state import ParticleState, Slot, like
+from .state import INT, REAL, VEC, ParticleState, PerParticle, allocate, like
 
 STAGES = ("neighbours", "forces", "update")
 # The CPU pair loops run over row ranges padded to a multiple of this many candidates: on a
@@ -64,24 +64,17 @@ class Solver:
         self.kernel_fac = -5.0 * alpha_d(self.h) / (self.h * self.h)
         self.kernel_ad = alpha_d(self.h)
 
-        vec = lambda: ti.Vector.field(2, float, n)  # noqa: E731
-        scal = lambda: ti.field(float, n)  # noqa: E731
-        self.pos, self.vel, self.acc = vec(), vec(), vec()
-        self.drho, self.drho_dt, self.pr = scal(), scal(), scal()  # pr = P / rho^2
-        self.inv_rho = scal()  # 1 / rho
-        self.boundary = boundary_for(case, self, particles)
         # Grid reuse (a Verlet skin on the cells): cells of (2h + skin) / reach, binned by the
         # positions at the last build; rebuilt once a particle has moved REBUILD_AT * skin since.
         self.skin = nu.neighbour_skin * self.h
-        self.pos_built = vec() if self.skin > 0 else self.pos
         self._grid_built = False
-        self.kind = ti.field(ti.i32, n)
-        self.pid = ti.field(ti.i32, n)  # persistent particle id (index in `particles`)
         # piston wave maker: its particles sit at their rest position + (x_p(t), 0), exactly
         self.motion = motion
         self.use_piston = motion is not None and bool(np.any(particles.kind == PISTON))
-        if self.use_piston:
-            self.pos_rest = vec()
+        self._own_slots = allocate(self, n, self._declared())
+        if self.skin <= 0:
+            self.pos_built = self.pos  # the grid bins the current positions
+        self.boundary = boundary_for(case, self, particles)
         # active absorption: the surface at the paddle's face, read after every step
         self.absorbing = self.use_piston and hasattr(motion, "absorb")
         if self.absorbing:
@@ -97,7 +90,7 @@ class Solver:
         beds = FrictionBeds.from_case(case)
         self.use_friction = beds.n > 0
         self.friction = FrictionField(beds, n, self.h, self.dp, self.rho0) if self.use_friction else None
-        self.state_decl = ParticleState(self._slots() + self.integrator.slots() + self.boundary.slots()
+        self.state_decl = ParticleState(self._own_slots + self.integrator.slots() + self.boundary.slots()
                                         + (self.friction.slots() if self.use_friction else []))
         self._moved = self.state_decl.moved  # what the reorder gathers, and its buffers
         self._moved_tmp = [like(f, n) for f in self._moved]
@@ -132,17 +125,21 @@ class Solver:
         self.pr[i] = eq.tait_pressure(self.drho[i], self.rho0, self.b_coef, self.gamma) / (rho * rho)
         self.inv_rho[i] = 1.0 / rho
 
-    def _slots(self) -> list[Slot]:
-        """The solver's own part of the particle state (tsph.sph.state); the rest (acc, drho_dt,
-        pr, inv_rho, the symplectic start of step) is recomputed every step."""
-        return [Slot("pos", self.pos, snapshot=True, doc="position [m]"),
-                Slot("vel", self.vel, snapshot=True, doc="velocity [m/s]"),
-                *([Slot("pos_rest", self.pos_rest, doc="the paddle's particles at rest")] if self.use_piston else []),
-                Slot("drho", self.drho, snapshot=True, doc="rho - rho0 [kg/m^3]"),
-                Slot("kind", self.kind, snapshot=True, doc="FLUID, WALL, PISTON or EXCLUDED (tsph.geometry)"),
-                Slot("pid", self.pid, doc="persistent particle id (the index in Particles)"),
+    def _declared(self) -> list[PerParticle]:
+        """The solver's own per-particle fields (tsph.sph.state)."""
+        recomputed = {"moved": False, "saved": False}
+        return [PerParticle("pos", VEC, "position [m]", snapshot=True),
+                PerParticle("vel", VEC, "velocity [m/s]", snapshot=True),
+                PerParticle("drho", REAL, "rho - rho0 [kg/m^3]", snapshot=True),
+                PerParticle("kind", INT, "FLUID, WALL, PISTON or EXCLUDED (tsph.particles)", snapshot=True),
+                PerParticle("pid", INT, "persistent particle id (the index in Particles)"),
+                *([PerParticle("pos_rest", VEC, "the paddle's particles at rest")] if self.use_piston else []),
                 # the grid is rebuilt from it on restoring, as it was at its last build
-                *([Slot("pos_built", self.pos_built, doc="positions at the grid's last build")] if self.skin > 0 else [])]
+                *([PerParticle("pos_built", VEC, "positions at the grid's last build")] if self.skin > 0 else []),
+                PerParticle("acc", VEC, "dv/dt of the force pass", **recomputed),
+                PerParticle("drho_dt", REAL, "d rho/dt of the force pass (Adami: the wall's new density)", **recomputed),
+                PerParticle("pr", REAL, "P / rho^2, from drho", **recomputed),
+                PerParticle("inv_rho", REAL, "1 / rho, from drho", **recomputed)]
 
     @ti.kernel
     def _reorder(self):

@@ -9,9 +9,12 @@ snapshots), the Taichi field, and what it takes part in:
   bit for bit;
 * `snapshot`: the snapshots (`Solver.snapshot`, in persistent-id order) hold it.
 
-The solver, the boundary model and the friction declare their slots (`slots()`); allocation
-happens where the field is declared, and the reorder, the checkpoints, the snapshots and the
-resume read this one list.
+Every per-particle field is declared once with `PerParticle` (its kind, and whether it is
+moved, saved, in snapshots) and allocated from that declaration by `allocate`, by its owner: the
+solver, the integrator, the boundary model, the friction.  Each owner's `slots()` returns what it
+allocated; the reorder, the checkpoints, the snapshots and the resume read the one list of them
+(`ParticleState`).  Fields recomputed every step (accelerations, P/rho^2, ...) are declared too,
+neither moved nor saved.
 """
 from __future__ import annotations
 
@@ -28,6 +31,32 @@ class Slot:
     saved: bool = True
     snapshot: bool = False
     doc: str = ""
+
+
+VEC, REAL, INT = "vec", "real", "int"  # a 2-vector, a float (f32 or f64 as Taichi runs), an i32
+
+
+@dataclass(frozen=True)
+class PerParticle:
+    """The declaration of one per-particle field: `attr` on its owner, `name` in the state
+    (default: attr)."""
+    attr: str
+    kind: str
+    doc: str
+    moved: bool = True
+    saved: bool = True
+    snapshot: bool = False
+    name: str | None = None
+
+
+def allocate(owner, n: int, declared: list[PerParticle]) -> list[Slot]:
+    """Allocate each declared field of n particles as owner.<attr>; returns their slots."""
+    slots = []
+    for d in declared:
+        field = ti.Vector.field(2, float, n) if d.kind == VEC else ti.field(float if d.kind == REAL else ti.i32, n)
+        setattr(owner, d.attr, field)
+        slots.append(Slot(d.name or d.attr, field, d.moved, d.saved, d.snapshot, d.doc))
+    return slots
 
 
 def like(field, n: int):

@@ -39,19 +39,26 @@ def run_bench(particles: int = 21000, steps: int = 300, repeats: int = 5, warmup
     bench dam break.  `spinup` [simulated s]: run the flow that long first, so the timing is of
     a developed, disordered state rather than the starting lattice (whose regular row lengths
     ran the force pass 1.7x faster on run-up case 1 before the padded row ranges)."""
-    from ..simulation import Simulation
-
     if case is None:
         case = case_from_dict(bench_case_dict(particles, h_over_dp), overrides)
-    sim = Simulation(case, arch=arch, threads=threads, allow_fallback=allow_fallback, out_dir=False)
-    solver = sim.solver
-    while solver.time < spinup:
-        solver.step()
-    for _ in range(warmup):  # JIT compilation and the first steps
-        solver.step()
-    t_start = solver.time
-    rates, splits = zip(*(time_steps(solver, steps) for _ in range(repeats)))
+    sim, t_start = warmed_up(case, arch, threads, allow_fallback, warmup, spinup)
+    rates, splits = zip(*(time_steps(sim.solver, steps) for _ in range(repeats)))
     return bench_result(sim, case, list(rates), list(splits), steps, t_start)
+
+
+def warmed_up(case, arch: str | None = "cpu", threads: int | None = None, allow_fallback: bool = False,
+              warmup: int = 30, spinup: float = 0.0):
+    """A simulation of `case` ready to be timed: run for `spinup` simulated seconds, then
+    `warmup` steps (JIT compilation and the first steps); returns it and its time then.
+    `arch=None` keeps the Taichi runtime already initialised (several variants side by side)."""
+    from ..simulation import Simulation
+
+    sim = Simulation(case, arch=arch, threads=threads, allow_fallback=allow_fallback, out_dir=False)
+    while sim.solver.time < spinup:
+        sim.solver.step()
+    for _ in range(warmup):
+        sim.solver.step()
+    return sim, sim.solver.time
 
 
 def time_steps(solver, steps: int) -> tuple[float, dict]:

@@ -91,8 +91,7 @@ def feature_costs(particles: int, steps: int, repeats: int, threads: int | None)
     (A B C ... A B C ...), so the machine's noise falls on all of them alike; each row also
     gives its speed relative to the first variant of its group (the default scene)."""
     from ..arch import init_taichi
-    from .bench import bench_result, time_steps
-    from ..simulation import Simulation
+    from .bench import bench_result, time_steps, warmed_up
 
     init_taichi("cpu", threads)
     sims = []
@@ -101,10 +100,7 @@ def feature_costs(particles: int, steps: int, repeats: int, threads: int | None)
             case = case_from_dict(bench_case_dict(particles, 2**0.5), overrides)
         else:
             case = load_case(name, [*overrides, "render.enabled=false"])
-        sim = Simulation(case, arch=None, out_dir=False)
-        for _ in range(30):  # JIT compilation and the first steps
-            sim.solver.step()
-        sims.append((label, case, sim, sim.solver.time))
+        sims.append((label, case, *warmed_up(case, arch=None)))
     timed = {label: [] for label, *_ in sims}
     for _ in range(repeats):
         for label, case, sim, _t in sims:
