@@ -154,7 +154,9 @@ class FrictionField:
               if self.use_column else [])])
         self.d_low.fill(0.5 * dp)
         self.contact = 2.0 * h  # a column touches the bed while its lowest particle is closer
-        # column friction: bins of width dp along each segment, their velocity sums and counts
+        # column friction: bins along each segment, L / ceil(L / dp) <= dp wide (a column hands
+        # them tau dp: case 2's beach, 905 bins, 0.06 % more than tau per metre), their velocity
+        # sums and counts
         if self.use_column:
             length = np.linalg.norm(beds.b - beds.a, axis=1)
             nbins = np.maximum(np.ceil(length / dp - 1e-9), 1).astype(np.int32)
