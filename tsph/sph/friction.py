@@ -45,8 +45,6 @@ The force pass computes a_f and the rate k |u_t|; the integrator applies a_f / (
 the exact decay of du/dt = -k |u| u over a step, so friction never reverses or accelerates the
 tangential flow however large f |u| dt is.  It is left out of the CFL force criterion.
 """
-from __future__ import annotations
-
 from dataclasses import dataclass
 
 import numpy as np
@@ -258,6 +256,11 @@ class FrictionField:
             self.bin_sum[b] = 0
             self.bin_count[b] = 0
             self.bin_low[b] = ti.i64(1 << 62)
+
+    @ti.kernel
+    def bin_columns(self, pos: ti.template(), vel: ti.template(), kind: ti.template()):
+        for i in range(pos.shape[0]):
+            self.bin_particle(i, pos[i], vel[i], kind[i])
 
     @ti.func
     def bin_particle(self, i, p, v, kind):

@@ -402,13 +402,8 @@ class Solver:
         self.boundary.before_forces()
         if self.use_friction and self.friction.use_column:
             self.friction.clear_bins()
-            self._bin_columns()
+            self.friction.bin_columns(self.pos, self.vel, self.kind)
         self.forces()
-
-    @ti.kernel
-    def _bin_columns(self):
-        for i in range(self.n):
-            self.friction.bin_particle(i, self.pos[i], self.vel[i], self.kind[i])
 
     def _paddle(self, t: float) -> tuple[float, float]:
         """(x_p, u_p) of the wave maker at time t; (0, 0) without one."""
