@@ -1,7 +1,7 @@
 """The swash's near-bed speed against its column's mean speed, case 2's uprush, from snapshots.
 
     python docs/results/runup_convergence/shear.py renders/i17p/c2_d{40,60,80,100}_f01 \\
-        renders/i17p/c2_d{40,60}_f0 > docs/results/runup_convergence/shear.csv
+        renders/i17p/c2_d{40,60}_f0 renders/i17c/c2_d{40,60,80}_col01 > docs/results/runup_convergence/shear.csv
 
 Between t = 13 and 17 s (the ramp wave's uprush), above the still shoreline of the 1:10 beach:
 - the fluid is cut into 0.2 m wide columns along the slope;
