@@ -75,13 +75,15 @@ class Numerics:
                                    "band (they are taken out and counted); more stops the run (DualSPHysics PartsOutMax)")
 
 
-FRICTION_METHODS = ("none", "stepped", "smoothed", "column")  # column: tsph.sph.friction
+FRICTION_METHODS = ("none", "stepped", "smoothed", "column")
 
 
 @dataclass(frozen=True)
 class Friction:
     """Case-wide bed friction default (Kobayashi & Wurjanto 1992, docs/method.md): tau = 1/2 rho f |u_t| u_t."""
-    method: str = _opt("none", choices=FRICTION_METHODS)
+    method: str = _opt("none", choices=FRICTION_METHODS,
+                       doc="stepped / smoothed: the paper's, tau from the near-bed particles' velocity; "
+                           "column: tau from the column's mean velocity, shared over its depth (tsph.sph.friction)")
     f: float = _opt(0.0, lo=0.0, hi=10.0, doc="bed friction coefficient")
 
 
