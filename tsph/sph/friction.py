@@ -10,7 +10,17 @@ friction segment (exact point-to-segment distance, so corners and slopes are han
 
 * stepped:  equal shares among the column's particles with d < h;
 * smoothed: shares w(d/h) / sum_column w, w the Wendland C2 shape (1 - q/2)^4 (2q + 1):
-  largest at the bed, decaying, zero beyond the kernel support 2h.
+  largest at the bed, decaying, zero beyond the kernel support 2h;
+* column: the bed stress of the depth-averaged law, tau = 1/2 rho f |U| U with U the mean
+  tangential velocity of the whole column (every fluid particle in its bin along the bed, bins of
+  L / ceil(L / dp) <= dp on each segment, at any height), shared equally by all of them, as a depth-averaged
+  swash model applies it (Kobayashi & Wurjanto 1992: a = -tau / (rho D)).  Stepped and smoothed
+  read u from the particles they slow; with the small artificial viscosity of wave runs those
+  particles shear off from the column above them, the more the finer dp is (case 2's uprush,
+  0.2-0.4 m deep: u_bed / u_mean 0.60 at d/40, 0.21 at d/100, docs/results/runup_convergence),
+  so the stress they read falls with dp.  The column's U does not.  Its sums are integer
+  (fixed-point) atomics, so they are the same in any order: runs stay bitwise deterministic.
+  Not the paper's: a third method.
 
 The column of particle i is its fluid neighbours within dp/2 of it along the bed; summing the
 weights over it in the force pass normalises the shares, so both variants hand each column
@@ -27,16 +37,6 @@ the column touches the bed: d_low < 2h (the wall particles' kernel reaches it). 
 that (a jet over the bed) has no friction.  d_low is the column minimum of the previous step
 (the same neighbour walk computes it for the next; it starts at dp/2, the lattice's), so the
 force pass stays one walk; a step moves a particle by a small fraction of dp.
-* column: the bed stress of the depth-averaged law, tau = 1/2 rho f |U| U with U the mean
-  tangential velocity of the whole column (every fluid particle within dp along the bed, bins of
-  width dp on each segment, at any height), shared equally by all of them, as a depth-averaged
-  swash model applies it (Kobayashi & Wurjanto 1992: a = -tau / (rho D)).  Stepped and smoothed
-  read u from the particles they slow; with the small artificial viscosity of wave runs those
-  particles shear off from the column above them, the more the finer dp is (case 2's uprush,
-  0.2-0.4 m deep: u_bed / u_mean 0.60 at d/40, 0.21 at d/100, docs/results/runup_convergence),
-  so the stress they read falls with dp.  The column's U does not.  Its sums are integer
-  (fixed-point) atomics, so they are the same in any order: runs stay bitwise deterministic.
-
 The acceleration of one particle is tau dp s / m with m = rho0 dp^2:
 
     a_f = -k |u_t| u_t,   k = 1/2 (rho/rho0) f s / dp
@@ -171,10 +171,12 @@ class FrictionField:
 
     @ti.func
     def nearest(self, p):
-        """Nearest friction segment to p: (distance, unit tangent, segment index)."""
+        """Nearest friction segment to p: (distance, unit tangent, segment index, where along it
+        the nearest point lies as a fraction of its length, in [0, 1])."""
         best_d2 = 1e30
         best_t = ti.Vector([1.0, 0.0])
         best_s = 0
+        best_u = 0.0
         for s in range(self.n_seg):
             a = self.seg_a[s]
             ab = self.seg_b[s] - a
@@ -182,8 +184,8 @@ class FrictionField:
             r = p - (a + u * ab)
             d2 = r.dot(r)
             if d2 < best_d2:
-                best_d2, best_t, best_s = d2, ab.normalized(), s
-        return ti.sqrt(best_d2), best_t, best_s
+                best_d2, best_t, best_s, best_u = d2, ab.normalized(), s, u
+        return ti.sqrt(best_d2), best_t, best_s, best_u
 
     @ti.func
     def weight(self, method, d):
@@ -202,7 +204,7 @@ class FrictionField:
         distance from the water's bottom d - d_low + dp/2, unit tangent tx, ty, method, segment,
         its distance d from the bed), method = NONE when no bed is within reach or its column
         does not touch the bed."""
-        d, t, s = self.nearest(p)
+        d, t, s, _ = self.nearest(p)
         method = self.seg_method[s]
         d_low = self.d_low[i]
         above = d - d_low + 0.5 * self.dp
@@ -269,10 +271,8 @@ class FrictionField:
         to its bin along that segment, and its distance to the bin's lowest."""
         self.bin_of[i] = -1
         if kind == FLUID:
-            d, t, s = self.nearest(p)
+            d, t, s, u = self.nearest(p)
             if self.seg_method[s] == COLUMN:
-                a, ab = self.seg_a[s], self.seg_b[s] - self.seg_a[s]
-                u = ti.min(ti.max((p - a).dot(ab) / ab.dot(ab), 0.0), 1.0)
                 k = ti.min(ti.cast(u * self.seg_bins[s], ti.i32), self.seg_bins[s] - 1)
                 b = self.seg_first[s] + k
                 self.bin_of[i] = b
