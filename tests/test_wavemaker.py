@@ -7,7 +7,8 @@ import pytest
 from tsph.case import case_from_dict
 from tsph.reflection import separate
 from tsph.simulation import Simulation
-from tsph.wavemaker import RegularMotion, TabulatedMotion, biesel_height_to_stroke, solitary_motion, wavenumber
+from tsph.wavemaker import (AbsorbingMotion, RegularMotion, TabulatedMotion, biesel_height_to_stroke, solitary_motion,
+                            wavenumber)
 
 
 @pytest.mark.parametrize("period, depth", [(4.0, 2.0), (8.0, 2.0), (10.0, 4.0), (1.0, 5.0)])
@@ -156,3 +157,29 @@ def test_an_absorbing_run_restored_from_its_state_continues_bitwise():
     b = again.solver.snapshot()
     for key in ("pos", "vel", "drho"):
         assert a[key].tobytes() == b[key].tobytes(), key
+
+
+def _absorb_reflection(k_r: float) -> AbsorbingMotion:
+    """Case 4's paddle (d = 2 m, T = 8 s, H = 1 m) fed, every 5 ms for 10 periods, the elevation
+    of its target wave plus a wave of k_r times its height coming back (open loop: the measured
+    surface does not answer the paddle)."""
+    d, period, height = 2.0, 8.0, 1.0
+    paddle = AbsorbingMotion(RegularMotion(height, period, d, ramp_periods=1.0), height, period, d)
+    for t in np.arange(0.005, 10 * period, 0.005):
+        back = 0.5 * k_r * height * paddle.base._ramp(t - 2 * period)[0] * math.cos(paddle.omega * t + 1.0)
+        paddle.absorb(t, paddle.eta_target(t) + back)
+    return paddle
+
+
+def test_the_absorber_has_room_for_a_full_reflection_and_reports_when_it_runs_out():
+    """A reflection as large as the wave itself (a steep beach's K_r ~ 1) needs a correction of
+    about one half stroke; the limit leaves room for it.  One half again as large is held at the
+    limit, and the report says for how long."""
+    full = _absorb_reflection(1.0).report()
+    assert 0.7 < full["largest_correction_m"] / full["correction_limit_m"] < 1.0
+    assert full["time_at_limit_s"] == 0.0
+    over = _absorb_reflection(1.6)
+    report = over.report()
+    assert report["time_at_limit_s"] > 5.0
+    assert report["largest_correction_m"] <= report["correction_limit_m"] * 1.01
+    assert abs(over.position(80.0) - over.base.position(80.0)) <= report["correction_limit_m"] * 1.01

@@ -182,6 +182,11 @@ def _print_summary(s: dict, out_dir: Path | None, plots: list[str] = ()) -> None
         print(f"tsph: warning: {s['excluded']['count']} fluid particles left the domain or the density band and were taken out "
               f"(first: particle {first['particle']} at t = {first['t']:.4g} s, ({first['x']:.4g}, {first['y']:.4g}))",
               file=sys.stderr)
+    absorber = s.get("absorber")
+    if absorber and absorber["time_at_limit_s"] > 0:
+        print(f"tsph: warning: the absorbing paddle's correction was held at its limit "
+              f"({absorber['correction_limit_m']:.3g} m) for {absorber['time_at_limit_s']:.3g} s: the waves reflected "
+              "back to it were not all absorbed, so later waves may be higher than the target", file=sys.stderr)
     _print_validation(s)
     render = s.get("render")
     if render:

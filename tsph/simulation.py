@@ -311,6 +311,7 @@ class Simulation:
             "stage_fraction": {k: v / total for k, v in stages.items()},
             "particle_steps_per_s": s.particle_steps / self.wall_time if self.wall_time > 0 else None,
             "validation": self.validation(),
+            **({"absorber": self.motion.report()} if hasattr(self.motion, "report") else {}),
             "outputs": [p.path.name for p in self.probes if p.path],
         }
 

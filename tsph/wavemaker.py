@@ -91,8 +91,10 @@ DRIFT_PERIODS = 4.0  # the absorbing correction's displacement returns to 0 over
 SMOOTH_PERIODS = 0.05  # ... and the measured elevation is smoothed over this fraction of a period
 GAUGE_DEPTHS = 0.5  # the surface is read this many depths ahead of the face (the evanescent modes have
                     # decayed to exp(-pi / 2) = 0.2 there)
-CORRECTION_LIMIT = 0.75  # ... and held within this fraction of the target's half stroke (a wave reflected
-                         # by a 1:3 beach, K_r ~ 0.6, needs about 0.6)
+CORRECTION_LIMIT = 1.25  # ... and held within this fraction of the target's half stroke.  Absorbing a
+                         # reflection K_r takes about K_r of it: case 4's frictionless 1:3 beach (K_r 0.97)
+                         # peaked at 1.0, and the earlier limit of 0.75 let its waves grow period by period
+                         # (docs/waves.md)
 
 
 class AbsorbingMotion(PistonMotion):
@@ -119,7 +121,8 @@ class AbsorbingMotion(PistonMotion):
         self.half_height, self.omega = 0.5 * height, 2.0 * math.pi / period
         self.drift_time, self.smooth_time = DRIFT_PERIODS * period, SMOOTH_PERIODS * period
         self.limit = CORRECTION_LIMIT * 0.5 * base.stroke
-        self.state = np.zeros(5)  # t_c, x_c(t_c), u_c, the smoothed error, its slow mean
+        self.state = np.zeros(7)  # t_c, x_c(t_c), u_c, the smoothed error, its slow mean,
+                                  # the largest |x_c| so far, the time spent at the limit
 
     def eta_target(self, t: float) -> float:
         """The target wave at `gauge_distance` from the face: (H/2) r(t) cos(omega t - k a)."""
@@ -137,16 +140,23 @@ class AbsorbingMotion(PistonMotion):
 
     def absorb(self, t: float, eta: float) -> None:
         """Take the elevation eta measured at the paddle's gauge at time t (NaN: no water there)."""
-        t_c, _, u_c, err, mean = self.state
+        t_c, _, u_c, err, mean, peak, at_limit = np.pad(self.state, (0, 7 - len(self.state)))  # 5: older checkpoints
         x_c = self._correction(t)
+        dt = max(t - t_c, 0.0)
         if math.isfinite(eta):
-            dt = max(t - t_c, 0.0)
             err += (1.0 - math.exp(-dt / self.smooth_time)) * (eta - self.eta_target(t) - err)
             mean += (1.0 - math.exp(-dt / self.drift_time)) * (err - mean)
             u_c = -self.gain * (err - mean) - x_c / self.drift_time
         if abs(x_c) >= self.limit and u_c * x_c > 0.0:  # at the limit: no further out
             u_c = 0.0
-        self.state = np.array([t, x_c, u_c, err, mean])
+            at_limit += dt
+        self.state = np.array([t, x_c, u_c, err, mean, max(peak, abs(x_c)), at_limit])
+
+    def report(self) -> dict:
+        """How hard the absorber worked: its largest correction against the limit, and how long it
+        was held there (a reflection it could not absorb)."""
+        return {"correction_limit_m": self.limit, "largest_correction_m": float(self.state[5]),
+                "time_at_limit_s": float(self.state[6])}
 
     @property
     def stroke_range(self) -> tuple[float, float]:
