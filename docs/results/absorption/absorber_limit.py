@@ -5,7 +5,6 @@ with the correction logged at every step, then its span per wave period.
 
 `LIMIT=<fraction>` in the environment sets tsph.wavemaker.CORRECTION_LIMIT for the run (the
 case's bed must reach behind the larger back stroke that allows)."""
-import math
 import os
 import sys
 
