@@ -1,6 +1,7 @@
 #!/bin/bash
 # The seven cases with column friction at f = 0.04 (case 2's best from the ramp-wave sweep in
-# docs/results/runup_convergence), the frictionless runs not yet in renders/i18t, then the friction
+# docs/results/runup_convergence), the frictionless runs not yet in renders/i18t (and case 4 again: it
+# ran with the absorber held at its old limit), then the friction
 # sweep of cases 1 and 2 (the paper's Fig. 6) around it, at the case files' defaults (d/40,
 # absorbing paddle), into renders/i18c/<case>_<variant>/, two runs at a time on one thread each.
 # Run from the repository root; from a worktree at a fixed commit, e.g.
@@ -9,7 +10,7 @@ Q=${Q:-renders/i18c}
 mkdir -p $Q
 jobs=()
 for c in 2 1 4 3 5 6 7; do jobs+=("c${c}_col004 runup_case$c --set friction.method=column --set friction.f=0.04"); done
-for c in 2 3 5 6 7; do jobs+=("c${c}_none runup_case$c"); done
+for c in 2 4 3 5 6 7; do jobs+=("c${c}_none runup_case$c"); done
 for f in 003 006 01; do
   for c in 1 2; do jobs+=("c${c}_col$f runup_case$c --set friction.method=column --set friction.f=0.${f#0}"); done
 done
