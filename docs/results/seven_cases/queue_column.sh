@@ -10,8 +10,9 @@ Q=${Q:-renders/i18c}
 mkdir -p $Q
 jobs=()
 for c in 2 1 4 3 5 6 7; do jobs+=("c${c}_col004 runup_case$c --set friction.method=column --set friction.f=0.04"); done
-for c in 2 4 3 5 6 7; do jobs+=("c${c}_none runup_case$c"); done
-for f in 003 006 01; do
+for c in 2 1; do jobs+=("c${c}_col003 runup_case$c --set friction.method=column --set friction.f=0.03"); done
+for c in 4 2 3 7 5 6; do jobs+=("c${c}_none runup_case$c"); done
+for f in 006 01; do
   for c in 1 2; do jobs+=("c${c}_col$f runup_case$c --set friction.method=column --set friction.f=0.${f#0}"); done
 done
 worker() {
