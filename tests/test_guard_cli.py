@@ -8,6 +8,7 @@ import pytest
 
 from tsph.cli import main
 from tsph.particles import EXCLUDED, FLUID
+from tsph.result import FrontError, RunResult, Validation
 from tsph.guard import BlowUp, check_state
 from tsph.simulation import Simulation
 from tsph import load_case
@@ -51,17 +52,17 @@ def test_particles_leaving_the_domain_are_taken_out_and_counted(tmp_path):
                         "numerics.max_excluded=0.5"]
     sim = Simulation(load_case("dambreak", over), threads=2, out_dir=tmp_path / "run", render=False)
     summary = sim.run()
-    assert summary["status"] == "ok", summary["error"]
-    out = summary["excluded"]
-    assert out["count"] > 10 and out["first"][0]["x"] > 0.35 and 0.15 < out["first"][0]["t"] < 0.3
+    assert summary.status == "ok", summary.error
+    out = summary.excluded
+    assert out.count > 10 and out.first[0]["x"] > 0.35 and 0.15 < out.first[0]["t"] < 0.3
     snap = sim.solver.snapshot()
     gone = snap["kind"] == EXCLUDED
-    assert gone.sum() == out["count"] and np.all(snap["vel"][gone] == 0.0)
+    assert gone.sum() == out.count and np.all(snap["vel"][gone] == 0.0)
     inside = snap["kind"] == FLUID
     assert np.all(snap["pos"][inside, 0] <= 0.35)
     # the grid keeps them after every cell: no cell's range reaches them
     start = sim.solver.grid.cell_start.to_numpy()
-    assert start[sim.solver.grid.ncells] == sim.solver.n - out["count"]
+    assert start[sim.solver.grid.ncells] == sim.solver.n - out.count
     # a fluid particle whose density leaves the band is taken out the same way
     sim = Simulation(load_case("dambreak", SMALL), threads=2, out_dir=False)
     sim.run(end_time=0.005)
@@ -69,10 +70,10 @@ def test_particles_leaving_the_domain_are_taken_out_and_counted(tmp_path):
     drho[np.argmax(sim.solver.kind.to_numpy() == FLUID)] = -0.5 * sim.solver.rho0
     sim.solver.drho.from_numpy(drho)
     summary = sim.run()
-    assert summary["status"] == "ok" and summary["excluded"]["count"] == 1
+    assert summary.status == "ok" and summary.excluded.count == 1
     # too many leaving stops the run, naming the limit
     sim = Simulation(load_case("dambreak", over[:-1] + ["numerics.max_excluded=0.001"]), threads=2, out_dir=False)
-    assert sim.run()["status"] == "failed" and "numerics.max_excluded = 0.001 allows" in sim.error
+    assert sim.run().status == "failed" and "numerics.max_excluded = 0.001 allows" in sim.error
 
 
 def test_blow_up_stops_cleanly_and_keeps_outputs(tmp_path):
@@ -82,15 +83,29 @@ def test_blow_up_stops_cleanly_and_keeps_outputs(tmp_path):
     vel[7] = np.nan  # poison one particle
     sim.solver.vel.from_numpy(vel)
     summary = sim.run()
-    assert summary["status"] == "failed"
-    assert "blow-up at step" in summary["error"] and "non-finite" in summary["error"]
+    assert summary.status == "failed"
+    assert "blow-up at step" in summary.error and "non-finite" in summary.error
     out = tmp_path / "run"
     saved = json.loads((out / "summary.json").read_text())
-    assert saved["status"] == "failed" and saved["steps"] == summary["steps"]
+    assert saved["status"] == "failed" and saved["steps"] == summary.steps
     good = np.load(out / "last_good_state.npz")
     assert np.isfinite(good["vel"]).all() and float(good["t"]) >= 0.01 - 1e-9
     rows = (out / "front.csv").read_text().splitlines()
     assert rows[0] == "t,x_front" and len(rows) >= 3  # everything measured before the failure
+
+
+def test_the_summary_json_reads_back_as_the_run_result(tmp_path):
+    """summary.json is the RunResult's to_dict(); from_dict gives the same record back, with
+    typed blocks, and the measuring code cannot write a key the record does not declare."""
+    summary = Simulation(load_case("dambreak", SMALL), threads=2, out_dir=tmp_path / "run", render=False).run()
+    saved = json.loads((tmp_path / "run" / "summary.json").read_text())
+    back = RunResult.from_dict(saved)
+    assert back == summary and back.to_dict() == saved
+    assert isinstance(back.validation.front_error, FrontError) and back.validation.front_error.gate_shift.shift_T > 0
+    assert back.particles.fluid == 800 and back.absorber is None and "absorber" not in saved
+    with pytest.raises(KeyError, match="new_key"):
+        Validation.from_dict({"runup": {"g": {"R": 1.0, "new_key": 2.0}}}, strict=True)
+    assert Validation.from_dict({"runup": {"g": {"R": 1.0, "new_key": 2.0}}}).runup["g"].R == 1.0
 
 
 def test_run_writes_summary_and_probes(tmp_path, capsys):

@@ -23,7 +23,7 @@ def test_hydrostatic_tank_stays_at_rest_with_hydrostatic_pressure(boundary):
     vmax, bed = [], []
     for k in range(15):
         summary = sim.run(end_time=0.1 * (k + 1))
-        assert summary["status"] == "ok"
+        assert summary.status == "ok"
         snap = sim.solver.snapshot()
         vmax.append(np.linalg.norm(snap["vel"][snap["kind"] == FLUID], axis=1).max())
         bed.append(stress._bed_force_pressure(snap, sim, 0.25 * W, 0.75 * W))
@@ -60,7 +60,7 @@ def test_a_dry_wall_keeps_its_pressure_under_dbc_and_loses_it_when_relaxed(relax
     drho[dry] = 10.0  # kg/m^3, ~2 kPa
     solver.drho.from_numpy(drho)
     solver.integrator.drho_prev.from_numpy(drho)
-    assert sim.run()["status"] == "ok"
+    assert sim.run().status == "ok"
     after = solver.snapshot()["drho"][dry]
     if relaxation == 0.0:
         assert np.all(after == 10.0)
@@ -107,12 +107,12 @@ def coarse_dambreak():
 
 def test_dambreak_front_follows_martin_moyce(coarse_dambreak):
     sim, summary, _ = coarse_dambreak
-    assert summary["status"] == "ok"
-    fe = summary["validation"]["front_error"]
-    assert fe["no_shift"]["points"] >= 10 and fe["gate_shift"]["points"] >= 10
+    assert summary.status == "ok"
+    fe = summary.validation.front_error
+    assert fe.no_shift.points >= 10 and fe.gate_shift.points >= 10
     # agreed band: DualSPHysics leads these data by ~0.26 a RMS without a shift
-    assert fe["no_shift"]["rms_Z"] < 0.4
-    assert fe["gate_shift"]["rms_Z"] < 0.15
+    assert fe.no_shift.rms_Z < 0.4
+    assert fe.gate_shift.rms_Z < 0.15
     front = sim.probes[0].table()
     before_wall = front[front[:, 1] < 0.584 - 0.01]
     assert np.all(np.diff(before_wall[:, 1]) > -1e-3)  # the surge only advances
@@ -158,10 +158,10 @@ def test_symplectic_f64_and_grid_variants_give_the_same_front(overrides, coarse_
     _, reference, _ = coarse_dambreak
     case = load_case("dambreak", ["numerics.dp=0.0073", "end_time=0.35"] + overrides)
     summary = Simulation(case, threads=2, out_dir=False).run()
-    assert summary["status"] == "ok"
-    assert summary["precision"] == case.numerics.precision and summary["integrator"] == case.numerics.integrator
-    a = summary["validation"]["front_error"]["gate_shift"]["rms_Z"]
-    b = reference["validation"]["front_error"]["gate_shift"]["rms_Z"]
+    assert summary.status == "ok"
+    assert summary.precision == case.numerics.precision and summary.integrator == case.numerics.integrator
+    a = summary.validation.front_error.gate_shift.rms_Z
+    b = reference.validation.front_error.gate_shift.rms_Z
     assert abs(a - b) < 0.05
 
 

@@ -78,8 +78,8 @@ def test_a_run_writes_a_playable_mp4_a_poster_and_its_plots(tmp_path):
     assert not list(out.glob("*.png")) or list(out.glob("*.png")) == [out / "poster.png"]  # the run draws no plot
     plots, errors = plot_run(sim.case, sim.probes, summary, out)
     assert errors == []
-    render = summary["render"]
-    assert summary["status"] == "ok" and render["error"] is None
+    render = summary.render
+    assert summary.status == "ok" and render["error"] is None
     assert render["frames"] == 6  # t = 0, 0.01, ..., 0.05
     reader = imageio.get_reader(out / "animation.mp4")
     frames = [f for f in reader]
@@ -127,7 +127,7 @@ def test_a_failing_encoder_never_stops_or_blocks_the_run(tmp_path, monkeypatch):
 
     monkeypatch.setattr(imageio, "get_writer", no_ffmpeg)
     summary = Simulation(load_case("dambreak", SMALL + ["render.interval=0.001"]), threads=2, out_dir=tmp_path).run()
-    assert summary["status"] == "ok" and summary["render"]["error"] == "MP4 not written: no ffmpeg here"
+    assert summary.status == "ok" and summary.render["error"] == "MP4 not written: no ffmpeg here"
     assert not (tmp_path / "animation.mp4").exists() and (tmp_path / "poster.png").is_file()
     assert (tmp_path / "front.csv").is_file() and (tmp_path / "summary.json").is_file()
 

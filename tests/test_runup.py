@@ -115,7 +115,7 @@ def test_paddle_particles_follow_the_motion_exactly(absorption):
     sim = Simulation(case, threads=2, out_dir=False)
     rest = sim.particles.pos[sim.particles.kind == PISTON]
     summary = sim.run()
-    assert summary["status"] == "ok"
+    assert summary.status == "ok"
     snap = sim.solver.snapshot()
     moved = snap["pos"][snap["kind"] == PISTON]
     xp, up = sim.motion.position(sim.t), sim.motion.velocity(sim.t)
@@ -176,15 +176,15 @@ def test_regular_wave_flume_makes_the_target_height():
                                                    {"kind": "wave_gauge", "name": "on_beach", "x": 5.3}]}}
     sim = Simulation(case_from_dict(raw), threads=2, out_dir=False)
     summary = sim.run()
-    assert summary["status"] == "ok"
-    gauge = summary["validation"]["wave_height"]["g3d"]
-    assert 4.0 < gauge["from_t"] < 5.0
-    assert gauge["H_measured"] == pytest.approx(0.1, rel=0.10)
+    assert summary.status == "ok"
+    gauge = summary.validation.wave_height["g3d"]
+    assert 4.0 < gauge.from_t < 5.0
+    assert gauge.H_measured == pytest.approx(0.1, rel=0.10)
     # the three gauges over the flat bed (not the one on the beach) separate the waves, before
     # the beach's reflection is back: incident height as the gauge's, little reflected
-    sep = summary["validation"]["reflection"]
-    assert sep["gauges_x"] == [1.2, 0.86, 1.6] and sep["periods"] == 1 and sep["conditioning"] > 3.0
-    assert sep["H_incident"] == pytest.approx(gauge["H_measured"], rel=0.10) and sep["K_r"] < 0.15
+    sep = summary.validation.reflection
+    assert sep.gauges_x == [1.2, 0.86, 1.6] and sep.periods == 1 and sep.conditioning > 3.0
+    assert sep.H_incident == pytest.approx(gauge.H_measured, rel=0.10) and sep.K_r < 0.15
 
 
 def test_wet_depth_is_in_metres_and_old_min_depth_loads_as_the_same_depth():

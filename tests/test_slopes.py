@@ -171,7 +171,7 @@ def test_water_at_rest_over_a_slope(slope):
     sim = Simulation(case_from_dict(raw), threads=2, out_dir=False)
     vmax, p99, force = [], [], []
     for k in range(30):
-        assert sim.run(end_time=0.1 * (k + 1))["status"] == "ok"
+        assert sim.run(end_time=0.1 * (k + 1)).status == "ok"
         snap = sim.solver.snapshot()
         fluid = snap["kind"] == FLUID
         speed = np.linalg.norm(snap["vel"][fluid], axis=1)

@@ -29,7 +29,7 @@ def test_reanalysis_reproduces_the_live_probes_and_takes_new_settings(tmp_path, 
     assert len(again) == 4
     for t, x in again:  # the same gauge on the same particles (stored in f32)
         assert x == pytest.approx(live[round(t, 9)], abs=1e-5)
-    assert summary["validation"]["front_error"]["gate_shift"]["points"] >= 0
+    assert summary.validation.front_error.gate_shift.points >= 0
     # a changed probe setting, into another folder; bad input is one line
     reanalyse(run, ["output.probes.0.layer=1.0"], tmp_path / "thin")
     assert (tmp_path / "thin" / "summary.json").is_file()

@@ -89,11 +89,11 @@ def test_a_solitary_wave_two_depths_from_the_paddle_has_its_height_and_one_crest
                                                     "method": "edge"}]}}
     sim = Simulation(case_from_dict(raw), threads=2, out_dir=False)
     summary = sim.run()
-    assert summary["status"] == "ok"
+    assert summary.status == "ok"
     t, eta = sim.probes[0].table().T
-    gauge, runup = summary["validation"]["wave_height"]["g2d"], summary["validation"]["runup"]["runup"]
-    assert gauge["H_measured"] == pytest.approx(eta.max()) and gauge["H_target"] == H
-    assert H < runup["R"] < 4 * H and runup["R_over_H"] == pytest.approx(runup["R"] / H)
+    gauge, runup = summary.validation.wave_height["g2d"], summary.validation.runup["runup"]
+    assert gauge.H_measured == pytest.approx(eta.max()) and gauge.H_target == H
+    assert H < runup.R < 4 * H and runup.R_over_H == pytest.approx(runup.R / H)
     peak = int(np.argmax(eta))
     assert eta[peak] == pytest.approx(H, rel=0.03)
     assert eta[:peak].min() > -0.03 * H
@@ -114,7 +114,7 @@ def _wall_flume(absorption: bool):
            "output": {"interval": 0.02, "probes": [{"kind": "wave_gauge", "name": f"g{i}", "x": x}
                                                    for i, x in enumerate(xs)]}}
     sim = Simulation(case_from_dict(raw), threads=2, out_dir=False)
-    assert sim.run()["status"] == "ok"
+    assert sim.run().status == "ok"
     t = sim.probes[0].table()[:, 0]
     eta = np.array([p.table()[:, 1] for p in sim.probes])
     return [separate(t, eta, np.array(xs), period, d, a, a + 2 * period) for a in (3.5, 9.0)]

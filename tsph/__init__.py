@@ -5,6 +5,7 @@ from .version import __version__  # noqa: E402  (first: no Taichi)
 os.environ.setdefault("ENABLE_TAICHI_HEADER_PRINT", "0")  # tsph prints the arch it got instead
 
 from .case import Case, CaseError, load_case  # noqa: E402
+from .result import RunResult  # noqa: E402
 
 
 def __getattr__(name):  # Simulation imports Taichi: load it on first use only
@@ -14,4 +15,4 @@ def __getattr__(name):  # Simulation imports Taichi: load it on first use only
     raise AttributeError(name)
 
 
-__all__ = ["Case", "CaseError", "load_case", "Simulation", "__version__"]
+__all__ = ["Case", "CaseError", "load_case", "RunResult", "Simulation", "__version__"]

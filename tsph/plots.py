@@ -12,6 +12,8 @@ from pathlib import Path
 
 import numpy as np
 
+from .result import FrontError, RunResult
+
 
 def _pyplot():
     import matplotlib
@@ -38,7 +40,7 @@ def _save(fig, path: Path) -> str:
 
 
 # ----------------------------------------------------------------------------- one run
-def plot_run(case, probes, summary: dict, folder: Path) -> tuple[list[str], list[str]]:
+def plot_run(case, probes, summary: RunResult, folder: Path) -> tuple[list[str], list[str]]:
     """The plots a finished run's probes support, into `folder`: (files written, one line per
     plot that failed)."""
     written, errors = [], []
@@ -74,10 +76,10 @@ def _front(case, summary, probes, folder) -> str:
 
         ref = load_reference("martin_moyce_1952_front")
         ax.plot(ref[:, 0], ref[:, 1], "ko", ms=4, label="Martin & Moyce (1952)")
-        err = summary.get("validation", {}).get("front_error", {})
-        if isinstance(err, dict) and err.get("no_shift", {}).get("rms_Z") is not None:
-            ax.set_title(f"surge front: RMS {err['no_shift']['rms_Z']:.3f} a (no shift), "
-                         f"{err['gate_shift']['rms_Z']:.3f} a (shifted)", fontsize=9)
+        err = summary.validation.front_error
+        if isinstance(err, FrontError) and err.no_shift.rms_Z is not None:
+            ax.set_title(f"surge front: RMS {err.no_shift.rms_Z:.3f} a (no shift), "
+                         f"{err.gate_shift.rms_Z:.3f} a (shifted)", fontsize=9)
         _label(ax, "T = t sqrt(2g/a)", "Z = x_front / a")
     else:
         _label(ax, "t [s]", "x_front [m]")
@@ -97,17 +99,17 @@ def _heights(case, summary, probes, folder) -> str:
 def _gauges(case, summary, probes, folder) -> str:
     plt = _pyplot()
     fig, axes = plt.subplots(len(probes), 1, figsize=(8, 2.2 * len(probes) + 0.6), sharex=True, squeeze=False)
-    heights = summary.get("validation", {}).get("wave_height", {})
+    heights = summary.validation.wave_height
     for ax, probe in zip(axes[:, 0], probes):
         tab = probe.table()
         ax.plot(tab[:, 0], tab[:, 1], lw=1)
         info = heights.get(probe.name)
         title = f"{probe.name}, x = {probe.spec.x:g} m"
         if info:
-            ax.axvline(info["from_t"], color="0.5", ls=":", lw=1)
-            ax.axhline(0.5 * info["H_target"], color="r", ls="--", lw=0.8)
-            ax.axhline(-0.5 * info["H_target"], color="r", ls="--", lw=0.8)
-            title += f": H = {info['H_measured']:.3g} m (target {info['H_target']:g} m, from t = {info['from_t']:.1f} s)"
+            ax.axvline(info.from_t, color="0.5", ls=":", lw=1)
+            ax.axhline(0.5 * info.H_target, color="r", ls="--", lw=0.8)
+            ax.axhline(-0.5 * info.H_target, color="r", ls="--", lw=0.8)
+            title += f": H = {info.H_measured:.3g} m (target {info.H_target:g} m, from t = {info.from_t:.1f} s)"
         ax.set_title(title, fontsize=9)
         ax.set_ylabel("eta [m]")
         ax.grid(alpha=0.3)
@@ -118,19 +120,19 @@ def _gauges(case, summary, probes, folder) -> str:
 def _runup(case, summary, probes, folder) -> str:
     plt = _pyplot()
     fig, ax = plt.subplots(figsize=(8, 3.5))
-    info_all = summary.get("validation", {}).get("runup", {})
+    info_all = summary.validation.runup
     for probe in probes:
         tab = probe.table()
         ax.plot(tab[:, 0], tab[:, 1], lw=1, label=probe.name)
         info = info_all.get(probe.name)
-        if info and info.get("reference"):
-            ax.axhline(info["R_hunt"], color="k", ls="--", lw=1, label=f"Hunt on H0 {info['R_hunt']:.3f} m")
-            ax.axhline(info["R_spm"], color="k", ls=":", lw=1, label=f"SPM {info['R_spm']:.3f} m")
-        if info and info.get("reference") and info.get("R") is not None:
-            ax.plot(info["wave_times"], info["per_wave"], "o", ms=4, color="C1")  # the waves' maxima
-            ax.axhline(info["R"], color="C1", lw=1, label=f"R = {info['R']:.3f} m (mean of {info['waves']} waves)")
-        elif info and info.get("R") is not None:  # one wave
-            ax.plot([info["t_max"]], [info["R"]], "o", ms=4, color="C1", label=f"R = {info['R']:.3f} m")
+        if info and info.reference:
+            ax.axhline(info.R_hunt, color="k", ls="--", lw=1, label=f"Hunt on H0 {info.R_hunt:.3f} m")
+            ax.axhline(info.R_spm, color="k", ls=":", lw=1, label=f"SPM {info.R_spm:.3f} m")
+        if info and info.reference and info.R is not None:
+            ax.plot(info.wave_times, info.per_wave, "o", ms=4, color="C1")  # the waves' maxima
+            ax.axhline(info.R, color="C1", lw=1, label=f"R = {info.R:.3f} m (mean of {info.waves} waves)")
+        elif info and info.R is not None:  # one wave
+            ax.plot([info.t_max], [info.R], "o", ms=4, color="C1", label=f"R = {info.R:.3f} m")
     _label(ax, "t [s]", "run-up above still water [m]")
     return _save(fig, folder / "runup.png")
 

@@ -24,6 +24,7 @@ from .particles import EXCLUDED
 from .folders import new_folder
 from .guard import BlowUp, check_state
 from .probes import make_probes
+from .result import AbsorberReport, Excluded, ParticleCounts, RunResult, Validation
 from .snapshots import SnapshotWriter
 from .validation import validate
 from .wavemaker import motion_for
@@ -217,7 +218,7 @@ class Simulation:
         finally:
             self.wall_time += time.perf_counter() - start
 
-    def run(self, end_time: float | None = None, progress: bool = False) -> dict:
+    def run(self, end_time: float | None = None, progress: bool = False) -> RunResult:
         """Run to `end_time` (default the case's), then write the outputs; returns the summary."""
         end = self.case.end_time if end_time is None else end_time
         bar = _Progress(end, self.particles.n) if progress else None
@@ -257,7 +258,7 @@ class Simulation:
         self.status = "failed"
         self.error = f"blow-up at step {self.solver.steps}, t = {self.t:.6g} s: {err}"
 
-    def finish(self) -> dict:
+    def finish(self) -> RunResult:
         """Close the probes and the animation, write summary.json.  The plots are drawn from the
         records by the caller (`tsph.plots.plot_run`), not here."""
         for probe in self.probes:
@@ -269,59 +270,45 @@ class Simulation:
             render, self.renderer = self.renderer.close(), None
         summary = self.summary()
         if render is not None:
-            summary["render"] = render
-            summary["outputs"] += render["files"]
+            summary.render = render
+            summary.outputs += render["files"]
         self._write_outputs(summary)
         return summary
 
     # ---------------------------------------------------------------- outputs
-    def validation(self) -> dict:
+    def validation(self) -> Validation:
         return validate(self.case, self.probes)
 
-    def summary(self) -> dict:
+    def summary(self) -> RunResult:
         s, p = self.solver, self.particles
         stages = dict(s.stage_time)
         stages["other"] = max(self.wall_time - sum(stages.values()), 0.0)
         total = sum(stages.values()) or 1.0
-        return {
-            "tsph_version": __version__,
-            "case": self.case.name,
-            "description": self.case.description,
-            "status": self.status,
-            "error": self.error,
-            "arch": self.arch,
-            "arch_requested": self.arch_requested,
-            "cpu_threads": self.threads,
-            "precision": self.case.numerics.precision,
-            "integrator": self.case.numerics.integrator,
-            "particles": {"total": p.n, "fluid": p.n_fluid, "boundary": p.n_boundary},
-            "dp": self.case.numerics.dp,
-            "h": self.case.h,
-            "c0": self.case.c0,
-            "friction": {"default": {"method": self.case.friction.method, "f": self.case.friction.f},
-                         "walls": {w.name: dict(zip(("method", "f"), self.case.wall_friction(w)))
-                                   for w in self.case.geometry.walls}},
-            "excluded": {"count": len(self.excluded), "allowed_fraction": self.case.numerics.max_excluded,
-                         "first": [{"particle": int(i), "t": t, "x": x, "y": y} for i, t, x, y in self.excluded[:10]]},
-            "steps": s.steps,
-            "grid_rebuilds": s.rebuilds,  # neighbour grid builds in this process (numerics.neighbour_skin)
-            "simulated_time_s": self.t,
-            "wall_time_s": self.wall_time,
-            "time_per_stage_s": stages,
-            "stage_fraction": {k: v / total for k, v in stages.items()},
-            "particle_steps_per_s": s.particle_steps / self.wall_time if self.wall_time > 0 else None,
-            "validation": self.validation(),
-            **({"absorber": self.motion.report()} if hasattr(self.motion, "report") else {}),
-            "outputs": [p.path.name for p in self.probes if p.path],
-        }
+        return RunResult(
+            tsph_version=__version__, case=self.case.name, description=self.case.description,
+            status=self.status, error=self.error, arch=self.arch, arch_requested=self.arch_requested,
+            cpu_threads=self.threads, precision=self.case.numerics.precision,
+            integrator=self.case.numerics.integrator,
+            particles=ParticleCounts(total=p.n, fluid=p.n_fluid, boundary=p.n_boundary),
+            dp=self.case.numerics.dp, h=self.case.h, c0=self.case.c0,
+            friction={"default": {"method": self.case.friction.method, "f": self.case.friction.f},
+                      "walls": {w.name: dict(zip(("method", "f"), self.case.wall_friction(w)))
+                                for w in self.case.geometry.walls}},
+            excluded=Excluded(count=len(self.excluded), allowed_fraction=self.case.numerics.max_excluded,
+                              first=[{"particle": int(i), "t": t, "x": x, "y": y} for i, t, x, y in self.excluded[:10]]),
+            steps=s.steps, grid_rebuilds=s.rebuilds, simulated_time_s=self.t, wall_time_s=self.wall_time,
+            time_per_stage_s=stages, stage_fraction={k: v / total for k, v in stages.items()},
+            particle_steps_per_s=s.particle_steps / self.wall_time if self.wall_time > 0 else None,
+            validation=self.validation(), outputs=[p.path.name for p in self.probes if p.path],
+            absorber=AbsorberReport(**self.motion.report()) if hasattr(self.motion, "report") else None)
 
-    def _write_outputs(self, summary: dict) -> None:
+    def _write_outputs(self, summary: RunResult) -> None:
         if not self.out_dir:
             return
         if self.status != "ok" and self._last_good is not None:
             np.savez_compressed(self.out_dir / "last_good_state.npz", **self._last_good)
-            summary["outputs"].append("last_good_state.npz")
-        (self.out_dir / "summary.json").write_text(json.dumps(summary, indent=2) + "\n")
+            summary.outputs.append("last_good_state.npz")
+        (self.out_dir / "summary.json").write_text(json.dumps(summary.to_dict(), indent=2) + "\n")
 
 
 class _Progress:

@@ -15,6 +15,7 @@ from pathlib import Path
 import numpy as np
 
 from .case import CaseError, case_from_dict
+from .result import Reanalysis
 
 FOLDER = "snapshots"
 
@@ -50,7 +51,7 @@ def load_snapshot(path: Path) -> tuple[float, dict]:
         return float(data["t"]), snap
 
 
-def reanalyse(folder: Path, overrides: list[str] = (), out_dir: Path | None = None) -> dict:
+def reanalyse(folder: Path, overrides: list[str] = (), out_dir: Path | None = None) -> Reanalysis:
     """Run the probes of the run in `folder` (its case.json, with `overrides` applied) over its
     snapshots; returns the summary written to `out_dir` (default folder/reanalysis)."""
     from .probes import make_probes
@@ -74,8 +75,7 @@ def reanalyse(folder: Path, overrides: list[str] = (), out_dir: Path | None = No
             probe.record(t, snap)
     for probe in probes:
         probe.close()
-    summary = {"case": case.name, "run": str(folder), "snapshots": len(files),
-               "overrides": list(overrides), "validation": validate(case, probes),
-               "outputs": [p.path.name for p in probes if p.path]}
-    (out_dir / "summary.json").write_text(json.dumps(summary, indent=2) + "\n")
+    summary = Reanalysis(case=case.name, run=str(folder), snapshots=len(files), overrides=list(overrides),
+                         validation=validate(case, probes), outputs=[p.path.name for p in probes if p.path])
+    (out_dir / "summary.json").write_text(json.dumps(summary.to_dict(), indent=2) + "\n")
     return summary

@@ -8,6 +8,7 @@ import numpy as np
 
 from .probes import wave_height
 from .reflection import separate
+from .result import Validation
 from .runup import references, runup_summary, travel_time
 
 
@@ -41,20 +42,21 @@ def martin_moyce_front_error(t: np.ndarray, x_front: np.ndarray, a: float, g: fl
     return out
 
 
-def validate(case, probes) -> dict:
+def validate(case, probes) -> Validation:
     """What a run's probe records say against the references its case names: the surge front
     against Martin & Moyce, run-up against Hunt and SPM, the gauges' wave heights."""
     out = _runup_validation(case, probes)
     v = case.validation
-    if v.reference != "martin_moyce_1952":
-        return out
-    front = next((p for p in probes if p.spec.kind == "surge_front"), None)
-    if front is None or len(front.rows) < 2:
-        return {"front_error": "no surge_front probe data"}
-    tab = front.table()
-    x_max = max(pt[0] for w in case.geometry.walls for pt in w.points)
-    return {**out, "front_error": martin_moyce_front_error(
-        tab[:, 0], tab[:, 1], v.column_width, case.physics.gravity, x_max, v.gate_shift)}
+    if v.reference == "martin_moyce_1952":
+        front = next((p for p in probes if p.spec.kind == "surge_front"), None)
+        if front is None or len(front.rows) < 2:
+            out = {"front_error": "no surge_front probe data"}
+        else:
+            tab = front.table()
+            x_max = max(pt[0] for w in case.geometry.walls for pt in w.points)
+            out["front_error"] = martin_moyce_front_error(
+                tab[:, 0], tab[:, 1], v.column_width, case.physics.gravity, x_max, v.gate_shift)
+    return Validation.from_dict(out, strict=True)  # every key measured is declared in tsph.result
 
 
 def _runup_validation(case, probes) -> dict:

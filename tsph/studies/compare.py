@@ -76,8 +76,8 @@ def run_compare(case_name: str, param: str, values: list[str], overrides: tuple[
     (folder / "compare.json").write_text(json.dumps({
         "case": cases[0].name, "param": param, "values": values, "overrides": list(overrides),
         "views": views, "render": render_info, "outputs": outputs,
-        "variants": [{"value": v, "status": s["status"], "error": s["error"], "wall_time_s": s["wall_time_s"],
-                      "validation": s["validation"], "folder": sim.out_dir.name}
+        "variants": [{"value": v, "status": s.status, "error": s.error, "wall_time_s": s.wall_time_s,
+                      "validation": s.validation.to_dict(), "folder": sim.out_dir.name}
                      for sim, v, s in zip(sims, values, summaries)]}, indent=2) + "\n")
     return folder, summaries
 

@@ -23,6 +23,7 @@ from pathlib import Path
 from .bench import bench_case_dict, run_bench
 from ..case import case_from_dict, load_case
 from ..folders import new_folder
+from ..result import FrontError
 
 SCALING = (10_000, 20_000, 40_000, 80_000, 160_000, 320_000, 640_000, 1_000_000)
 GPU_SCALING = SCALING + (2_000_000, 4_000_000)
@@ -130,8 +131,8 @@ def render_overhead(repeats: int, end_time: float, threads: int | None, override
             with tempfile.TemporaryDirectory() as tmp:
                 sim = Simulation(case, threads=threads, out_dir=Path(tmp), render=mode == "render")
                 s = sim.run()
-            walls[mode].append(s["wall_time_s"])
-            frames = s.get("render", {}).get("frames", frames)
+            walls[mode].append(s.wall_time_s)
+            frames = (s.render or {}).get("frames", frames)
     with_r, without = statistics.median(walls["render"]), statistics.median(walls["none"])
     return {"case": "dambreak", "end_time_s": end_time, "frames": frames, "repeats": repeats,
             "wall_with_render_s": walls["render"], "wall_without_s": walls["none"],
@@ -168,16 +169,16 @@ def accuracy(threads: int | None, quick: bool = False) -> list[dict]:
     for label, name, overrides, default in _accuracy_runs(quick):
         case = load_case(name, [*overrides, "render.enabled=false"])
         s = Simulation(case, threads=threads, out_dir=False).run()
-        v = s["validation"]
-        row = {"label": label, "case": name, "default": default, "status": s["status"], "dp": case.numerics.dp,
-               "particles": s["particles"]["total"], "steps": s["steps"], "wall_time_s": s["wall_time_s"]}
-        front = v.get("front_error")
-        if isinstance(front, dict):
-            row.update(error=front["no_shift"]["rms_Z"], error_shifted=front["gate_shift"]["rms_Z"],
+        v = s.validation
+        row = {"label": label, "case": name, "default": default, "status": s.status, "dp": case.numerics.dp,
+               "particles": s.particles.total, "steps": s.steps, "wall_time_s": s.wall_time_s}
+        front = v.front_error
+        if isinstance(front, FrontError):
+            row.update(error=front.no_shift.rms_Z, error_shifted=front.gate_shift.rms_Z,
                        error_unit="front RMS Z (column widths), no shift")
-        runup = next(iter(v.get("runup", {}).values()), None)
-        if runup and runup.get("R") is not None:
-            row.update(error=abs(runup["error_hunt"]), R=runup["R"], error_unit="|R / R_Hunt - 1|")
+        runup = v.first_runup
+        if runup and runup.R is not None:
+            row.update(error=abs(runup.error_hunt), R=runup.R, error_unit="|R / R_Hunt - 1|")
         rows.append(row)
     return rows
 

@@ -231,12 +231,12 @@ def judge(run: dict, threads: int | None = None) -> dict:
         sim = Simulation(case, threads=threads, out_dir=False)
         sim.watchers.append(_watch(sim, rec))
         s = sim.run()
-        if s["status"] == "interrupted":  # Ctrl-C / SIGTERM stop the matrix, not just this run
+        if s.status == "interrupted":  # Ctrl-C / SIGTERM stop the matrix, not just this run
             raise KeyboardInterrupt
-        row.update(particles=s["particles"]["total"], steps=s["steps"], simulated_s=round(s["simulated_time_s"], 4),
-                   excluded=s["excluded"]["count"])
-        if s["status"] != "ok":
-            failure = s["error"]
+        row.update(particles=s.particles.total, steps=s.steps, simulated_s=round(s.simulated_time_s, 4),
+                   excluded=s.excluded.count)
+        if s.status != "ok":
+            failure = s.error
         else:
             failure = "; ".join(f for f in (j(rec, sim) for j in run["judges"]) if f) or None
         e = [x["total"] for x in rec.energy]

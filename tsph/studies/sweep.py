@@ -15,6 +15,7 @@ from pathlib import Path
 
 from ..case import CaseError, case_from_dict, case_to_dict, load_case
 from ..folders import new_folder
+from ..result import FrontError, RunResult, Validation
 
 COLUMNS = ("case", "param", "value", "reused", "status", "particles", "steps", "wall_time_s", "particle_steps_per_s",
            "R", "R_over_H", "H0", "xi0", "R_hunt", "R_nonbreaking", "R_spm", "error_hunt", "error_spm",
@@ -44,26 +45,26 @@ def run_name(case: str, param: str, value: str) -> str:
     return f"{Path(case).stem}_{param}={value}"
 
 
-def summary_row(s: dict, run_dir: Path) -> dict:
-    """A finished run's table columns from its summary (summary.json)."""
-    return {"status": s["status"], "particles": s["particles"]["total"], "steps": s["steps"],
-            "wall_time_s": round(s["wall_time_s"], 2), "particle_steps_per_s": s["particle_steps_per_s"],
-            "run_dir": str(run_dir), "error": s["error"] or "", **validation_columns(s["validation"])}
+def summary_row(s: RunResult, run_dir: Path) -> dict:
+    """A finished run's table columns from its result (summary.json)."""
+    return {"status": s.status, "particles": s.particles.total, "steps": s.steps,
+            "wall_time_s": round(s.wall_time_s, 2), "particle_steps_per_s": s.particle_steps_per_s,
+            "run_dir": str(run_dir), "error": s.error or "", **validation_columns(s.validation)}
 
 
 RESULT_COLUMNS = ("R", "R_over_H", "H0", "xi0", "R_hunt", "R_nonbreaking", "R_spm", "error_hunt", "error_spm",
                   "reference", "error_reference")
 
 
-def validation_columns(validation: dict) -> dict:
+def validation_columns(validation: Validation) -> dict:
     """A run's table columns from its validation (tsph.validation.validate)."""
     out = {}
-    runup = next(iter(validation.get("runup", {}).values()), None)
-    if runup and runup.get("R") is not None:
-        out.update({k: runup.get(k) for k in RESULT_COLUMNS})  # a solitary wave has no references
-    front = validation.get("front_error")
-    if isinstance(front, dict):
-        out.update(front_rms_no_shift=front["no_shift"]["rms_Z"], front_rms_gate_shift=front["gate_shift"]["rms_Z"])
+    runup = validation.first_runup
+    if runup and runup.R is not None:
+        out.update({k: getattr(runup, k) for k in RESULT_COLUMNS})  # a solitary wave has no references
+    front = validation.front_error
+    if isinstance(front, FrontError):
+        out.update(front_rms_no_shift=front.no_shift.rms_Z, front_rms_gate_shift=front.gate_shift.rms_Z)
     return out
 
 
@@ -92,11 +93,11 @@ def finished_runs(folders: list[Path]) -> dict[str, dict]:
             raise CaseError(f"--reuse {folder}: no finished runs in it (no <run>/summary.json)")
         for run in runs:
             try:
-                summary = json.loads((run / "summary.json").read_text())
+                summary = RunResult.from_dict(json.loads((run / "summary.json").read_text()))
                 case = case_from_dict(json.loads((run / "case.json").read_text()))
-            except (OSError, ValueError):  # unreadable, or a case this version no longer accepts
+            except (OSError, ValueError, TypeError):  # unreadable, or a case this version no longer accepts
                 continue
-            if summary.get("status") == "ok":
+            if summary.status == "ok":
                 found[fingerprint(case)] = summary_row(summary, run)
     return found
 
@@ -186,7 +187,7 @@ def reanalyse_sweep(folder: Path, overrides: tuple[str, ...] = (), out: Path | N
         if row.get("status") == "ok" and snapshot_files(run_dir):
             again = out / run_name(row["case"], row["param"], row["value"])
             s = reanalyse(run_dir, overrides, again)
-            row.update(validation_columns(s["validation"]), run_dir=str(again))
+            row.update(validation_columns(s.validation), run_dir=str(again))
         else:
             row["error"] = row.get("error") or "no snapshots to measure again"
         rows.append(row)

@@ -24,7 +24,7 @@ def main(folders: list[str]) -> None:
         original = json.loads((run / "summary.json").read_text())  # the run's own: particles, wall time
         wall = original.get("wall_time_s", "")
         for gauge, r in val.get("runup", {}).items():
-            waves = [("ramp", t, v) for t, v in zip(r.get("ramp_wave_times", []), r.get("ramp_waves", []))]
+            waves = [("ramp", t, v) for t, v in zip(r.get("ramp_wave_times") or [], r.get("ramp_waves") or [])]
             waves += [(str(k + 1), t, v) for k, (t, v) in enumerate(zip(r.get("wave_times") or [], r.get("per_wave") or []))]
             for wave, t, value in waves:
                 row = {"run": run.name, "case": case["name"], "absorption": case["wavemaker"].get("absorption", True),

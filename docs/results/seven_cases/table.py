@@ -1,8 +1,10 @@
-"""The seven run-up cases with no friction, stepped and smoothed friction: one row per run.
+"""The seven run-up cases with no friction, stepped, smoothed and column friction: one row per run.
 
     bash docs/results/seven_cases/queue.sh            # the runs (d/40, the case files' defaults)
-    python docs/results/seven_cases/table.py renders/i18t/c*_* > docs/results/seven_cases/table.csv
-    python docs/results/seven_cases/table.py --plot docs/results/seven_cases/table.png renders/i18t/c*_*
+    bash docs/results/seven_cases/queue_column.sh     # column friction and the sweep of cases 1, 2
+    python docs/results/seven_cases/table.py renders/i18t/c*_* renders/i18c/c*_* > docs/results/seven_cases/table.csv
+    python docs/results/seven_cases/table.py --plot docs/results/seven_cases/table.png renders/i18c/c*_*
+    python docs/results/seven_cases/table.py --sweep docs/results/seven_cases/sweep.png renders/i18c/c[12]_*
     python docs/results/absorption/collect.py renders/i18t/c*_* > docs/results/seven_cases/waves.csv
 
 Columns: the incident and reflected heights and K_r of the gauge array (Mansard & Funke), the
@@ -15,7 +17,8 @@ import json
 import sys
 from pathlib import Path
 
-VARIANTS = ("none", "stepped", "smoothed")
+VARIANTS = ("none", "stepped", "smoothed", "column")
+BEST_F = 0.04  # the table's one f for column friction (the sweep of cases 1 and 2)
 
 
 def row(run: Path) -> dict | None:
@@ -43,17 +46,22 @@ def row(run: Path) -> dict | None:
             "particles": summary["particles"]["total"], "wall_s": round(summary["wall_time_s"])}
 
 
-def plot(rows: list[dict], path: str) -> None:
+def _pyplot():
     import matplotlib
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
+    return plt
 
+
+def plot(rows: list[dict], path: str) -> None:
+    """R / R_reference per case: no friction and column friction at BEST_F."""
+    plt = _pyplot()
     fig, ax = plt.subplots(figsize=(7, 4))
     cases = sorted({r["case"] for r in rows})
-    for k, variant in enumerate(VARIANTS):
-        got = [r for r in rows if r["friction"] == variant and r["R"] != ""]
-        ax.bar([r["case"] + (k - 1) * 0.27 for r in got], [r["R"] / r["R_reference"] for r in got], 0.25,
-               label=f"{variant}" + ("" if variant == "none" else " f = 0.1"))
+    shown = [("none", 0.0, "no friction"), ("column", BEST_F, f"column f = {BEST_F:g}")]
+    for k, (variant, f, label) in enumerate(shown):
+        got = [r for r in rows if r["friction"] == variant and r["f"] == f and r["R"] != ""]
+        ax.bar([r["case"] + (k - 0.5) * 0.4 for r in got], [r["R"] / r["R_reference"] for r in got], 0.38, label=label)
     ax.axhline(1.0, color="k", lw=0.8)
     ax.axhspan(0.9, 1.1, color="0.85", zorder=0, label="reference ± 10 %")
     ax.set_xticks(cases)
@@ -65,14 +73,32 @@ def plot(rows: list[dict], path: str) -> None:
     fig.savefig(path, dpi=120)
 
 
+def plot_sweep(rows: list[dict], path: str) -> None:
+    """The friction sweep (the paper's Fig. 6): R / R_reference against f, column friction."""
+    plt = _pyplot()
+    fig, ax = plt.subplots(figsize=(6, 4))
+    for case in sorted({r["case"] for r in rows}):
+        got = sorted((r["f"], r["R"] / r["R_reference"]) for r in rows
+                     if r["case"] == case and r["friction"] in ("none", "column") and r["R"] != "")
+        ax.plot([f for f, _ in got], [v for _, v in got], "o-", label=f"case {case}")
+    ax.axhline(1.0, color="k", lw=0.8)
+    ax.axhspan(0.9, 1.1, color="0.85", zorder=0, label="reference ± 10 %")
+    ax.set_xlabel("column friction f")
+    ax.set_ylabel("R / R_reference (Hunt on H0)")
+    ax.set_title("Friction sweep, d/40, developed waves")
+    ax.legend(fontsize=8)
+    fig.tight_layout()
+    fig.savefig(path, dpi=120)
+
+
 def main(args: list[str]) -> None:
-    out_png = None
-    if args[:1] == ["--plot"]:
-        out_png, args = args[1], args[2:]
+    drawer = None
+    if args[:1] in (["--plot"], ["--sweep"]):
+        drawer, out_png, args = {"--plot": plot, "--sweep": plot_sweep}[args[0]], args[1], args[2:]
     rows = [r for r in (row(Path(a)) for a in args) if r]
     rows.sort(key=lambda r: (r["case"], VARIANTS.index(r["friction"]), r["f"]))
-    if out_png:
-        plot(rows, out_png)
+    if drawer:
+        drawer(rows, out_png)
         return
     writer = csv.DictWriter(sys.stdout, fieldnames=list(rows[0]))
     writer.writeheader()
