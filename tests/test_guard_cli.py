@@ -180,6 +180,7 @@ def test_sweep_runs_values_in_parallel_and_tabulates(tmp_path, monkeypatch, caps
     assert main(argv) == 0
     rows = list(__import__("csv").DictReader(open(next(tmp_path.glob("renders/sweep/*/sweep.csv")))))
     assert [r["value"] for r in rows] == ["0", "0.5"] and all(r["status"] == "ok" for r in rows)
+    assert [r["plot_errors"] for r in rows] == ["", ""]  # each run's plots drawn, or their errors in the table
     assert float(rows[1]["front_rms_no_shift"]) < float(rows[0]["front_rms_no_shift"])  # friction: slower front
     assert all((tmp_path / r["run_dir"] / "summary.json").is_file() for r in rows)
     out = capsys.readouterr().out

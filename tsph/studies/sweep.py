@@ -19,7 +19,8 @@ from ..result import FrontError, RunResult, Validation
 
 COLUMNS = ("case", "param", "value", "reused", "status", "particles", "steps", "wall_time_s", "particle_steps_per_s",
            "R", "R_over_H", "H0", "xi0", "R_hunt", "R_nonbreaking", "R_spm", "error_hunt", "error_spm",
-           "reference", "error_reference", "front_rms_no_shift", "front_rms_gate_shift", "run_dir", "error")
+           "reference", "error_reference", "front_rms_no_shift", "front_rms_gate_shift", "run_dir", "error",
+           "plot_errors")
 
 
 def _run_one(job: dict) -> dict:
@@ -33,11 +34,11 @@ def _run_one(job: dict) -> dict:
         sim = Simulation(case, arch=job["arch"], threads=job["threads"], out_dir=Path(job["out_dir"]),
                          render=job["render"])
         s = sim.run()
-        plot_run(sim.case, sim.probes, s, sim.out_dir)  # a failing plot costs the row nothing
+        _, plot_errors = plot_run(sim.case, sim.probes, s, sim.out_dir)  # a failing plot costs the row nothing
     except Exception as err:  # a bad value must not take the other runs down
         lines = [ln for ln in str(err).splitlines() if ln.strip()]
         return {**row, "status": "error", "error": f"{type(err).__name__}: {lines[-1] if lines else ''}"}
-    return {**row, **summary_row(s, sim.out_dir)}
+    return {**row, **summary_row(s, sim.out_dir), "plot_errors": "; ".join(plot_errors)}
 
 
 def run_name(case: str, param: str, value: str) -> str:
