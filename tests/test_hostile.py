@@ -1,12 +1,18 @@
 """Hostile input: every kind of bad case, file or folder gives one clear line (exit 2) before any
 heavy work, and a fuzzed case loader never raises anything but CaseError."""
 import dataclasses
+import os
+import shutil
+import subprocess
+import sys
 import typing
+from pathlib import Path
 
 import pytest
 from hypothesis import HealthCheck, example, given, settings
 from hypothesis import strategies as st
 
+import tsph
 from conftest import tank_case
 from tsph.case import Case, CaseError, case_from_dict, load_case
 from tsph.cli import main
@@ -161,3 +167,61 @@ def test_fuzzed_toml_text_never_crashes_the_loader(tmp_path_factory, text):
         load_case(path)
     except CaseError as err:
         assert str(err) and "\n" not in str(err)
+
+
+# ----------------------------------------------------------------------------- runs are never lost
+def test_out_onto_a_finished_run_is_refused_unless_overwrite_which_clears_it(tmp_path, capsys):
+    out = tmp_path / "run"
+    small = ["--quiet", "--no-render", "--threads", "2", "--set", "end_time=0.02", "--set", "numerics.dp=0.0146",
+             "--set", "output.snapshot_interval=0.01", "--out", str(out)]
+    assert main(["run", "dambreak", *small]) == 0
+    first = (out / "summary.json").read_text()
+    (out / "snapshots" / "old.npz").write_text("")  # a file the new run would not write
+    capsys.readouterr()
+    assert main(["run", "dambreak", *small]) == 2
+    err = capsys.readouterr().err.strip()
+    assert "the folder is not empty" in err and "--overwrite" in err and "\n" not in err
+    assert (out / "summary.json").read_text() == first and (out / "snapshots" / "old.npz").exists()
+    assert main(["run", "dambreak", *small, "--overwrite"]) == 0
+    assert not (out / "snapshots" / "old.npz").exists() and (out / "summary.json").is_file()
+    # a folder that is not a run's is never cleared
+    other = tmp_path / "mine"
+    other.mkdir()
+    (other / "notes.txt").write_text("keep")
+    assert main(["run", "dambreak", *small[:-1], str(other), "--overwrite"]) == 2
+    assert "not a tsph run folder" in capsys.readouterr().err and (other / "notes.txt").read_text() == "keep"
+
+
+@pytest.mark.parametrize("args", [["--threads", "0"],
+                                  pytest.param(["--arch", "cuda"], marks=pytest.mark.skipif(
+                                      shutil.which("nvidia-smi") is not None, reason="this machine has CUDA"))])
+def test_argument_errors_leave_no_folder(args, tmp_path, monkeypatch, capsys):
+    monkeypatch.chdir(tmp_path)
+    assert main(["run", "dambreak", "--quiet", "--no-render", "--set", "end_time=0.01", *args]) == 2
+    assert capsys.readouterr().err.startswith("tsph: error:")
+    assert not (tmp_path / "renders").exists()
+
+
+def test_a_closed_pipe_ends_the_listing_quietly():
+    """`tsph cases | head -1`: the reader has gone, so the listing stops, without a traceback."""
+    read, write = os.pipe()
+    os.close(read)  # gone before the first line
+    proc = subprocess.run([sys.executable, "-m", "tsph.cli", "cases"], stdout=write, stderr=subprocess.PIPE,
+                          text=True, timeout=120)
+    os.close(write)
+    assert proc.returncode == 0 and "Traceback" not in proc.stderr and "BrokenPipe" not in proc.stderr
+
+
+def test_the_bundled_cases_are_package_data():
+    """An installed wheel carries the cases: they live inside the package and pyproject.toml
+    declares them (and the reference data) as package data."""
+    import tomllib
+
+    from tsph.case import CASES_DIR, bundled_cases
+
+    package = Path(tsph.__file__).resolve().parent
+    assert CASES_DIR.parent == package and len(bundled_cases()) == 8
+    globs = tomllib.loads((package.parent / "pyproject.toml").read_text())["tool"]["setuptools"]["package-data"]["tsph"]
+    shipped = {p for g in globs for p in package.glob(g)}
+    assert set(bundled_cases().values()) <= shipped
+    assert set((package / "data").glob("*.csv")) <= shipped

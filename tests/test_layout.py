@@ -61,6 +61,6 @@ def test_no_module_over_450_lines():
 
 def test_nothing_cites_a_file_outside_the_repository():
     pattern = re.compile(r"PAPER\.md|TAICHI-FACTS|\.\./shared")
-    files = [*PACKAGE.rglob("*.py"), *(ROOT / "cases").glob("*.toml"), ROOT / "README.md", *(ROOT / "docs").rglob("*.md")]
+    files = [*PACKAGE.rglob("*.py"), *(PACKAGE / "cases").glob("*.toml"), ROOT / "README.md", *(ROOT / "docs").rglob("*.md")]
     cited = [str(p.relative_to(ROOT)) for p in files if pattern.search(p.read_text())]
     assert not cited

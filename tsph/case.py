@@ -244,11 +244,11 @@ class Case:
 
 
 # ----------------------------------------------------------------------------- entry points
-CASES_DIR = Path(__file__).resolve().parent.parent / "cases"
+CASES_DIR = Path(__file__).resolve().parent / "cases"  # package data: installed with tsph (pyproject.toml)
 
 
 def bundled_cases() -> dict[str, Path]:
-    """Name -> path of the case files shipped in the repository's cases/ folder."""
+    """Name -> path of the case files shipped in the package's tsph/cases/ folder."""
     return {p.stem: p for p in sorted(CASES_DIR.glob("*.toml"))}
 
 

@@ -8,6 +8,7 @@ from __future__ import annotations
 import argparse
 import json
 import math
+import os
 import sys
 from pathlib import Path
 
@@ -60,7 +61,9 @@ def _parser() -> argparse.ArgumentParser:
     run.add_argument("case", nargs="?", default=DEFAULT_CASE, help="bundled case name or path to a .toml file")
     run.add_argument("--set", dest="overrides", action="append", default=[], metavar="KEY=VALUE",
                      help="override a case field, e.g. --set numerics.dp=0.005 (repeatable)")
-    run.add_argument("--out", type=Path, default=None, help="output folder (default renders/<case>/<time>/)")
+    run.add_argument("--out", type=Path, default=None, help="output folder (default renders/<case>/<time>/); "
+                     "refused if it holds files")
+    run.add_argument("--overwrite", action="store_true", help="with --out: replace the run already in that folder")
     run.add_argument("--quiet", action="store_true", help="no progress bar")
     run.add_argument("--checkpoint-every", type=float, default=None, metavar="S",
                      help="write checkpoint.npz every S simulated seconds (Ctrl-C / SIGTERM always write one)")
@@ -143,7 +146,7 @@ def _cmd_run(args) -> int:
 
     render = _render_options(args)
     if args.resume is not None:
-        if args.overrides or args.out or args.case != DEFAULT_CASE:
+        if args.overrides or args.out or args.overwrite or args.case != DEFAULT_CASE:
             raise CaseError("--resume: continues the run as it was; give no case, --set or --out with it")
         sim = Simulation.resume(args.resume, arch=args.arch, threads=args.threads, allow_fallback=args.allow_fallback,
                                 render=render, checkpoint_every=args.checkpoint_every)
@@ -151,8 +154,11 @@ def _cmd_run(args) -> int:
         print(f"tsph: resuming {args.resume} at step {sim.solver.steps:,}, t = {sim.t:.6g} s")
     else:
         case = load_case(args.case, args.overrides)
+        if args.overwrite and args.out is None:
+            raise CaseError("--overwrite: replaces the run in the --out folder; give --out with it")
         sim = Simulation(case, arch=args.arch, threads=args.threads, allow_fallback=args.allow_fallback,
-                         out_dir=args.out, render=render, checkpoint_every=args.checkpoint_every)
+                         out_dir=args.out, render=render, checkpoint_every=args.checkpoint_every,
+                         overwrite=args.overwrite)
     p = sim.particles
     print(f"tsph: case {case.name!r}: {p.n:,} particles ({p.n_fluid:,} fluid, {p.n_boundary:,} boundary), "
           f"dp = {case.numerics.dp:g} m, h = {case.h:.4g} m, c0 = {case.c0:.3g} m/s, end {case.end_time:g} s")
@@ -352,6 +358,9 @@ def main(argv: list[str] | None = None) -> int:
     except KeyboardInterrupt:
         print("tsph: interrupted", file=sys.stderr)
         return 130
+    except BrokenPipeError:  # the reader went away (`tsph cases | head -1`): stop quietly
+        os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())  # and let the exit flush go nowhere
+        return 0
 
 
 if __name__ == "__main__":

@@ -9,6 +9,7 @@ from __future__ import annotations
 import json
 import math
 import os
+import shutil
 import signal
 import threading
 import time
@@ -32,9 +33,20 @@ from .wavemaker import motion_for
 RENDERS = Path("renders")
 
 
-def writable_dir(path: Path | None, case_name: str) -> Path:
+def writable_dir(path: Path | None, case_name: str, overwrite: bool = False, reuse: bool = False) -> Path:
     """The run's output folder, created and tested for writing before any heavy work; a
-    folder that cannot be written is bad input (one line), not a traceback."""
+    folder that cannot be written is bad input (one line), not a traceback.  A folder that
+    already holds files is refused: no run is overwritten silently.  `overwrite` clears it first
+    when it is a run's folder (it has a case.json); `reuse` takes it as it is (--resume)."""
+    if path is not None and not reuse and path.is_dir() and any(path.iterdir()):
+        if not overwrite:
+            raise CaseError(f"--out {path}: the folder is not empty (a finished run?); choose another, "
+                            "or give --overwrite to replace the run in it")
+        if not (path / "case.json").is_file():
+            raise CaseError(f"--out {path} --overwrite: not a tsph run folder (no case.json), so it is not cleared; "
+                            "choose an empty folder")
+        for item in path.iterdir():
+            shutil.rmtree(item) if item.is_dir() and not item.is_symlink() else item.unlink()
     try:
         path = new_folder(RENDERS / case_name) if path is None else path
         path.mkdir(parents=True, exist_ok=True)
@@ -54,12 +66,13 @@ class Simulation:
     def __init__(self, case: Case, arch: str | None = "cpu", threads: int | None = None,
                  allow_fallback: bool = False, out_dir: Path | None | bool = None,
                  render: bool | dict = True, checkpoint_every: float | None = None,
-                 _checkpoint: dict | None = None):
+                 overwrite: bool = False, _checkpoint: dict | None = None):
         """`arch=None` keeps the Taichi runtime already initialised (several runs side by side,
         as `tsph compare` does).  `render`: False for none, True for the case's [render]
         settings, or a dict of FrameRenderer options (width, interval, png_frames, window).
         `checkpoint_every` [simulated s]: write checkpoint.npz that often (and on Ctrl-C /
-        SIGTERM, always); `Simulation.resume(folder)` continues such a run."""
+        SIGTERM, always); `Simulation.resume(folder)` continues such a run.  An `out_dir` that
+        already holds files is refused unless `overwrite` (a run's folder is then cleared)."""
         if checkpoint_every is not None and not checkpoint_every > 0:
             raise CaseError(f"--checkpoint-every {checkpoint_every:g}: must be > 0 (simulated seconds)")
         from .sph.solver import Solver  # after the case is valid; imports Taichi kernels
@@ -69,9 +82,10 @@ class Simulation:
         self.motion = motion_for(case)
         self.particles = build_particles(case, self.motion.stroke_range if self.motion else (0.0, 0.0))
         self.probes = make_probes(case)
-        self.out_dir = None if out_dir is False else writable_dir(Path(out_dir) if out_dir else None, case.name)
-        self.arch_requested = arch
+        self.arch_requested = arch  # the arch and threads are checked before the folder exists
         self.arch = current_arch() if arch is None else init_taichi(arch, threads, case.numerics.precision, allow_fallback)
+        self.out_dir = None if out_dir is False else writable_dir(Path(out_dir) if out_dir else None, case.name,
+                                                                  overwrite, reuse=_checkpoint is not None)
         self.threads = cpu_threads() if self.arch in ("x64", "arm64") else None
         self.solver = Solver(case, self.particles, self.motion)
         for probe in self.probes if self.out_dir else ():
