@@ -170,6 +170,8 @@ class Output:
     interval: float = _opt(0.01, lo=0.0, lo_open=True, hi=1e4, doc="probe/guard interval [s]")
     snapshot_interval: float = _opt(0.0, lo=0.0, hi=1e4, doc="save the particles every this many simulated "
                                     "seconds (snapshots/, for tsph reanalyse); 0: never")
+    vtu_interval: float = _opt(0.0, lo=0.0, hi=1e4, doc="write the particles for ParaView every this many "
+                               "simulated seconds (vtu/*.vtu and run.pvd, tsph.paraview); 0: never")
     probes: tuple[Probe, ...] = _opt(factory=tuple)
 
 
@@ -302,9 +304,11 @@ def case_from_dict(raw: dict, overrides: list[str] | tuple[str, ...] = (), defau
     case = build(Case, raw)
     if case.output.interval > case.end_time:
         raise CaseError(f"output.interval = {case.output.interval:g}: must be <= end_time ({case.end_time:g})")
-    if 0 < case.output.snapshot_interval < case.output.interval - 1e-12:
-        raise CaseError(f"output.snapshot_interval = {case.output.snapshot_interval:g}: must be 0 or >= "
-                        f"output.interval ({case.output.interval:g}); snapshots are taken at outputs")
+    for key in ("snapshot_interval", "vtu_interval"):
+        every = getattr(case.output, key)
+        if 0 < every < case.output.interval - 1e-12:
+            raise CaseError(f"output.{key} = {every:g}: must be 0 or >= output.interval "
+                            f"({case.output.interval:g}); the particles are saved at outputs")
     ph = case.physics
     if ph.wall_relaxation > 0 and ph.boundary != "dbc":
         raise CaseError(f"physics.wall_relaxation = {ph.wall_relaxation:g}: only with physics.boundary = 'dbc' "

@@ -93,6 +93,12 @@ def _parser() -> argparse.ArgumentParser:
                     help="change a probe setting first, e.g. --set output.probes.2.layer=1.5 (repeatable)")
     re.add_argument("--out", type=Path, default=None, help="output folder (default RUN_DIR/reanalysis/)")
 
+    ex = sub.add_parser("export", help="a finished run's snapshots as files other tools open (ParaView)")
+    ex.add_argument("run_dir", type=Path, help="a run folder with snapshots/ (output.snapshot_interval > 0)")
+    ex.add_argument("--format", choices=("vtu",), default="vtu",
+                    help="vtu: one VTK XML file per snapshot and a run.pvd time series (File > Open in ParaView)")
+    ex.add_argument("--out", type=Path, default=None, help="output folder (default RUN_DIR: vtu/ and run.pvd)")
+
     stress = sub.add_parser("stress", help="the stability matrix: hard runs judged PASS/FAIL -> renders/stress/")
     stress.add_argument("--quick", action="store_true", help="a short subset (seconds, as the test suite runs)")
     stress.add_argument("--only", default=None, metavar="TEXT", help="only the runs whose name contains TEXT")
@@ -346,6 +352,12 @@ def main(argv: list[str] | None = None) -> int:
             return _cmd_compare(args)
         if args.command == "reanalyse":
             return _cmd_reanalyse(args)
+        if args.command == "export":
+            from .paraview import export_snapshots
+
+            pvd, count = export_snapshots(args.run_dir, args.out)
+            print(f"tsph: {count} snapshots of {args.run_dir} written as VTU; open {pvd} in ParaView (a time series)")
+            return 0
         if args.command == "stress":
             from .studies.stress import run_stress
 

@@ -111,6 +111,11 @@ class Simulation:
             (self.out_dir / "case.json").write_text(json.dumps(case_to_dict(case), indent=2) + "\n")
         if self.out_dir and case.output.snapshot_interval > 0:
             self.snapshots = SnapshotWriter(self.out_dir, case.output.snapshot_interval, self.t)
+        self.vtu = None
+        if self.out_dir and case.output.vtu_interval > 0:
+            from .paraview import VtuWriter
+
+            self.vtu = VtuWriter(self.out_dir, case.output.vtu_interval, case, self.t)
         self.renderer = None
         if render and self.out_dir and case.render.enabled:
             from .render import FrameRenderer, scene_view
@@ -192,6 +197,8 @@ class Simulation:
             watch(self.t, snap)
         if self.snapshots:
             self.snapshots(self.t, snap, self.solver.steps)
+        if self.vtu:
+            self.vtu(self.t, snap, self.solver.steps)
         self._last_good = {**snap, "t": self.t, "step": self.solver.steps}
         return snap
 
@@ -313,7 +320,8 @@ class Simulation:
             steps=s.steps, grid_rebuilds=s.rebuilds, simulated_time_s=self.t, wall_time_s=self.wall_time,
             time_per_stage_s=stages, stage_fraction={k: v / total for k, v in stages.items()},
             particle_steps_per_s=s.particle_steps / self.wall_time if self.wall_time > 0 else None,
-            validation=self.validation(), outputs=[p.path.name for p in self.probes if p.path],
+            validation=self.validation(),
+            outputs=[p.path.name for p in self.probes if p.path] + (["run.pvd"] if self.vtu else []),
             absorber=AbsorberReport(**self.motion.report()) if hasattr(self.motion, "report") else None)
 
     def _write_outputs(self, summary: RunResult) -> None:
