@@ -103,7 +103,9 @@ def test_case_round_trips_through_its_json_and_resume_refuses_nonsense(tmp_path,
     assert main(["run", "--resume", str(tmp_path)]) == 2
     assert "not a run folder with a checkpoint" in capsys.readouterr().err
     assert main(["run", "--resume", str(tmp_path), "--set", "end_time=1"]) == 2
-    assert "give no case, --set or --out with it" in capsys.readouterr().err
+    assert "not a run folder with a checkpoint" in capsys.readouterr().err
+    assert main(["run", "--resume", str(tmp_path), "--out", str(tmp_path / "x")]) == 2
+    assert "give no case or --out with it" in capsys.readouterr().err
 
 
 def test_resume_names_what_a_checkpoint_lacks(tmp_path, capsys):
@@ -137,3 +139,21 @@ def test_every_per_particle_field_is_declared_once(sets):
     assert len(fields) >= 12  # pos, vel, drho, kind, pid, acc, ... and the owners' own
     assert set(fields) <= declared, [name for key, name in fields.items() if key not in declared]
     assert len(s.state_decl.slots) == len({slot.name for slot in s.state_decl.slots})
+
+
+def test_a_finished_run_extended_to_a_later_end_continues_bitwise(tmp_path, uninterrupted, capsys):
+    """A run that finished (its final checkpoint written) continues with --set end_time=<later>
+    to the state of the run made to that end at once; the physics cannot be changed on the way."""
+    out = tmp_path / "short"
+    proc = _run(out, "--set=end_time=0.2")
+    assert proc.returncode == 0, proc.stderr
+    assert main(["run", "--resume", str(out), "--quiet", "--no-render", "--threads", "2"]) == 2
+    assert "already reached its end time (0.2 s); extend it with --set end_time=" in capsys.readouterr().err
+    assert main(["run", "--resume", str(out), "--set", "friction.f=0.3"]) == 2
+    assert "only end_time, output.snapshot_interval, output.vtu_interval may change" in capsys.readouterr().err
+    assert main(["run", "--resume", str(out), "--quiet", "--no-render", "--threads", "2", "--set", "end_time=0.4"]) == 0
+    a, b = _final(uninterrupted), _final(out)
+    assert int(a["steps"]) == int(b["steps"])
+    for k in ("pos", "vel", "drho", "time"):
+        assert a[k].tobytes() == b[k].tobytes(), k
+    assert json.loads((out / "case.json").read_text())["end_time"] == 0.4

@@ -152,10 +152,11 @@ def _cmd_run(args) -> int:
 
     render = _render_options(args)
     if args.resume is not None:
-        if args.overrides or args.out or args.overwrite or args.case != DEFAULT_CASE:
-            raise CaseError("--resume: continues the run as it was; give no case, --set or --out with it")
+        if args.out or args.overwrite or args.case != DEFAULT_CASE:
+            raise CaseError("--resume: continues the run in its own folder; give no case or --out with it "
+                            "(--set only to extend it: end_time, output.snapshot_interval, output.vtu_interval)")
         sim = Simulation.resume(args.resume, arch=args.arch, threads=args.threads, allow_fallback=args.allow_fallback,
-                                render=render, checkpoint_every=args.checkpoint_every)
+                                render=render, checkpoint_every=args.checkpoint_every, overrides=args.overrides)
         case = sim.case
         print(f"tsph: resuming {args.resume} at step {sim.solver.steps:,}, t = {sim.t:.6g} s")
     else:

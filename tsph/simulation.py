@@ -20,6 +20,7 @@ import numpy as np
 from .version import __version__
 from .arch import cpu_threads, current_arch, init_taichi
 from .case import Case, CaseError, case_from_dict, case_to_dict
+from .schema import parse_override
 from .geometry import build_particles
 from .particles import EXCLUDED
 from .folders import new_folder
@@ -143,6 +144,7 @@ class Simulation:
         with open(tmp, "wb") as fh:
             np.savez(fh, **self.solver.state(), **extra, next_out=np.float64(self._next_out),
                      next_checkpoint=np.float64(self._next_checkpoint), wall_time=np.float64(self.wall_time),
+                     checkpoint_every=np.float64(self.checkpoint_every or 0.0),
                      next_frame=np.float64(self.renderer.next_time if self.renderer else 0.0),
                      **{f"stage_{k}": np.float64(v) for k, v in self.solver.stage_time.items()})
             fh.flush()
@@ -162,21 +164,44 @@ class Simulation:
             nxt = float(ck["next_checkpoint"])
             self._next_checkpoint = nxt if math.isfinite(nxt) else self.t + self.checkpoint_every
 
+    EXTENDABLE = ("end_time", "output.snapshot_interval", "output.vtu_interval")  # what --resume may change
+
     @classmethod
     def resume(cls, folder: Path, arch: str | None = "cpu", threads: int | None = None,
                allow_fallback: bool = False, render: bool | dict = True,
-               checkpoint_every: float | None = None) -> "Simulation":
-        """The run in `folder` (its case.json and checkpoint.npz), ready to continue."""
+               checkpoint_every: float | None = None, overrides: list[str] | tuple[str, ...] = ()) -> "Simulation":
+        """The run in `folder` (its case.json and checkpoint.npz), ready to continue: stopped, or
+        finished and extended with `overrides` such as "end_time=60" (only the EXTENDABLE fields,
+        which do not change what was computed so far).  A run that finished writes its final
+        checkpoint when it was started with `checkpoint_every`; the continued run keeps that
+        interval unless given another."""
         folder = Path(folder)
+        for text in overrides:
+            key = ".".join(str(k) for k in parse_override(text)[0])
+            if key not in cls.EXTENDABLE:
+                raise CaseError(f"--resume --set {text}: only {', '.join(cls.EXTENDABLE)} may change when a run "
+                                "is continued (anything else would change what it has computed so far)")
         try:
-            case = case_from_dict(json.loads((folder / "case.json").read_text()))
+            raw = json.loads((folder / "case.json").read_text())
             with np.load(folder / cls.CHECKPOINT) as data:
                 ck = {k: data[k] for k in data.files}
-        except (OSError, ValueError, KeyError, CaseError) as err:
-            raise CaseError(f"--resume {folder}: not a run folder with a checkpoint ({err})") from None
+        except (OSError, ValueError, KeyError) as err:
+            raise CaseError(f"--resume {folder}: not a run folder with a checkpoint ({err}); a finished run has "
+                            "one when it was started with --checkpoint-every") from None
+        try:
+            case = case_from_dict(raw)
+        except CaseError as err:
+            raise CaseError(f"--resume {folder}: its case.json is not valid here ({err})") from None
+        case = case_from_dict(raw, overrides)  # a bad value is the override's one line
         if float(ck["time"]) >= case.end_time - 1e-12:
-            raise CaseError(f"--resume {folder}: that run already reached its end time ({case.end_time:g} s)")
-        return cls(case, arch, threads, allow_fallback, folder, render, checkpoint_every, _checkpoint=ck)
+            raise CaseError(f"--resume {folder}: that run already reached its end time ({case.end_time:g} s); "
+                            f"extend it with --set end_time=<later>")
+        if checkpoint_every is None and float(ck.get("checkpoint_every", 0.0)) > 0:
+            checkpoint_every = float(ck["checkpoint_every"])
+        sim = cls(case, arch, threads, allow_fallback, folder, render, checkpoint_every, _checkpoint=ck)
+        if overrides:
+            (folder / "case.json").write_text(json.dumps(case_to_dict(case), indent=2) + "\n")
+        return sim
 
     @property
     def t(self) -> float:
