@@ -204,3 +204,17 @@ def test_sweep_validates_every_value_before_running(capsys):
     assert "friction.f = -2: must be in [0, 10]" in capsys.readouterr().err
     assert main(["sweep", "dambreak", "--param", "friction.f", "--values", "0.1,0.2,0.1"]) == 2
     assert "--values: '0.1' is given twice" in capsys.readouterr().err
+
+
+def test_version_and_a_help_text_for_every_option(capsys):
+    import argparse
+
+    from tsph import __version__
+    from tsph.cli import _parser
+
+    with pytest.raises(SystemExit) as stop:
+        main(["--version"])
+    assert stop.value.code == 0 and capsys.readouterr().out.strip() == f"tsph {__version__}"
+    subs = next(a for a in _parser()._actions if isinstance(a, argparse._SubParsersAction)).choices
+    bare = [(name, a.dest) for name, sub in subs.items() for a in sub._actions if not a.help]
+    assert not bare and {"run", "sweep", "compare", "reanalyse", "export", "bench", "stress", "cases"} <= set(subs)

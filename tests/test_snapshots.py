@@ -33,6 +33,8 @@ def test_reanalysis_reproduces_the_live_probes_and_takes_new_settings(tmp_path, 
     # a changed probe setting, into another folder; bad input is one line
     reanalyse(run, ["output.probes.0.layer=1.0"], tmp_path / "thin")
     assert (tmp_path / "thin" / "summary.json").is_file()
+    resolved = json.loads((tmp_path / "thin" / "case.json").read_text())  # what was measured, override in
+    assert resolved["output"]["probes"][0]["layer"] == 1.0
     assert main(["reanalyse", str(tmp_path)]) == 2
     assert "not a run folder" in capsys.readouterr().err
 

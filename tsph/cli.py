@@ -15,6 +15,7 @@ from pathlib import Path
 from .arch import ARCHES, ArchError
 from .case import CaseError, Render, bundled_cases, load_case
 from .result import FrontError, RunResult, Validation
+from .version import __version__
 from .schema import check_option
 
 DEFAULT_CASE = "dambreak"
@@ -55,6 +56,7 @@ def _render_options(args) -> dict | bool:
 
 def _parser() -> argparse.ArgumentParser:
     ap = argparse.ArgumentParser(prog="tsph", description="WCSPH for coastal wave run-up with bed friction")
+    ap.add_argument("--version", action="version", version=f"tsph {__version__}")
     sub = ap.add_subparsers(dest="command", required=True)
 
     run = sub.add_parser("run", help="run a case (default: the bundled dam break)")
@@ -111,7 +113,7 @@ def _parser() -> argparse.ArgumentParser:
     sweep.add_argument("--set", dest="overrides", action="append", default=[], metavar="KEY=VALUE",
                        help="fixed overrides for every run (repeatable)")
     sweep.add_argument("--workers", type=int, default=None, help="parallel runs (default: one per core)")
-    sweep.add_argument("--arch", default="cpu", choices=ARCHES)
+    sweep.add_argument("--arch", default="cpu", choices=ARCHES, help="cpu (threads) or cuda for every run; default cpu")
     sweep.add_argument("--render", action="store_true", help="also write each run's animation (off by default)")
     sweep.add_argument("--reuse", type=Path, action="append", default=[], metavar="DIR",
                        help="take runs an earlier sweep folder already made identically instead of rerunning them")
@@ -121,7 +123,8 @@ def _parser() -> argparse.ArgumentParser:
     bench.add_argument("--steps", type=int, default=300, help="steps per repeat (default 300)")
     bench.add_argument("--repeats", type=int, default=5, help="repeats; the median is reported (default 5)")
     bench.add_argument("--h-over-dp", type=float, default=2**0.5, help="h/dp (default sqrt 2, as DualSPHysics)")
-    bench.add_argument("--set", dest="overrides", action="append", default=[], metavar="KEY=VALUE")
+    bench.add_argument("--set", dest="overrides", action="append", default=[], metavar="KEY=VALUE",
+                       help="override a field of the benchmark's tank case (repeatable)")
     bench.add_argument("--spinup", type=float, default=0.0, metavar="S",
                        help="simulated seconds to run before timing, so the state is a developed flow "
                             "(with --report: the arch comparison's); default 0, the starting lattice")

@@ -14,7 +14,7 @@ from pathlib import Path
 
 import numpy as np
 
-from .case import CaseError, case_from_dict
+from .case import CaseError, case_from_dict, case_to_dict
 from .result import Reanalysis
 
 FOLDER = "snapshots"
@@ -68,6 +68,7 @@ def reanalyse(folder: Path, overrides: list[str] = (), out_dir: Path | None = No
         raise CaseError(f"reanalyse {folder}: no snapshots (run with output.snapshot_interval > 0)")
     out_dir = Path(out_dir) if out_dir else folder / "reanalysis"
     out_dir.mkdir(parents=True, exist_ok=True)
+    (out_dir / "case.json").write_text(json.dumps(case_to_dict(case), indent=2) + "\n")  # as measured, overrides in
     probes = make_probes(case, out_dir)
     for path in files:
         t, snap = load_snapshot(path)
