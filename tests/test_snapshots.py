@@ -35,6 +35,11 @@ def test_reanalysis_reproduces_the_live_probes_and_takes_new_settings(tmp_path, 
     assert (tmp_path / "thin" / "summary.json").is_file()
     resolved = json.loads((tmp_path / "thin" / "case.json").read_text())  # what was measured, override in
     assert resolved["output"]["probes"][0]["layer"] == 1.0
+    # nothing measured is overwritten: a second reanalysis gets a folder of its own, a used --out is refused
+    first = (run / "reanalysis" / "front.csv").read_text()
+    assert reanalyse(run).out_dir == str(run / "reanalysis-2") and (run / "reanalysis" / "front.csv").read_text() == first
+    assert main(["reanalyse", str(run), "--out", str(tmp_path / "thin")]) == 2
+    assert "the folder is not empty" in capsys.readouterr().err
     assert main(["reanalyse", str(tmp_path)]) == 2
     assert "not a run folder" in capsys.readouterr().err
 

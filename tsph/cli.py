@@ -93,7 +93,8 @@ def _parser() -> argparse.ArgumentParser:
                                                "or a sweep folder (all its runs, and its tables)")
     re.add_argument("--set", dest="overrides", action="append", default=[], metavar="KEY=VALUE",
                     help="change a probe setting first, e.g. --set output.probes.2.layer=1.5 (repeatable)")
-    re.add_argument("--out", type=Path, default=None, help="output folder (default RUN_DIR/reanalysis/)")
+    re.add_argument("--out", type=Path, default=None,
+                    help="output folder, empty or new (default RUN_DIR/reanalysis/, then reanalysis-2/, ...)")
 
     ex = sub.add_parser("export", help="a finished run's snapshots as files other tools open (ParaView)")
     ex.add_argument("run_dir", type=Path, help="a run folder with snapshots/ (output.snapshot_interval > 0)")
@@ -314,8 +315,7 @@ def _cmd_reanalyse(args) -> int:
     summary = reanalyse(args.run_dir, tuple(args.overrides), args.out)
     print(f"tsph: {summary.snapshots} snapshots of {args.run_dir} measured again")
     _print_validation(summary.validation)
-    out = args.out or args.run_dir / "reanalysis"
-    print(f"tsph: outputs in {out}/: summary.json, " + ", ".join(summary.outputs))
+    print(f"tsph: outputs in {summary.out_dir}/: case.json, summary.json, " + ", ".join(summary.outputs))
     return 0
 
 

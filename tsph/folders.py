@@ -25,3 +25,24 @@ def new_folder(root: Path, prefix: str = "") -> Path:
     except OSError as err:
         raise CaseError(f"output folder {root}: cannot be written ({err.strerror or err})") from None
     raise CaseError(f"output folder {root}: 999 folders stamped {stamp} exist already")
+
+
+def free_folder(path: Path, given: bool = False) -> Path:
+    """A folder for derived outputs that never lands on earlier ones: `path` itself when it does
+    not exist or is empty, else path-2, path-3, ... (created).  A folder the user `given`
+    explicitly that holds files is refused instead (one line)."""
+    path = Path(path)
+    if given:
+        if path.is_dir() and any(path.iterdir()):
+            raise CaseError(f"--out {path}: the folder is not empty; choose another (nothing there is overwritten)")
+        candidates = [path]
+    else:
+        candidates = [path] + [path.with_name(f"{path.name}-{k}") for k in range(2, 1000)]
+    try:
+        for candidate in candidates:
+            if not candidate.exists() or (candidate.is_dir() and not any(candidate.iterdir())):
+                candidate.mkdir(parents=True, exist_ok=True)
+                return candidate
+    except OSError as err:
+        raise CaseError(f"output folder {path}: cannot be written ({err.strerror or err})") from None
+    raise CaseError(f"output folder {path}: 999 such folders exist already")

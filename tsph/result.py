@@ -222,6 +222,7 @@ class Reanalysis(Record):
     """A finished run's probes run again over its snapshots (tsph.snapshots.reanalyse)."""
     case: str = ""
     run: str = ""
+    out_dir: str = ""  # where this reanalysis was written
     snapshots: int = 0
     overrides: list[str] = field(default_factory=list)
     validation: Validation = field(default_factory=Validation)

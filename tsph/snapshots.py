@@ -15,6 +15,7 @@ from pathlib import Path
 import numpy as np
 
 from .case import CaseError, case_from_dict, case_to_dict
+from .folders import free_folder
 from .result import Reanalysis
 
 FOLDER = "snapshots"
@@ -53,7 +54,8 @@ def load_snapshot(path: Path) -> tuple[float, dict]:
 
 def reanalyse(folder: Path, overrides: list[str] = (), out_dir: Path | None = None) -> Reanalysis:
     """Run the probes of the run in `folder` (its case.json, with `overrides` applied) over its
-    snapshots; returns the summary written to `out_dir` (default folder/reanalysis)."""
+    snapshots; returns the summary written to `out_dir` (default folder/reanalysis/, or
+    reanalysis-2/, ... when an earlier reanalysis is there: none is overwritten)."""
     from .probes import make_probes
     from .validation import validate
 
@@ -66,8 +68,7 @@ def reanalyse(folder: Path, overrides: list[str] = (), out_dir: Path | None = No
     files = snapshot_files(folder)
     if not files:
         raise CaseError(f"reanalyse {folder}: no snapshots (run with output.snapshot_interval > 0)")
-    out_dir = Path(out_dir) if out_dir else folder / "reanalysis"
-    out_dir.mkdir(parents=True, exist_ok=True)
+    out_dir = free_folder(Path(out_dir), given=True) if out_dir else free_folder(folder / "reanalysis")
     (out_dir / "case.json").write_text(json.dumps(case_to_dict(case), indent=2) + "\n")  # as measured, overrides in
     probes = make_probes(case, out_dir)
     for path in files:
@@ -76,7 +77,8 @@ def reanalyse(folder: Path, overrides: list[str] = (), out_dir: Path | None = No
             probe.record(t, snap)
     for probe in probes:
         probe.close()
-    summary = Reanalysis(case=case.name, run=str(folder), snapshots=len(files), overrides=list(overrides),
+    summary = Reanalysis(case=case.name, run=str(folder), out_dir=str(out_dir), snapshots=len(files),
+                         overrides=list(overrides),
                          validation=validate(case, probes), outputs=[p.path.name for p in probes if p.path])
     (out_dir / "summary.json").write_text(json.dumps(summary.to_dict(), indent=2) + "\n")
     return summary

@@ -14,7 +14,7 @@ import os
 from pathlib import Path
 
 from ..case import CaseError, case_from_dict, case_to_dict, load_case
-from ..folders import new_folder
+from ..folders import free_folder, new_folder
 from ..result import FrontError, RunResult, Validation
 
 COLUMNS = ("case", "param", "value", "reused", "status", "particles", "steps", "wall_time_s", "particle_steps_per_s",
@@ -168,7 +168,8 @@ def write_tables(folder: Path, rows: list[dict], info: dict) -> None:
 
 def reanalyse_sweep(folder: Path, overrides: tuple[str, ...] = (), out: Path | None = None) -> Path:
     """Every run of a sweep measured again on its snapshots (tsph.snapshots.reanalyse), and the
-    sweep's tables and plots rebuilt from them, into `out` (default folder/reanalysis/)."""
+    sweep's tables and plots rebuilt from them, into `out` (default folder/reanalysis/, or
+    reanalysis-2/, ... after an earlier one)."""
     from ..snapshots import reanalyse, snapshot_files
 
     folder = Path(folder)
@@ -176,8 +177,7 @@ def reanalyse_sweep(folder: Path, overrides: tuple[str, ...] = (), out: Path | N
         info = json.loads((folder / "sweep.json").read_text())
     except (OSError, ValueError) as err:
         raise CaseError(f"reanalyse {folder}: not a sweep folder ({err})") from None
-    out = Path(out) if out else folder / "reanalysis"
-    out.mkdir(parents=True, exist_ok=True)
+    out = free_folder(Path(out), given=True) if out else free_folder(folder / "reanalysis")  # never over an earlier one
     rows = []
     for row in info["runs"]:
         # where the run is: as recorded (a run reused from another sweep lives there), else in
