@@ -218,3 +218,20 @@ def test_version_and_a_help_text_for_every_option(capsys):
     subs = next(a for a in _parser()._actions if isinstance(a, argparse._SubParsersAction)).choices
     bare = [(name, a.dest) for name, sub in subs.items() for a in sub._actions if not a.help]
     assert not bare and {"run", "sweep", "compare", "reanalyse", "export", "bench", "stress", "cases"} <= set(subs)
+
+
+@pytest.mark.parametrize("command", [["sweep", "dambreak", "--param", "friction.f", "--values", "0"],
+                                     ["compare", "dambreak"], ["stress", "--quick"], ["bench", "--report"]])
+def test_every_writing_command_takes_out_and_never_writes_over_files(command, tmp_path, capsys):
+    used = tmp_path / "used"
+    used.mkdir()
+    (used / "earlier.csv").write_text("kept")
+    assert main([*command, "--out", str(used)]) == 2
+    err = capsys.readouterr().err.strip()
+    assert "the folder is not empty" in err and "\n" not in err
+    assert [p.name for p in used.iterdir()] == ["earlier.csv"]
+
+
+def test_sweep_threads_are_checked(capsys):
+    assert main(["sweep", "dambreak", "--param", "friction.f", "--values", "0", "--threads", "0"]) == 2
+    assert "--threads 0: must be >= 1" in capsys.readouterr().err

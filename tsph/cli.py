@@ -83,6 +83,7 @@ def _parser() -> argparse.ArgumentParser:
                          help="fixed overrides for every variant (repeatable)")
     compare.add_argument("--zoom", default=None, metavar="X0,Y0,X1,Y1", help="also show this window of each variant")
     compare.add_argument("--quiet", action="store_true", help="no progress line")
+    compare.add_argument("--out", type=Path, default=None, metavar="DIR", help="the folder to write into, new or empty (default: a stamped one under renders/)")
     _add_arch_options(compare)
     _add_render_options(compare, window=False)
 
@@ -106,6 +107,7 @@ def _parser() -> argparse.ArgumentParser:
     stress.add_argument("--quick", action="store_true", help="a short subset (seconds, as the test suite runs)")
     stress.add_argument("--only", default=None, metavar="TEXT", help="only the runs whose name contains TEXT")
     stress.add_argument("--threads", type=int, default=None, help="CPU threads (default: all cores)")
+    stress.add_argument("--out", type=Path, default=None, metavar="DIR", help="the folder to write into, new or empty (default: a stamped one under renders/)")
 
     sweep = sub.add_parser("sweep", help="one case field over several values, runs in parallel processes")
     sweep.add_argument("cases", nargs="+", help="bundled case names or .toml paths")
@@ -114,6 +116,8 @@ def _parser() -> argparse.ArgumentParser:
     sweep.add_argument("--set", dest="overrides", action="append", default=[], metavar="KEY=VALUE",
                        help="fixed overrides for every run (repeatable)")
     sweep.add_argument("--workers", type=int, default=None, help="parallel runs (default: one per core)")
+    sweep.add_argument("--threads", type=int, default=None, help="CPU threads per run (default: the cores shared out)")
+    sweep.add_argument("--out", type=Path, default=None, metavar="DIR", help="the folder to write into, new or empty (default: a stamped one under renders/)")
     sweep.add_argument("--arch", default="cpu", choices=ARCHES, help="cpu (threads) or cuda for every run; default cpu")
     sweep.add_argument("--render", action="store_true", help="also write each run's animation (off by default)")
     sweep.add_argument("--reuse", type=Path, action="append", default=[], metavar="DIR",
@@ -130,6 +134,8 @@ def _parser() -> argparse.ArgumentParser:
                        help="simulated seconds to run before timing, so the state is a developed flow "
                             "(with --report: the arch comparison's); default 0, the starting lattice")
     bench.add_argument("--json", type=Path, default=None, help="also write the result as JSON")
+    bench.add_argument("--out", type=Path, default=None, metavar="DIR",
+                       help="--report: the folder to write into, new or empty (default renders/bench/<time>/)")
     bench.add_argument("--report", action="store_true",
                        help="the performance report: arch comparison, stage split, scaling, feature costs, "
                             "render overhead -> renders/bench/<time>/")
@@ -269,10 +275,11 @@ def _cmd_bench(args) -> int:
 
         counts = [n for n in SCALING if n <= args.max_particles] or [args.max_particles]
         run_report(particles=args.particles, steps=args.steps, repeats=args.repeats, counts=counts,
-                   accuracy_study=args.accuracy, spinup=args.spinup)
+                   accuracy_study=args.accuracy, spinup=args.spinup, out=args.out)
         return 0
-    if args.accuracy:
-        raise CaseError("--accuracy: goes with --report")
+    for flag, given in (("--accuracy", args.accuracy), ("--out", args.out)):
+        if given:
+            raise CaseError(f"{flag}: goes with --report")
     result = run_bench(args.particles, args.steps, args.repeats, arch=args.arch, threads=args.threads,
                        allow_fallback=args.allow_fallback, h_over_dp=args.h_over_dp, overrides=tuple(args.overrides),
                        spinup=args.spinup)
@@ -293,10 +300,11 @@ def _cmd_sweep(args) -> int:
         twice = next((v for i, v in enumerate(given) if v in given[:i]), None)
         if twice is not None:
             raise CaseError(f"{what}: {twice!r} is given twice")
-    if args.workers is not None and args.workers < 1:
-        raise CaseError(f"--workers {args.workers}: must be >= 1")
+    for flag, given in (("--workers", args.workers), ("--threads", args.threads)):
+        if given is not None and given < 1:
+            raise CaseError(f"{flag} {given}: must be >= 1")
     folder = run_sweep(args.cases, args.param, values, tuple(args.overrides), args.workers, args.arch,
-                       render=args.render, reuse=args.reuse)
+                       render=args.render, reuse=args.reuse, out=args.out, threads=args.threads)
     print((folder / "sweep.csv").read_text(), end="")
     print(f"tsph: sweep table in {folder}/sweep.csv (each run's outputs beside it)")
     return 0
@@ -335,7 +343,7 @@ def _cmd_compare(args) -> int:
     if render is False:
         raise CaseError("--no-render: tsph compare exists to render; use tsph sweep for numbers only")
     folder, summaries = run_compare(args.case, args.param, values, tuple(args.overrides), args.arch, args.threads,
-                                    args.allow_fallback, zoom, render, progress=not args.quiet)
+                                    args.allow_fallback, zoom, render, progress=not args.quiet, out=args.out)
     for value, s in zip(values, summaries):
         print(f"tsph: {args.param} = {value}: {s.status}, {s.steps:,} steps, {s.wall_time_s:.1f} s"
               + (f" ({s.error})" if s.error else ""))
@@ -365,7 +373,7 @@ def main(argv: list[str] | None = None) -> int:
         if args.command == "stress":
             from .studies.stress import run_stress
 
-            _, rows = run_stress(quick=args.quick, threads=args.threads, only=args.only)
+            _, rows = run_stress(quick=args.quick, threads=args.threads, only=args.only, out=args.out)
             return 0 if rows and all(r["result"] == "PASS" for r in rows) else 1
         return _cmd_bench(args)
     except (CaseError, ArchError) as err:

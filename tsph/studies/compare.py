@@ -12,13 +12,13 @@ from pathlib import Path
 from ..arch import init_taichi
 from ..case import CaseError, load_case
 from ..guard import BlowUp
-from ..folders import new_folder
+from ..folders import free_folder, new_folder
 
 
 def run_compare(case_name: str, param: str, values: list[str], overrides: tuple[str, ...] = (),
                 arch: str = "cpu", threads: int | None = None, allow_fallback: bool = False,
                 zoom=None, render: dict | None = None, out_root: Path = Path("renders"),
-                progress: bool = True) -> tuple[Path, list[dict]]:
+                progress: bool = True, out: Path | None = None) -> tuple[Path, list[dict]]:
     """Run every variant to the end; returns the folder (comparison.mp4, poster.png, one
     sub-folder per variant with its own probes and summary) and the variants' summaries."""
     from ..render import FrameRenderer, check_view, scene_view
@@ -33,7 +33,7 @@ def run_compare(case_name: str, param: str, values: list[str], overrides: tuple[
     if zoom is not None or cases[0].render.zoom is not None:
         zooms.append(check_view("--zoom" if zoom is not None else "render.zoom", zoom or cases[0].render.zoom))
     init_taichi(arch, threads, cases[0].numerics.precision, allow_fallback)
-    folder = new_folder(out_root / cases[0].name, "compare-")
+    folder = free_folder(out, given=True) if out else new_folder(out_root / cases[0].name, "compare-")
     sims = [Simulation(c, arch=None, out_dir=folder / f"{param}={v}", render=False) for c, v in zip(cases, values)]
     views = [scene_view(cases[0], sims[0].particles), *zooms]
     frames = FrameRenderer(cases[0], [(s.solver, f"{param} = {v}") for s, v in zip(sims, values)], folder, views,

@@ -22,7 +22,7 @@ from pathlib import Path
 
 from .bench import bench_case_dict, run_bench
 from ..case import case_from_dict, load_case
-from ..folders import new_folder
+from ..folders import free_folder, new_folder
 from ..result import FrontError
 
 SCALING = (10_000, 20_000, 40_000, 80_000, 160_000, 320_000, 640_000, 1_000_000)
@@ -196,11 +196,11 @@ def _write_csv(path: Path, rows: list[dict]) -> None:
 
 def run_report(out_root: Path = Path("renders") / "bench", particles: int = 21000, steps: int = 200,
                repeats: int = 5, counts=SCALING, accuracy_study: bool = False, quick: bool = False,
-               log=print, spinup: float = 0.0) -> Path:
+               log=print, spinup: float = 0.0, out: Path | None = None) -> Path:
     """Every section in turn (each prints as it finishes); returns the report folder."""
     from . import plots
 
-    folder = new_folder(out_root)
+    folder = free_folder(out, given=True) if out else new_folder(out_root)
     gpu = gpu_present()
     cores = os.cpu_count() or 1
     report = {"machine": {"cpu_cores": cores, "gpu": "cuda" if gpu else "none (no CUDA driver here)"}}

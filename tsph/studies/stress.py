@@ -26,7 +26,7 @@ import numpy as np
 from ..case import case_from_dict, load_case
 from ..particles import FLUID
 from ..sph.kernel import dwdr_numpy
-from ..folders import new_folder
+from ..folders import free_folder, new_folder
 
 A = 0.146  # dam-break column width [m]
 
@@ -256,8 +256,8 @@ COLUMNS = ("run", "settings", "result", "failure", "particles", "excluded", "ste
 
 
 def run_stress(out_root: Path = Path("renders") / "stress", quick: bool = False, threads: int | None = None,
-               only: str | None = None, log=print) -> tuple[Path, list[dict]]:
-    folder = new_folder(out_root)
+               only: str | None = None, log=print, out: Path | None = None) -> tuple[Path, list[dict]]:
+    folder = free_folder(out, given=True) if out else new_folder(out_root)
     rows = []
     with open(folder / "stress.csv", "w", newline="") as fh:
         writer = csv.DictWriter(fh, fieldnames=COLUMNS)

@@ -106,10 +106,13 @@ def finished_runs(folders: list[Path]) -> dict[str, dict]:
 def run_sweep(cases: list[str], param: str, values: list[str], overrides: tuple[str, ...] = (),
               workers: int | None = None, arch: str = "cpu", out_root: Path = Path("renders") / "sweep",
               render: bool = False, reuse: list[Path] = (),
-              report=lambda line: print(line, flush=True)) -> Path:
+              report=lambda line: print(line, flush=True), out: Path | None = None,
+              threads: int | None = None) -> Path:
     """Run every (case, value); returns the folder holding sweep.csv and each run's outputs.
     A (case, value) that an earlier sweep in `reuse` already ran identically is taken from it.
-    `report` gets a line at the start and one as each run finishes."""
+    `report` gets a line at the start and one as each run finishes.  `out`: the sweep's folder
+    (new or empty; default a stamped one under out_root); `threads`: CPU threads per run
+    (default the cores shared out among the workers)."""
     prints = {}
     for name in cases:  # validate every combination before starting anything
         for value in values:
@@ -117,8 +120,8 @@ def run_sweep(cases: list[str], param: str, values: list[str], overrides: tuple[
     done = finished_runs(list(reuse))
     cores = os.cpu_count() or 1
     workers = max(1, min(workers or cores, len(cases) * len(values)))
-    threads = max(1, cores // workers) if arch == "cpu" else None
-    folder = new_folder(out_root)
+    threads = (threads or max(1, cores // workers)) if arch == "cpu" else None
+    folder = free_folder(out, given=True) if out else new_folder(out_root)
     jobs = [{"case": c, "param": param, "value": v, "overrides": [*overrides, f"{param}={v}"], "arch": arch,
              "threads": threads, "render": render, "out_dir": str(folder / run_name(c, param, v))}
             for c in cases for v in values if prints[(c, v)] not in done]
