@@ -85,3 +85,16 @@ def test_unknown_case_and_bad_toml(tmp_path):
     bad.write_text("end_time = = 1\n")
     with pytest.raises(CaseError, match="bad.toml: not valid TOML"):
         load_case(bad)
+
+
+def test_a_field_the_mode_does_not_read_is_named():
+    from tsph.case import ignored_fields
+
+    assert ignored_fields(load_case("runup_case2")) == []
+    lines = ignored_fields(load_case("runup_case2", ["wavemaker.kind=solitary", "wavemaker.wave_height=0.3"]))
+    assert lines == ["wavemaker.period = 8.0 is not used with wavemaker.kind = 'solitary'",
+                     "wavemaker.ramp_periods = 1.0 is not used with wavemaker.kind = 'solitary'"]
+    assert ignored_fields(load_case("dambreak", ["friction.f=0.1"])) == [
+        "friction.f = 0.1 is not used with friction.method = 'none' (no bed friction)"]
+    assert ignored_fields(load_case("dambreak", ["friction.method=column"])) == [
+        "friction.method = 'column' with friction.f = 0 is no bed friction"]

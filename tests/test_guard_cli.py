@@ -103,6 +103,7 @@ def test_the_summary_json_reads_back_as_the_run_result(tmp_path):
     assert back == summary and back.to_dict() == saved
     assert isinstance(back.validation.front_error, FrontError) and back.validation.front_error.gate_shift.shift_T > 0
     assert back.particles.fluid == 800 and back.absorber is None and "absorber" not in saved
+    assert summary.out_dir == str(tmp_path / "run")
     with pytest.raises(KeyError, match="new_key"):
         Validation.from_dict({"runup": {"g": {"R": 1.0, "new_key": 2.0}}}, strict=True)
     assert Validation.from_dict({"runup": {"g": {"R": 1.0, "new_key": 2.0}}}).runup["g"].R == 1.0

@@ -124,7 +124,7 @@ class Wavemaker:
     ramp_periods: float = _opt(2.0, lo=0.0, hi=100.0, doc="periods over which the motion ramps in")
     absorption: bool = _opt(True, doc="regular: active wave absorption at the paddle (Schaffer & Klopman 2000): "
                                       "a wave coming back leaves the flume instead of reflecting; the paddle may "
-                                      "then travel up to 1.75 times its half stroke each way")
+                                      "then travel up to 2.25 times its half stroke each way")
     depth: Optional[float] = _opt(None, lo=0.0, lo_open=True, doc="still depth for the transfer function [m]; default: the case depth")
     csv: str = _opt("", doc="csv: path of a 't, x' time series (relative to the case file)")
 
@@ -264,6 +264,30 @@ def resolve_case_path(name_or_path: str | Path) -> Path:
     if str(name_or_path) in cases:
         return cases[str(name_or_path)]
     raise CaseError(f"case {str(name_or_path)!r}: no such file or bundled case (bundled: {', '.join(cases) or 'none'})")
+
+
+# the wave maker's fields each kind does not read
+UNUSED_BY_KIND = {"none": ("x0", "bed_y", "height", "layers", "wave_height", "period", "ramp_periods", "absorption",
+                           "depth", "csv"),
+                  "regular": ("csv",),
+                  "solitary": ("period", "ramp_periods", "absorption", "csv"),
+                  "csv": ("wave_height", "period", "ramp_periods", "absorption", "depth")}
+
+
+def ignored_fields(case: Case) -> list[str]:
+    """A line for each field set away from its default that the chosen mode does not read
+    (a value the user may believe is in effect)."""
+    lines = []
+    wm, defaults = case.wavemaker, Wavemaker()
+    for name in UNUSED_BY_KIND[wm.kind]:
+        if getattr(wm, name) != getattr(defaults, name):
+            lines.append(f"wavemaker.{name} = {getattr(wm, name)!r} is not used with wavemaker.kind = {wm.kind!r}")
+    fr = case.friction
+    if fr.method == "none" and fr.f > 0:
+        lines.append(f"friction.f = {fr.f:g} is not used with friction.method = 'none' (no bed friction)")
+    elif fr.method != "none" and fr.f == 0:
+        lines.append(f"friction.method = {fr.method!r} with friction.f = 0 is no bed friction")
+    return lines
 
 
 def load_case(name_or_path: str | Path, overrides: list[str] | tuple[str, ...] = ()) -> Case:

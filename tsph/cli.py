@@ -13,7 +13,7 @@ import sys
 from pathlib import Path
 
 from .arch import ARCHES, ArchError
-from .case import CaseError, Render, bundled_cases, load_case
+from .case import CaseError, Render, bundled_cases, ignored_fields, load_case
 from .result import FrontError, RunResult, Validation
 from .version import __version__
 from .schema import check_option
@@ -171,6 +171,8 @@ def _cmd_run(args) -> int:
         print(f"tsph: resuming {args.resume} at step {sim.solver.steps:,}, t = {sim.t:.6g} s")
     else:
         case = load_case(args.case, args.overrides)
+        for line in ignored_fields(case):
+            print(f"tsph: warning: {line}", file=sys.stderr)
         if args.overwrite and args.out is None:
             raise CaseError("--overwrite: replaces the run in the --out folder; give --out with it")
         sim = Simulation(case, arch=args.arch, threads=args.threads, allow_fallback=args.allow_fallback,

@@ -209,6 +209,7 @@ class RunResult(Record):
     stage_fraction: dict[str, float] = field(default_factory=dict)
     particle_steps_per_s: Number = None
     validation: Validation = field(default_factory=Validation)
+    out_dir: str | None = None  # the run's folder (None: it wrote nothing)
     outputs: list[str] = field(default_factory=list)
     absorber: AbsorberReport | None = None
     render: dict | None = None  # tsph.render.FrameRenderer.close: files, frames, size, fps, ...

@@ -264,8 +264,9 @@ class Simulation:
         finally:
             self.wall_time += time.perf_counter() - start
 
-    def run(self, end_time: float | None = None, progress: bool = False) -> RunResult:
-        """Run to `end_time` (default the case's), then write the outputs; returns the summary."""
+    def run(self, end_time: float | None = None, progress: bool = False, verbose: bool = False) -> RunResult:
+        """Run to `end_time` (default the case's), then write the outputs; returns the result
+        (its `out_dir` is the run's folder).  `verbose`: print how it ended and where."""
         end = self.case.end_time if end_time is None else end_time
         bar = _Progress(end, self.particles.n) if progress else None
         handlers = self._catch_signals()
@@ -285,7 +286,11 @@ class Simulation:
             self._stop_signal = None
             if bar:
                 bar.close()
-        return self.finish()
+        result = self.finish()
+        if verbose:
+            print(f"tsph: {result.status} at t = {self.t:.4g} s in {self.wall_time:.1f} s"
+                  + (f"; outputs in {self.out_dir}/" if self.out_dir else "") + (f" ({self.error})" if self.error else ""))
+        return result
 
     def _catch_signals(self) -> dict:
         """SIGINT / SIGTERM ask the loop to stop at the next step boundary (a second one stops
@@ -345,7 +350,7 @@ class Simulation:
             steps=s.steps, grid_rebuilds=s.rebuilds, simulated_time_s=self.t, wall_time_s=self.wall_time,
             time_per_stage_s=stages, stage_fraction={k: v / total for k, v in stages.items()},
             particle_steps_per_s=s.particle_steps / self.wall_time if self.wall_time > 0 else None,
-            validation=self.validation(),
+            validation=self.validation(), out_dir=str(self.out_dir) if self.out_dir else None,
             outputs=[p.path.name for p in self.probes if p.path] + (["run.pvd"] if self.vtu else []),
             absorber=AbsorberReport(**self.motion.report()) if hasattr(self.motion, "report") else None)
 
