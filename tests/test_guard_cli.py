@@ -91,7 +91,8 @@ def test_blow_up_stops_cleanly_and_keeps_outputs(tmp_path):
     good = np.load(out / "last_good_state.npz")
     assert np.isfinite(good["vel"]).all() and float(good["t"]) >= 0.01 - 1e-9
     rows = (out / "front.csv").read_text().splitlines()
-    assert rows[0] == "t,x_front" and len(rows) >= 3  # everything measured before the failure
+    assert rows[0].startswith("# surge_front 'front' on the bed") and rows[1] == "t [s],x_front [m]"
+    assert len(rows) >= 4  # everything measured before the failure
 
 
 def test_the_summary_json_reads_back_as_the_run_result(tmp_path):
@@ -118,8 +119,8 @@ def test_run_writes_summary_and_probes(tmp_path, capsys):
     assert s["status"] == "ok" and s["arch"] == "x64" and s["cpu_threads"] == 2
     assert s["particles"]["fluid"] == 800 and s["steps"] > 0 and s["particle_steps_per_s"] > 0
     assert set(s["time_per_stage_s"]) == {"neighbours", "forces", "update", "other"}
-    front = np.loadtxt(out / "front.csv", delimiter=",", skiprows=1)
-    height = np.loadtxt(out / "backwall_height.csv", delimiter=",", skiprows=1)
+    front = np.loadtxt(out / "front.csv", delimiter=",", skiprows=2)
+    height = np.loadtxt(out / "backwall_height.csv", delimiter=",", skiprows=2)
     assert front[0, 1] == pytest.approx(0.146, abs=1e-6)  # Z(0) = 1
     assert height[0, 1] == pytest.approx(0.292, abs=1e-6)
     assert front[-1, 0] >= 0.02 - 1e-9
@@ -169,7 +170,7 @@ def test_a_run_can_be_continued_and_keeps_writing_its_csv(tmp_path):
     sim = Simulation(load_case("dambreak", SMALL), threads=2, out_dir=tmp_path)
     sim.run(end_time=0.01)
     sim.run()
-    rows = np.loadtxt(tmp_path / "front.csv", delimiter=",", skiprows=1)
+    rows = np.loadtxt(tmp_path / "front.csv", delimiter=",", skiprows=2)
     assert len(rows) == len(sim.probes[0].rows) >= 5 and np.all(np.diff(rows[:, 0]) > 0)
     assert rows[-1, 0] >= 0.02 - 1e-9
 

@@ -12,7 +12,7 @@ SMALL = ["numerics.dp=0.0073", "end_time=0.06", "output.interval=0.01", "output.
 
 
 def _rows(path):
-    return [[float(v) for v in row] for row in list(csv.reader(open(path)))[1:]]
+    return [[float(v) for v in row] for row in list(csv.reader(open(path)))[2:]]  # after the note and the header
 
 
 def test_reanalysis_reproduces_the_live_probes_and_takes_new_settings(tmp_path, capsys):

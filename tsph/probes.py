@@ -2,6 +2,9 @@
 
 A probe reads a host snapshot (NumPy arrays in particle-id order), appends one row, and writes
 its CSV as it goes (flushed each row), so a run that stops early keeps everything measured.
+Each CSV says what it holds: a first line `# <kind> '<name>' <where>: <what>`, then the header
+with units (`t [s],eta [m]`).  Read one with `numpy.loadtxt(path, delimiter=",", skiprows=2)` or
+`pandas.read_csv(path, comment="#")`.
 """
 from __future__ import annotations
 
@@ -29,6 +32,8 @@ def coherent_max(values: np.ndarray, gap: float) -> float:
 
 class Probe:
     columns: tuple[str, ...] = ()
+    units: tuple[str, ...] = ()  # one per column
+    what = ""  # what the record is, for the CSV's first line
 
     def __init__(self, spec, case, out_dir: Path | None):
         self.spec, self.case, self.dp = spec, case, case.numerics.dp
@@ -40,11 +45,22 @@ class Probe:
         if out_dir:
             self.open(out_dir)
 
+    def where(self) -> str:
+        """Where the probe stands, for the CSV's first line."""
+        return f"at x = {self.spec.x:g} m"
+
+    def header(self) -> list[str]:
+        return [f"{c} [{u}]" if u else c for c, u in zip(self.columns, self.units)]
+
+    def _start_file(self) -> None:
+        with open(self.path, "w", newline="") as fh:
+            fh.write(f"# {self.spec.kind} {self.name!r} {self.where()}: {self.what}\n")
+            csv.writer(fh).writerow(self.header())
+
     def open(self, out_dir: Path) -> None:
         """Write the records to out_dir/<name>.csv from now on (its header now)."""
         self.path = Path(out_dir) / f"{self.name}.csv"
-        with open(self.path, "w", newline="") as fh:
-            csv.writer(fh).writerow(self.columns)
+        self._start_file()
 
     def _write(self, rows) -> None:
         """Append rows to the CSV (reopened after `close`, so a run can be continued)."""
@@ -71,8 +87,7 @@ class Probe:
         self.close()
         self.rows = [tuple(float(x) for x in row) for row in table.reshape(-1, len(self.columns))]
         if self.path:
-            with open(self.path, "w", newline="") as fh:
-                csv.writer(fh).writerow(self.columns)
+            self._start_file()
             self._write(self.rows)
 
     def close(self) -> None:
@@ -89,6 +104,11 @@ class SurgeFront(Probe):
     fluid particles within `layer` dp above `bed_y`, ignoring particles detached from the
     surge by more than 2 dp."""
     columns = ("t", "x_front")
+    units = ("s", "m")
+    what = "x of the foremost fluid on the bed (+ dp/2)"
+
+    def where(self):
+        return f"on the bed y = {self.spec.bed_y:g} m (within {self.spec.layer:g} dp above it)"
 
     def measure(self, snap):
         pos = snap["pos"][snap["kind"] == FLUID]
@@ -100,6 +120,8 @@ class WaterHeight(Probe):
     """Water height at station x: the highest fluid particle (+ dp/2) within a column
     `layer` dp wide centred on x, ignoring particles detached by more than 2 dp."""
     columns = ("t", "height")
+    units = ("s", "m")
+    what = "elevation y of the water's top (+ dp/2)"
 
     def measure(self, snap):
         pos = snap["pos"][snap["kind"] == FLUID]
@@ -112,6 +134,11 @@ class VelocityProfile(Probe):
     first output at or after `time`: fluid particles within a column `layer` dp wide, binned
     by height above `bed_y` in bins of dp; one row per non-empty bin (mean u, particle count)."""
     columns = ("t", "height", "u", "n")
+    units = ("s", "m", "m/s", "")
+    what = "mean horizontal velocity u of the fluid per dp-high bin, height above the bed, n particles"
+
+    def where(self):
+        return f"at x = {self.spec.x:g} m, once, at the first output at or after t = {self.spec.time:g} s"
 
     def record(self, t: float, snap: dict) -> None:
         if t < self.spec.time - 1e-12 or self.rows:
@@ -132,6 +159,8 @@ class WaveGauge(WaterHeight):
     """Free-surface elevation above the still level at station x: the water height measured
     like `water_height`, minus the still water level."""
     columns = ("t", "eta")
+    units = ("s", "m")
+    what = "water surface above the still level"
 
     def measure(self, snap):
         return (super().measure(snap)[0] - self.still_level,)
@@ -164,9 +193,15 @@ class RunupGauge(Probe):
       wet_depth.  A depth below dp cannot be told from one particle row: choose wet_depth of
       at least the coarsest dp compared."""
     columns = ("t", "runup")
+    units = ("s", "m")
+    what = "run-up: the water's edge on the slope, elevation above the still level (NaN: none)"
+
+    def where(self):
+        depth = f", wet_depth = {self.wet_depth:g} m" if self.spec.method == "edge" else ""
+        return f"on wall {self.spec.wall!r} ({self.spec.method}{depth})"
 
     def __init__(self, spec, case, out_dir):
-        super().__init__(spec, case, out_dir)
+        super().__init__(spec, case, None)  # the file opens once the gauge is set up (its first line names it)
         walls = {w.name: w for w in case.geometry.walls}
         if spec.wall not in walls:
             raise CaseError(f"output.probes: runup probe {self.name!r}: wall = {spec.wall!r} is not a wall "
@@ -179,6 +214,8 @@ class RunupGauge(Probe):
                 raise CaseError(f"output.probes: runup probe {self.name!r}: method = 'edge' needs wet_depth [m] "
                                 "(its default, 5 % of the wave height, needs a regular or solitary wave maker)")
             self.wet_depth = 0.05 * case.wavemaker.wave_height
+        if out_dir:
+            self.open(out_dir)
 
     def measure(self, snap):
         pos = snap["pos"][snap["kind"] == FLUID]

@@ -182,6 +182,12 @@ class AbsorberReport(Record):
     time_at_limit_s: float = 0.0
 
 
+UNITS = {"dp, h, and every length (R*, H*, x, y, *_m)": "m", "c0": "m/s", "T, t*, *_s": "s",
+         "particle_steps_per_s": "1/s", "error_*, spread, K_r, stage_fraction": "fraction (0.1 = 10 %)",
+         "front_error rms_Z, max_abs_Z": "column widths a (front_error.column_width_m)",
+         "front_error shift_T": "T = t sqrt(2 g / a)", "xi0, xi, Ks, R_over_H": "1"}
+
+
 @dataclass
 class RunResult(Record):
     """One run: what ran, how it ended, what it cost and what it measured (summary.json)."""
@@ -213,6 +219,7 @@ class RunResult(Record):
     outputs: list[str] = field(default_factory=list)
     absorber: AbsorberReport | None = None
     render: dict | None = None  # tsph.render.FrameRenderer.close: files, frames, size, fps, ...
+    units: dict[str, str] = field(default_factory=lambda: dict(UNITS))  # what the numbers above are in
     _nested: ClassVar[dict] = {"particles": ParticleCounts, "excluded": Excluded, "validation": Validation,
                                "absorber": AbsorberReport}
     _omit_empty: ClassVar[tuple[str, ...]] = ("absorber", "render")
