@@ -111,7 +111,9 @@ class Simulation:
         elif self.out_dir:
             (self.out_dir / "case.json").write_text(json.dumps(case_to_dict(case), indent=2) + "\n")
         if self.out_dir and case.output.snapshot_interval > 0:
-            self.snapshots = SnapshotWriter(self.out_dir, case.output.snapshot_interval, self.t)
+            s = self.solver
+            self.snapshots = SnapshotWriter(self.out_dir, case.output.snapshot_interval, self.t,
+                                            eos=(s.rho0, s.b_coef, s.gamma))
         self.vtu = None
         if self.out_dir and case.output.vtu_interval > 0:
             from .paraview import VtuWriter
