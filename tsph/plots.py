@@ -75,6 +75,9 @@ def _front(case, summary, probes, folder) -> str:
         from .validation import load_reference
 
         ref = load_reference("martin_moyce_1952_front")
+        t_end = max((float(p.table()[-1, 0]) for p in probes if len(p.table())), default=0.0)
+        T_end = t_end * math.sqrt(2.0 * case.physics.gravity / v.column_width) + v.gate_shift
+        ref = ref[ref[:, 0] <= T_end] if T_end > 0 else ref  # the data only as far as the run went
         ax.plot(ref[:, 0], ref[:, 1], "ko", ms=4, label="Martin & Moyce (1952)")
         err = summary.validation.front_error
         if isinstance(err, FrontError) and err.no_shift.rms_Z is not None:
@@ -106,10 +109,14 @@ def _gauges(case, summary, probes, folder) -> str:
         info = heights.get(probe.name)
         title = f"{probe.name}, x = {probe.spec.x:g} m"
         if info:
-            ax.axvline(info.from_t, color="0.5", ls=":", lw=1)
-            ax.axhline(0.5 * info.H_target, color="r", ls="--", lw=0.8)
-            ax.axhline(-0.5 * info.H_target, color="r", ls="--", lw=0.8)
-            title += f": H = {info.H_measured:.3g} m (target {info.H_target:g} m, from t = {info.from_t:.1f} s)"
+            ax.axvline(info.from_t, color="0.5", ls=":", lw=1, label="analysis from here")
+            if info.H_target is not None:
+                ax.axhline(0.5 * info.H_target, color="r", ls="--", lw=0.8, label="target crest and trough, ±H/2")
+                ax.axhline(-0.5 * info.H_target, color="r", ls="--", lw=0.8)
+            ax.legend(fontsize=7, loc="upper left")
+            measured = f"{info.H_measured:.3g} m" if math.isfinite(info.H_measured) else "n/a (no whole wave yet)"
+            target = f"target {info.H_target:g} m, " if info.H_target is not None else ""
+            title += f": H = {measured} ({target}from t = {info.from_t:.1f} s)"
         ax.set_title(title, fontsize=9)
         ax.set_ylabel("eta [m]")
         ax.grid(alpha=0.3)
@@ -152,6 +159,8 @@ def plot_velocity_profiles(tables: dict[str, np.ndarray], path: Path, title: str
             ax.plot(tab[:, 2], tab[:, 1], "o-", ms=3, label=f"{name} (t = {tab[0, 0]:.3g} s)")
     ax.set_xlabel("u [m/s]")
     ax.set_ylabel("height above the bed [m]")
+    ax.set_ylim(bottom=0.0)  # from the bed
+    ax.axvline(0.0, color="0.6", lw=0.8)
     ax.set_title(title, fontsize=9)
     ax.grid(alpha=0.3)
     ax.legend(fontsize=8)
