@@ -158,6 +158,25 @@ def legend(width: int, height: int, lut: np.ndarray, speed_max: float, text: str
     return np.asarray(img)
 
 
+def scale_bar(panel: np.ndarray, px_per_m: float) -> np.ndarray:
+    """A bar of a round length (1, 2 or 5 x 10^k m, about a sixth of the panel's width) with its
+    length written over it, in the panel's bottom-right corner: the frame in metres."""
+    from PIL import Image, ImageDraw
+
+    h, w = panel.shape[:2]
+    target = w / 6.0 / px_per_m
+    power = 10.0 ** math.floor(math.log10(target))
+    metres = max((m * power for m in (1, 2, 5, 10) if m * power <= target), default=power)
+    length = max(int(round(metres * px_per_m)), 2)
+    img = Image.fromarray(panel)
+    draw = ImageDraw.Draw(img)
+    size = int(np.clip(h // 14, 9, 16))
+    x1, y = w - 8, h - 8
+    draw.rectangle([x1 - length, y - 3, x1, y], fill=(0, 0, 0))
+    draw.text((x1 - length // 2, y - 5), f"{metres:g} m", fill=(0, 0, 0), font=_font(size), anchor="mb")
+    return np.asarray(img)
+
+
 def label(panel: np.ndarray, text: str) -> np.ndarray:
     """`text` written in the panel's top-left corner."""
     if not text:
@@ -345,7 +364,8 @@ class FrameRenderer:
         return t >= self.next_time - 1e-12
 
     def frame(self, t: float) -> np.ndarray:
-        return self._compose([label(r.draw(solver), name) for r in self.rasters for solver, name in self.sources], t)
+        return self._compose([label(scale_bar(r.draw(solver), r.scale), name)
+                              for r in self.rasters for solver, name in self.sources], t)
 
     def _compose(self, panels: list[np.ndarray], t: float) -> np.ndarray:
         """Panels in (view, source) order -> the frame: a row per view with the sources side
