@@ -282,6 +282,8 @@ def _cmd_bench(args) -> int:
     for flag, given in (("--accuracy", args.accuracy), ("--out", args.out)):
         if given:
             raise CaseError(f"{flag}: goes with --report")
+    if args.json and args.json.exists():  # checked before the benchmark runs: no result is written over
+        raise CaseError(f"--json {args.json}: exists already; choose another file")
     result = run_bench(args.particles, args.steps, args.repeats, arch=args.arch, threads=args.threads,
                        allow_fallback=args.allow_fallback, h_over_dp=args.h_over_dp, overrides=tuple(args.overrides),
                        spinup=args.spinup)
