@@ -29,6 +29,13 @@ def _add_arch_options(p: argparse.ArgumentParser) -> None:
                    help="run on the CPU when the requested GPU is absent instead of failing")
 
 
+def _add_scheduler_option(p: argparse.ArgumentParser) -> None:
+    p.add_argument("--scheduler", default=None, metavar="ADDRESS",
+                   help="run each run as a task of a Dask distributed scheduler, e.g. tcp://head:8786, at "
+                        '--threads each (default 1 there); default $TSPH_SCHEDULER, none: this machine; '
+                        'needs pip install "tsph[cluster]"')
+
+
 def _add_render_options(p: argparse.ArgumentParser, window: bool = True) -> None:
     p.add_argument("--no-render", action="store_true", help="no animation (probes, summary and plots only)")
     p.add_argument("--width", type=int, default=None, help="largest frame width in pixels (default: the case's, 1280)")
@@ -108,6 +115,7 @@ def _parser() -> argparse.ArgumentParser:
     stress.add_argument("--only", default=None, metavar="TEXT", help="only the runs whose name contains TEXT")
     stress.add_argument("--threads", type=int, default=None, help="CPU threads (default: all cores)")
     stress.add_argument("--out", type=Path, default=None, metavar="DIR", help="the folder to write into, new or empty (default: a stamped one under renders/)")
+    _add_scheduler_option(stress)
 
     sweep = sub.add_parser("sweep", help="one case field over several values, runs in parallel processes")
     sweep.add_argument("cases", nargs="+", help="bundled case names or .toml paths")
@@ -120,6 +128,10 @@ def _parser() -> argparse.ArgumentParser:
     sweep.add_argument("--out", type=Path, default=None, metavar="DIR", help="the folder to write into, new or empty (default: a stamped one under renders/)")
     sweep.add_argument("--arch", default="cpu", choices=ARCHES, help="cpu (threads) or cuda for every run; default cpu")
     sweep.add_argument("--render", action="store_true", help="also write each run's animation (off by default)")
+    _add_scheduler_option(sweep)
+    sweep.add_argument("--checkpoint-every", type=float, default=None, metavar="S",
+                       help="each run checkpoints every S simulated seconds, so a run whose worker is lost "
+                            "continues from there")
     sweep.add_argument("--reuse", type=Path, action="append", default=[], metavar="DIR",
                        help="take runs an earlier sweep folder already made identically instead of rerunning them")
 
@@ -141,6 +153,7 @@ def _parser() -> argparse.ArgumentParser:
                             "render overhead -> renders/bench/<time>/")
     bench.add_argument("--accuracy", action="store_true",
                        help="with --report: also run time against error (dam break, run-up case 1) and the Pareto plot")
+    _add_scheduler_option(bench)
     bench.add_argument("--max-particles", type=int, default=1_000_000, help="--report: largest CPU scaling size")
     _add_arch_options(bench)
     return ap
@@ -276,10 +289,13 @@ def _cmd_bench(args) -> int:
         from .studies.report import SCALING, run_report
 
         counts = [n for n in SCALING if n <= args.max_particles] or [args.max_particles]
+        if args.scheduler and not args.accuracy:
+            raise CaseError("--scheduler: goes with --report --accuracy (the benchmarks themselves run here)")
         run_report(particles=args.particles, steps=args.steps, repeats=args.repeats, counts=counts,
-                   accuracy_study=args.accuracy, spinup=args.spinup, out=args.out)
+                   accuracy_study=args.accuracy, spinup=args.spinup, out=args.out, scheduler=args.scheduler,
+                   threads=args.threads)
         return 0
-    for flag, given in (("--accuracy", args.accuracy), ("--out", args.out)):
+    for flag, given in (("--accuracy", args.accuracy), ("--out", args.out), ("--scheduler", args.scheduler)):
         if given:
             raise CaseError(f"{flag}: goes with --report")
     if args.json and args.json.exists():  # checked before the benchmark runs: no result is written over
@@ -308,7 +324,8 @@ def _cmd_sweep(args) -> int:
         if given is not None and given < 1:
             raise CaseError(f"{flag} {given}: must be >= 1")
     folder = run_sweep(args.cases, args.param, values, tuple(args.overrides), args.workers, args.arch,
-                       render=args.render, reuse=args.reuse, out=args.out, threads=args.threads)
+                       render=args.render, reuse=args.reuse, out=args.out, threads=args.threads,
+                       scheduler=args.scheduler, checkpoint_every=args.checkpoint_every)
     print((folder / "sweep.csv").read_text(), end="")
     print(f"tsph: sweep table in {folder}/sweep.csv (each run's outputs beside it)")
     return 0
@@ -377,7 +394,8 @@ def main(argv: list[str] | None = None) -> int:
         if args.command == "stress":
             from .studies.stress import run_stress
 
-            _, rows = run_stress(quick=args.quick, threads=args.threads, only=args.only, out=args.out)
+            _, rows = run_stress(quick=args.quick, threads=args.threads, only=args.only, out=args.out,
+                                 scheduler=args.scheduler)
             return 0 if rows and all(r["result"] == "PASS" for r in rows) else 1
         return _cmd_bench(args)
     except (CaseError, ArchError) as err:

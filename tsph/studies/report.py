@@ -17,13 +17,16 @@ from __future__ import annotations
 import csv
 import json
 import os
+import socket
 import statistics
+from contextlib import closing
 from pathlib import Path
 
 from .bench import bench_case_dict, run_bench
 from ..case import case_from_dict, load_case
 from ..folders import free_folder, new_folder
 from ..result import FrontError
+from .dispatch import ChildDied, connect, run_jobs, scheduler_address
 
 SCALING = (10_000, 20_000, 40_000, 80_000, 160_000, 320_000, 640_000, 1_000_000)
 GPU_SCALING = SCALING + (2_000_000, 4_000_000)
@@ -162,25 +165,40 @@ def _accuracy_runs(quick: bool) -> list[tuple[str, str, tuple[str, ...], bool]]:
     return runs
 
 
-def accuracy(threads: int | None, quick: bool = False) -> list[dict]:
+def accuracy(threads: int | None, quick: bool = False, client=None) -> list[dict]:
+    """Each run's wall time and error, in this process one after another, or each a task on a
+    Dask `client` (the rows then say on which host each ran)."""
+    jobs = [(*run, threads) for run in _accuracy_runs(quick)]
+    if client is None:
+        return [accuracy_row(job) for job in jobs]
+    rows = [None] * len(jobs)
+    with closing(run_jobs(f"{__name__}:accuracy_row", jobs, client=client)) as results:
+        for i, row in results:
+            rows[i] = (row if not isinstance(row, ChildDied) else
+                       {"label": jobs[i][0], "case": jobs[i][1], "default": jobs[i][3], "status": "error",
+                        "error_text": str(row)})
+    return rows
+
+
+def accuracy_row(job: tuple) -> dict:
+    """One run of the accuracy study: (label, case, overrides, is_default, threads) -> its row."""
     from ..simulation import Simulation
 
-    rows = []
-    for label, name, overrides, default in _accuracy_runs(quick):
-        case = load_case(name, [*overrides, "render.enabled=false"])
-        s = Simulation(case, threads=threads, out_dir=False).run()
-        v = s.validation
-        row = {"label": label, "case": name, "default": default, "status": s.status, "dp": case.numerics.dp,
-               "particles": s.particles.total, "steps": s.steps, "wall_time_s": s.wall_time_s}
-        front = v.front_error
-        if isinstance(front, FrontError):
-            row.update(error=front.no_shift.rms_Z, error_shifted=front.gate_shift.rms_Z,
-                       error_unit="front RMS Z (column widths), no shift")
-        runup = v.first_runup
-        if runup and runup.R is not None:
-            row.update(error=abs(runup.error_hunt), R=runup.R, error_unit="|R / R_Hunt - 1|")
-        rows.append(row)
-    return rows
+    label, name, overrides, default, threads = job
+    case = load_case(name, [*overrides, "render.enabled=false"])
+    s = Simulation(case, threads=threads, out_dir=False).run()
+    v = s.validation
+    row = {"label": label, "case": name, "default": default, "status": s.status, "dp": case.numerics.dp,
+           "particles": s.particles.total, "steps": s.steps, "wall_time_s": s.wall_time_s,
+           "threads": s.cpu_threads, "host": socket.gethostname()}
+    front = v.front_error
+    if isinstance(front, FrontError):
+        row.update(error=front.no_shift.rms_Z, error_shifted=front.gate_shift.rms_Z,
+                   error_unit="front RMS Z (column widths), no shift")
+    runup = v.first_runup
+    if runup and runup.R is not None:
+        row.update(error=abs(runup.error_hunt), R=runup.R, error_unit="|R / R_Hunt - 1|")
+    return row
 
 
 def _write_csv(path: Path, rows: list[dict]) -> None:
@@ -196,8 +214,23 @@ def _write_csv(path: Path, rows: list[dict]) -> None:
 
 def run_report(out_root: Path = Path("renders") / "bench", particles: int = 21000, steps: int = 200,
                repeats: int = 5, counts=SCALING, accuracy_study: bool = False, quick: bool = False,
-               log=print, spinup: float = 0.0, out: Path | None = None) -> Path:
-    """Every section in turn (each prints as it finishes); returns the report folder."""
+               log=print, spinup: float = 0.0, out: Path | None = None, scheduler: str | None = None,
+               threads: int | None = None) -> Path:
+    """Every section in turn (each prints as it finishes); returns the report folder.  With a
+    Dask `scheduler` (default $TSPH_SCHEDULER) the accuracy study's runs are its tasks, at
+    `threads` each (default 1); the benchmarks always run here."""
+    scheduler = scheduler_address(scheduler) if accuracy_study else None
+    client = connect(scheduler) if scheduler else None  # an unreachable one is refused before the folder exists
+    try:
+        return _report(out_root, particles, steps, repeats, counts, accuracy_study, quick, log, spinup, out,
+                       client, threads)
+    finally:
+        if client is not None:
+            client.close()
+
+
+def _report(out_root, particles, steps, repeats, counts, accuracy_study, quick, log, spinup, out, client,
+            threads) -> Path:
     from . import plots
 
     folder = free_folder(out, given=True) if out else new_folder(out_root)
@@ -223,7 +256,7 @@ def run_report(out_root: Path = Path("renders") / "bench", particles: int = 2100
     log(f"render overhead: {report['render']['overhead_pct']:+.1f} % ({report['render']['frames']} frames; "
         f"median {report['render']['median_with_s']:.2f} s with, {report['render']['median_without_s']:.2f} s without)")
     if accuracy_study:
-        report["accuracy"] = accuracy(cores, quick)
+        report["accuracy"] = (accuracy(threads or 1, quick, client) if client else accuracy(threads or cores, quick))
         _write_csv(folder / "accuracy.csv", report["accuracy"])
         log(_table("run time against error", report["accuracy"], ("particles", "wall_time_s", "error")))
     (folder / "report.json").write_text(json.dumps(report, indent=2) + "\n")

@@ -18,6 +18,7 @@ import csv
 import math
 import time
 from collections import deque
+from contextlib import closing
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -27,6 +28,7 @@ from ..case import case_from_dict, load_case
 from ..particles import FLUID
 from ..sph.kernel import dwdr_numpy
 from ..folders import free_folder, new_folder
+from .dispatch import ChildDied, connect, run_jobs, scheduler_address
 
 A = 0.146  # dam-break column width [m]
 
@@ -255,22 +257,43 @@ COLUMNS = ("run", "settings", "result", "failure", "particles", "excluded", "ste
            "energy_change_pct_of_mgy", "wall_time_s", "notes")
 
 
+def judge_job(job: tuple[dict, int | None]) -> dict:
+    """judge() of one (run, threads), as a job for tsph.studies.dispatch."""
+    return judge(*job)
+
+
 def run_stress(out_root: Path = Path("renders") / "stress", quick: bool = False, threads: int | None = None,
-               only: str | None = None, log=print, out: Path | None = None) -> tuple[Path, list[dict]]:
+               only: str | None = None, log=print, out: Path | None = None,
+               scheduler: str | None = None) -> tuple[Path, list[dict]]:
+    """The matrix, in this process one run after another, or each run a task on the Dask
+    `scheduler` (default $TSPH_SCHEDULER; `threads` per run, default 1 there); the table
+    fills as verdicts come."""
+    runs = [run for run in matrix(quick) if not only or only in run["name"]]
+    scheduler = scheduler_address(scheduler)
+    client = connect(scheduler) if scheduler else None  # an unreachable one is refused before the folder exists
     folder = free_folder(out, given=True) if out else new_folder(out_root)
+    if client:
+        verdicts = run_jobs(f"{__name__}:judge_job", [(run, threads or 1) for run in runs], client=client)
+    else:
+        verdicts = ((i, judge(run, threads)) for i, run in enumerate(runs))
     rows = []
-    with open(folder / "stress.csv", "w", newline="") as fh:
-        writer = csv.DictWriter(fh, fieldnames=COLUMNS)
-        writer.writeheader()
-        for run in matrix(quick):
-            if only and only not in run["name"]:
-                continue
-            row = judge(run, threads)
-            rows.append(row)
-            writer.writerow({k: row.get(k, "") for k in COLUMNS})
-            fh.flush()  # a long matrix keeps every verdict so far
-            log(f"{row['result']:4s}  {row['run']:42s} {row['wall_time_s']:7.1f} s  {row['failure']}"
-                + (f"  ({row['notes']})" if row["notes"] else ""))
+    try:
+        with open(folder / "stress.csv", "w", newline="") as fh, closing(verdicts):
+            writer = csv.DictWriter(fh, fieldnames=COLUMNS)
+            writer.writeheader()
+            for i, row in verdicts:
+                if isinstance(row, ChildDied):  # its process was killed or crashed: a failure like the others
+                    row = {"run": runs[i]["name"], "settings": " ".join(runs[i]["overrides"][-2:]) or "defaults",
+                           "result": "FAIL", "failure": str(row), "notes": "", "wall_time_s": ""}
+                rows.append(row)
+                writer.writerow({k: row.get(k, "") for k in COLUMNS})
+                fh.flush()  # a long matrix keeps every verdict so far
+                took = f"{row['wall_time_s']:7.1f} s" if row["wall_time_s"] != "" else "      - s"
+                log(f"{row['result']:4s}  {row['run']:42s} {took}  {row['failure']}"
+                    + (f"  ({row['notes']})" if row["notes"] else ""))
+    finally:
+        if client is not None:
+            client.close()
     passed = sum(r["result"] == "PASS" for r in rows)
     log(f"tsph stress: {passed} of {len(rows)} passed; table in {folder}/stress.csv")
     return folder, rows

@@ -9,36 +9,99 @@ from __future__ import annotations
 import csv
 import json
 import math
-import multiprocessing as mp
 import os
+import shutil
+import socket
+from contextlib import closing, contextmanager
+from datetime import datetime
 from pathlib import Path
 
 from ..case import CaseError, case_from_dict, case_to_dict, load_case
 from ..folders import free_folder, new_folder
 from ..result import FrontError, RunResult, Validation
+from .dispatch import ChildDied, connect, run_jobs, scheduler_address
 
 COLUMNS = ("case", "param", "value", "reused", "status", "particles", "steps", "wall_time_s", "particle_steps_per_s",
            "R", "R_over_H", "H0", "xi0", "R_hunt", "R_nonbreaking", "R_spm", "error_hunt", "error_spm",
            "reference", "error_reference", "front_rms_no_shift", "front_rms_gate_shift", "run_dir", "error",
-           "plot_errors")
+           "plot_errors", "attempts")
 
 
 def _run_one(job: dict) -> dict:
-    """Worker: one simulation; returns its table row (never raises)."""
+    """Worker: one simulation; returns its table row (never raises).  The run writes into
+    <sweep>/.partial/<name>/ and its folder moves to <sweep>/<name>/ when it has ended (finished
+    or failed), so a sweep folder holds whole runs only.  A retry (its worker was lost) resumes
+    from the staged checkpoint where one exists, and takes the run as done when an earlier try
+    had already moved it."""
     from ..plots import plot_run
     from ..simulation import Simulation
 
     row = {"case": job["case"], "param": job["param"], "value": job["value"]}
+    final = Path(job["out_dir"])
+    stage = final.parent / PARTIAL / final.name
+    if (final / "summary.json").is_file():
+        return {**row, **summary_row(RunResult.from_dict(json.loads((final / "summary.json").read_text())),
+                                     Path(job["run_dir"])), "attempts": _attempts(stage)}
+    stage.parent.mkdir(exist_ok=True)
+    with _held(stage.with_name(stage.name + ".lock")):  # a lost worker's child may still be stopping
+        attempts = _attempts(stage, start=True)
+        try:
+            sim = None
+            if (stage / Simulation.CHECKPOINT).is_file():
+                try:
+                    sim = Simulation.resume(stage, arch=job["arch"], threads=job["threads"], render=job["render"])
+                except CaseError:  # a checkpoint this run cannot continue from: start again
+                    sim = None
+            if sim is None:
+                shutil.rmtree(stage, ignore_errors=True)
+                sim = Simulation(load_case(job["case"], job["overrides"]), arch=job["arch"], threads=job["threads"],
+                                 out_dir=stage, render=job["render"], checkpoint_every=job.get("checkpoint_every"))
+            s = sim.run()
+            _, plot_errors = plot_run(sim.case, sim.probes, s, sim.out_dir)  # a failing plot costs the row nothing
+        except Exception as err:  # a bad value must not take the other runs down
+            lines = [ln for ln in str(err).splitlines() if ln.strip()]
+            if not stage.exists():  # nothing staged: nothing to continue
+                for extra in (".lock", ".starts"):
+                    stage.with_name(stage.name + extra).unlink(missing_ok=True)
+            return {**row, "status": "error", "error": f"{type(err).__name__}: {lines[-1] if lines else ''}",
+                    "attempts": attempts}
+        if s.status != "interrupted":  # stopped runs stay staged, to be continued
+            s.out_dir = str(final)
+            (stage / "summary.json").write_text(json.dumps(s.to_dict(), indent=2) + "\n")
+            os.replace(stage, final)
+            for extra in (".lock", ".starts"):
+                stage.with_name(stage.name + extra).unlink(missing_ok=True)
+    return {**row, **summary_row(s, Path(job["run_dir"])), "plot_errors": "; ".join(plot_errors),
+            "attempts": attempts}
+
+
+PARTIAL = ".partial"  # a sweep's runs in progress (see _run_one)
+
+
+def _attempts(stage: Path, start: bool = False) -> int:
+    """How many times the run staged at `stage` was started (with `start`: once more, now)."""
+    log = stage.with_name(stage.name + ".starts")
+    if start:
+        with open(log, "a") as fh:
+            fh.write(f"{datetime.now().isoformat(timespec='seconds')} {socket.gethostname()} pid {os.getpid()}\n")
     try:
-        case = load_case(job["case"], job["overrides"])
-        sim = Simulation(case, arch=job["arch"], threads=job["threads"], out_dir=Path(job["out_dir"]),
-                         render=job["render"])
-        s = sim.run()
-        _, plot_errors = plot_run(sim.case, sim.probes, s, sim.out_dir)  # a failing plot costs the row nothing
-    except Exception as err:  # a bad value must not take the other runs down
-        lines = [ln for ln in str(err).splitlines() if ln.strip()]
-        return {**row, "status": "error", "error": f"{type(err).__name__}: {lines[-1] if lines else ''}"}
-    return {**row, **summary_row(s, sim.out_dir), "plot_errors": "; ".join(plot_errors)}
+        return max(1, len(log.read_text().splitlines()))
+    except OSError:
+        return 1
+
+
+@contextmanager
+def _held(lock: Path):
+    """An exclusive lock on the file `lock` for as long as this process holds it (released when
+    the process dies); a no-op where fcntl does not exist."""
+    try:
+        import fcntl
+    except ImportError:
+        yield
+        return
+    with open(lock, "a") as fh:
+        fcntl.flock(fh, fcntl.LOCK_EX)
+        yield
 
 
 def run_name(case: str, param: str, value: str) -> str:
@@ -107,46 +170,74 @@ def run_sweep(cases: list[str], param: str, values: list[str], overrides: tuple[
               workers: int | None = None, arch: str = "cpu", out_root: Path = Path("renders") / "sweep",
               render: bool = False, reuse: list[Path] = (),
               report=lambda line: print(line, flush=True), out: Path | None = None,
-              threads: int | None = None) -> Path:
+              threads: int | None = None, scheduler: str | None = None,
+              checkpoint_every: float | None = None) -> Path:
     """Run every (case, value); returns the folder holding sweep.csv and each run's outputs.
     A (case, value) that an earlier sweep in `reuse` already ran identically is taken from it.
     `report` gets a line at the start and one as each run finishes.  `out`: the sweep's folder
     (new or empty; default a stamped one under out_root); `threads`: CPU threads per run
-    (default the cores shared out among the workers)."""
+    (default the cores shared out among the workers; 1 on a scheduler).  `scheduler`: a Dask
+    address (default $TSPH_SCHEDULER; none: `workers` local processes); the folder must then be
+    one the workers can write (a shared file system).  `checkpoint_every` [simulated s]: each run
+    checkpoints that often, so that a run whose worker is lost continues where it was.
+    Ctrl-C (or any exception) stops the runs in flight, writes the tables of what finished and
+    raises again."""
     prints = {}
     for name in cases:  # validate every combination before starting anything
         for value in values:
             prints[(name, value)] = fingerprint(load_case(name, [*overrides, f"{param}={value}"]))
+    if checkpoint_every is not None and not checkpoint_every > 0:
+        raise CaseError(f"--checkpoint-every {checkpoint_every:g}: must be > 0 (simulated seconds)")
     done = finished_runs(list(reuse))
-    cores = os.cpu_count() or 1
-    workers = max(1, min(workers or cores, len(cases) * len(values)))
-    threads = (threads or max(1, cores // workers)) if arch == "cpu" else None
-    folder = free_folder(out, given=True) if out else new_folder(out_root)
-    jobs = [{"case": c, "param": param, "value": v, "overrides": [*overrides, f"{param}={v}"], "arch": arch,
-             "threads": threads, "render": render, "out_dir": str(folder / run_name(c, param, v))}
-            for c in cases for v in values if prints[(c, v)] not in done]
-    total = len(cases) * len(values)
-    report(f"tsph: sweep {folder}: {len(jobs)} of {total} runs to make on {workers} worker(s)"
-           + (f", {total - len(jobs)} reused" if len(jobs) < total else ""))
-    fresh = {}
-    # one fresh process per run: its own Taichi runtime, and the code as it is when the run
-    # starts (Taichi compiles kernels from the source files, so a worker kept from an earlier
-    # run would compile an edited file against the code it loaded before)
-    with mp.get_context("spawn").Pool(workers, maxtasksperchild=1) as pool:
-        for row in pool.imap_unordered(_run_one, jobs, chunksize=1):
-            fresh[(row["case"], row["value"])] = row
-            got = f", R = {row['R']:.3f} m" if isinstance(row.get("R"), float) else ""
-            took = f", {row['wall_time_s']:.0f} s" if "wall_time_s" in row else ""
-            report(f"tsph: sweep {len(fresh)}/{len(jobs)} done: {Path(row['case']).stem} {param}={row['value']}: "
-                   f"{row['status']}{got}{took}{' (' + row['error'] + ')' if row.get('error') else ''}")
-    rows = []
-    for c in cases:
-        for v in values:
-            old = done.get(prints[(c, v)])
-            rows.append({**old, "case": c, "param": param, "value": v, "reused": "yes"} if old else
-                        {**fresh[(c, v)], "reused": ""})
-    write_tables(folder, rows, {"param": param, "values": values, "overrides": list(overrides),
-                                "workers": workers, "threads_per_worker": threads})
+    scheduler = scheduler_address(scheduler)
+    client = connect(scheduler) if scheduler else None  # an unreachable one is refused before the folder exists
+    try:
+        cores = os.cpu_count() or 1
+        workers = max(1, min(workers or cores, len(cases) * len(values)))
+        if arch == "cpu":
+            threads = threads or (1 if client else max(1, cores // workers))
+        else:
+            threads = None
+        folder = free_folder(out, given=True) if out else new_folder(out_root)
+        jobs = [{"case": c, "param": param, "value": v, "overrides": [*overrides, f"{param}={v}"], "arch": arch,
+                 "threads": threads, "render": render, "run_dir": str(folder / run_name(c, param, v)),
+                 "out_dir": str((folder / run_name(c, param, v)).resolve()), "checkpoint_every": checkpoint_every}
+                for c in cases for v in values if prints[(c, v)] not in done]
+        total = len(cases) * len(values)
+        where = f"the Dask scheduler {scheduler}" if client else f"{workers} worker(s)"
+        report(f"tsph: sweep {folder}: {len(jobs)} of {total} runs to make on {where}"
+               + (f", {total - len(jobs)} reused" if len(jobs) < total else ""))
+        fresh = {}
+        try:
+            names = [run_name(j["case"], param, j["value"]) for j in jobs]
+            with closing(run_jobs(f"{__name__}:_run_one", jobs, workers=workers, client=client, names=names)) as runs:
+                for i, row in runs:  # (leaving the block early stops the runs in flight)
+                    if isinstance(row, ChildDied):  # its process was killed or crashed: that run's error row
+                        row = {k: jobs[i][k] for k in ("case", "param", "value")} | {"status": "error", "error": str(row)}
+                    fresh[(row["case"], row["value"])] = row
+                    got = f", R = {row['R']:.3f} m" if isinstance(row.get("R"), float) else ""
+                    took = f", {row['wall_time_s']:.0f} s" if "wall_time_s" in row else ""
+                    again = f", try {row['attempts']}" if row.get("attempts", 1) > 1 else ""
+                    report(f"tsph: sweep {len(fresh)}/{len(jobs)} done: {Path(row['case']).stem} {param}={row['value']}: "
+                           f"{row['status']}{got}{took}{again}{' (' + row['error'] + ')' if row.get('error') else ''}")
+        finally:  # also on Ctrl-C: the table of what finished (a --reuse of this folder takes those)
+            rows = []
+            for c in cases:
+                for v in values:
+                    old = done.get(prints[(c, v)])
+                    new = fresh.get((c, v)) or {"case": c, "param": param, "value": v, "status": "stopped"}
+                    rows.append({**old, "case": c, "param": param, "value": v, "reused": "yes"} if old else
+                                {**new, "reused": ""})
+            write_tables(folder, rows, {"param": param, "values": values, "overrides": list(overrides),
+                                        "workers": workers, "threads_per_worker": threads,
+                                        "scheduler": scheduler or ""})
+            try:
+                (folder / PARTIAL).rmdir()  # nothing staged is left
+            except OSError:
+                pass
+    finally:
+        if client is not None:
+            client.close()
     return folder
 
 
