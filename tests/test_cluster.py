@@ -79,10 +79,11 @@ def test_a_worker_killed_mid_run_costs_only_a_retry_from_its_checkpoint(cluster,
         while not staged.exists() and time.time() < deadline:
             time.sleep(0.05)
         pids = client.run(os.getpid)
+        children = client.run(lambda: [p.pid for procs in dispatch._CHILDREN.values() for p in procs])
         for worker, keys in client.processing().items():
             if any("f=0.5" in str(k) for k in keys):
                 os.kill(pids[worker], signal.SIGKILL)  # the machine is lost: no chance to clean up
-                killed.append(worker)
+                killed.append(children[worker])
 
     killer = threading.Thread(target=kill_when_checkpointed)
     killer.start()
@@ -91,6 +92,9 @@ def test_a_worker_killed_mid_run_costs_only_a_retry_from_its_checkpoint(cluster,
               checkpoint_every=0.02, report=lines.append)
     killer.join()
     assert killed, "the run finished before its worker could be killed"
+    for pid in killed[0]:  # the lost worker's child noticed and exited: no orphan goes on writing
+        with pytest.raises(ProcessLookupError):
+            os.kill(pid, 0)
     got = {r["value"]: r for r in rows(folder)}
     assert [r["status"] for r in got.values()] == ["ok", "ok"]
     assert got["0.5"]["attempts"] == "2" and got["0"]["attempts"] == "1"

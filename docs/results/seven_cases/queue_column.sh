@@ -10,7 +10,7 @@ Q=${Q:-renders/i18c}
 mkdir -p $Q
 jobs=()
 for c in 2 4 1 3 5 6 7; do jobs+=("c${c}_col004 runup_case$c --set friction.method=column --set friction.f=0.04"); done
-jobs=("${jobs[@]:0:2}" "c4_none runup_case4" "${jobs[@]:2}")  # the frictionless 1:3 slope third
+jobs=("${jobs[@]:0:1}" "c4_none runup_case4" "${jobs[@]:1}")  # the frictionless 1:3 slope second
 for c in 2 1; do jobs+=("c${c}_col003 runup_case$c --set friction.method=column --set friction.f=0.03"); done
 for c in 2 3 7 5 6; do jobs+=("c${c}_none runup_case$c"); done
 for f in 006 01; do
