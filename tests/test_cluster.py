@@ -150,3 +150,12 @@ def test_an_unreachable_scheduler_is_one_line_and_writes_nothing(address, tmp_pa
     err = capsys.readouterr().err.strip()
     assert err.startswith(f"tsph: error: --scheduler {address}: ") and "\n" not in err
     assert not (tmp_path / "s").exists()
+
+
+def test_the_accuracy_study_runs_on_a_scheduler(cluster):
+    from tsph.studies.report import accuracy
+
+    _, client = cluster
+    rows = accuracy(1, quick=True, client=client)  # (that a task computes what the local pool does: the sweep test)
+    assert [r["label"] for r in rows] == ["dam break a/20", "dam break a/20, f64"]
+    assert all(r["status"] == "ok" and 0 < r["error"] < 1 and r["host"] and r["threads"] == 1 for r in rows)
