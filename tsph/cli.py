@@ -123,7 +123,7 @@ def _parser() -> argparse.ArgumentParser:
     sweep.add_argument("--values", required=True, help="comma-separated values, e.g. 0,0.05,0.1,0.2")
     sweep.add_argument("--set", dest="overrides", action="append", default=[], metavar="KEY=VALUE",
                        help="fixed overrides for every run (repeatable)")
-    sweep.add_argument("--workers", type=int, default=None, help="parallel runs (default: one per core)")
+    sweep.add_argument("--workers", type=int, default=None, help="parallel runs on this machine (default: one per core; a scheduler has its own workers)")
     sweep.add_argument("--threads", type=int, default=None, help="CPU threads per run (default: the cores shared out)")
     sweep.add_argument("--out", type=Path, default=None, metavar="DIR", help="the folder to write into, new or empty (default: a stamped one under renders/)")
     sweep.add_argument("--arch", default="cpu", choices=ARCHES, help="cpu (threads) or cuda for every run; default cpu")
