@@ -4,7 +4,8 @@ shoreline (the swash lens, which held no water at rest).  In a closed flume that
 from the water seaward of it, so the mean level there drops; a laboratory flume many wavelengths
 long loses a negligible depth to the same lens.
 
-    python docs/results/seven_cases/mean_level.py renders/i18h/c4_none [more run folders] > mean_level.csv
+    python docs/results/seven_cases/mean_level.py --profile docs/results/seven_cases/mean_depth_profile.csv \
+        renders/i18h/c4_none [more run folders] > docs/results/seven_cases/mean_level.csv
 
 Reads the run's case.json, summary.json (the analysis window starts where its run-up gauge's does),
 the gauge CSVs and snapshots/ (output.snapshot_interval > 0).  Per run: the window, the mean eta
@@ -49,15 +50,20 @@ def measure(run: Path) -> dict:
             row[f"mean_eta_{probe['name']}_m"] = round(float(eta[t >= start].mean()), 4)
     lens, paddle = [], []
     x_rest = None
+    edges = np.arange(-2.0, x_shore + 8.0 + 1e-9, BIN)
+    area, at_rest = np.zeros(len(edges) - 1), None
     for path in sorted(glob.glob(str(run / "snapshots" / "snap_*.npz"))):
         with np.load(path) as snap:
             pos, kind = snap["pos"], snap["kind"]
             if x_rest is None:
                 x_rest = pos[kind == 2, 0].mean()
+                at_rest = np.histogram(pos[kind == 0, 0], edges)[0] * dp * dp
             if float(snap["t"]) < start:
                 continue
             lens.append(np.count_nonzero((kind == 0) & (pos[:, 0] > x_shore)) * dp * dp)
             paddle.append(pos[kind == 2, 0].mean() - x_rest)
+            area += np.histogram(pos[kind == 0, 0], edges)[0] * dp * dp
+    PROFILES[run.name] = (edges, (area / max(len(lens), 1) - at_rest) / BIN)
     row["snapshots"] = len(lens)
     row["mean_paddle_dx_m"] = round(float(np.mean(paddle)), 4)
     row["mean_lens_area_m2"] = round(float(np.mean(lens)), 4)
@@ -65,8 +71,28 @@ def measure(run: Path) -> dict:
     return row
 
 
+BIN = 0.5  # [m] the profile's bins along the flume
+PROFILES = {}  # run -> (bin edges, mean change of the water's depth over the window [m])
+
+
+def write_profiles(path: str) -> None:
+    """The mean depth change per bin (water area per metre, time mean minus at rest): where the
+    water went.  Near the paddle a bin is partly the paddle's at times, so it reads low there."""
+    with open(path, "w", newline="") as fh:
+        w = csv.writer(fh)
+        w.writerow(["run", "x_from [m]", "x_to [m]", "mean depth change [m]"])
+        for run, (edges, change) in PROFILES.items():
+            w.writerows([run, round(a, 2), round(b, 2), round(float(c), 4)] for a, b, c in zip(edges[:-1], edges[1:], change))
+
+
 if __name__ == "__main__":
-    rows = [measure(Path(p)) for p in sys.argv[1:]]
+    args = sys.argv[1:]
+    profile = None
+    if args[:1] == ["--profile"]:
+        profile, args = args[1], args[2:]
+    rows = [measure(Path(p)) for p in args]
+    if profile:
+        write_profiles(profile)
     keys = list(dict.fromkeys(k for r in rows for k in r))
     w = csv.DictWriter(sys.stdout, fieldnames=keys)
     w.writeheader()
