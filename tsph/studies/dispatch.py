@@ -96,6 +96,8 @@ def in_fresh_process(target: str, job: Any, token: str) -> Any:
         finally:
             with _LOCK:
                 _CHILDREN[token].discard(proc)
+                if not _CHILDREN[token]:
+                    del _CHILDREN[token]
         if result.is_file():
             return pickle.loads(result.read_bytes())
         lines = [ln for ln in err.decode(errors="replace").splitlines() if ln.strip()]
