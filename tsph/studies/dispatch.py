@@ -31,6 +31,7 @@ import threading
 import time
 import uuid
 from concurrent.futures import FIRST_COMPLETED, ThreadPoolExecutor, wait
+from contextlib import contextmanager
 from pathlib import Path
 from typing import Any, Iterator
 
@@ -44,9 +45,18 @@ class ChildDied(Exception):
     """The job's process ended without a result."""
 
 
-def scheduler_address(given: str | None) -> str | None:
-    """The scheduler a study uses: the option, else $TSPH_SCHEDULER, else none (local)."""
-    return given or os.environ.get(SCHEDULER_ENV) or None
+@contextmanager
+def scheduler_client(given: str | None) -> Iterator:
+    """The Dask client of the scheduler a study uses (`given`, else $TSPH_SCHEDULER), closed on
+    leaving; None when there is none and the study runs on this machine.  An unreachable or
+    malformed address is refused here, so call it before anything is written."""
+    address = given or os.environ.get(SCHEDULER_ENV) or None
+    client = connect(address) if address else None
+    try:
+        yield client
+    finally:
+        if client is not None:
+            client.close()
 
 
 def connect(address: str):
@@ -140,15 +150,15 @@ def _child_main(given: str, result: str, parent: str) -> None:
 
 
 # ------------------------------------------------------------------ many jobs
-def run_jobs(target: str, jobs: list, scheduler: str | None = None, workers: int = 1,
-             names: list[str] | None = None, client=None) -> Iterator[tuple[int, Any]]:
-    """(index, result) for every job as it finishes.  `scheduler`: a Dask address (or an open
-    `client`); else `workers` local child processes at a time.  Use it as
+def run_jobs(target: str, jobs: list, workers: int = 1, names: list[str] | None = None,
+             client=None) -> Iterator[tuple[int, Any]]:
+    """(index, result) for every job as it finishes: each a task of the Dask `client`
+    (scheduler_client), or with none `workers` local child processes at a time.  Use it as
     `with contextlib.closing(run_jobs(...)) as results:` - closing it early (an exception in the
     caller, Ctrl-C) cancels the jobs not started and stops the running ones."""
     token = uuid.uuid4().hex[:12]
-    if scheduler or client:
-        yield from _on_dask(target, jobs, client or connect(scheduler), token, names, own=client is None)
+    if client is not None:
+        yield from _on_dask(target, jobs, client, token, names)
         return
     pool = ThreadPoolExecutor(max(1, workers), thread_name_prefix="tsph-job")
     futures = {pool.submit(in_fresh_process, target, job, token): i for i, job in enumerate(jobs)}
@@ -165,7 +175,7 @@ def run_jobs(target: str, jobs: list, scheduler: str | None = None, workers: int
         pool.shutdown(wait=True)
 
 
-def _on_dask(target: str, jobs: list, client, token: str, names, own: bool) -> Iterator[tuple[int, Any]]:
+def _on_dask(target: str, jobs: list, client, token: str, names) -> Iterator[tuple[int, Any]]:
     from distributed import as_completed
 
     futures = []
@@ -184,8 +194,6 @@ def _on_dask(target: str, jobs: list, client, token: str, names, own: bool) -> I
                 client.run(stop_children, token)
             except Exception:  # a worker gone meanwhile has no children left to stop
                 pass
-        if own:
-            client.close()
 
 
 if __name__ == "__main__":

@@ -19,14 +19,14 @@ import json
 import os
 import socket
 import statistics
-from contextlib import closing
+from contextlib import closing, nullcontext
 from pathlib import Path
 
 from .bench import bench_case_dict, run_bench
 from ..case import case_from_dict, load_case
 from ..folders import free_folder, new_folder
 from ..result import FrontError
-from .dispatch import ChildDied, connect, run_jobs, scheduler_address
+from .dispatch import ChildDied, run_jobs, scheduler_client
 
 SCALING = (10_000, 20_000, 40_000, 80_000, 160_000, 320_000, 640_000, 1_000_000)
 GPU_SCALING = SCALING + (2_000_000, 4_000_000)
@@ -219,14 +219,10 @@ def run_report(out_root: Path = Path("renders") / "bench", particles: int = 2100
     """Every section in turn (each prints as it finishes); returns the report folder.  With a
     Dask `scheduler` (default $TSPH_SCHEDULER) the accuracy study's runs are its tasks, at
     `threads` each (default 1); the benchmarks always run here."""
-    scheduler = scheduler_address(scheduler) if accuracy_study else None
-    client = connect(scheduler) if scheduler else None  # an unreachable one is refused before the folder exists
-    try:
+    # an unreachable scheduler is refused before the folder exists
+    with scheduler_client(scheduler) if accuracy_study else nullcontext() as client:
         return _report(out_root, particles, steps, repeats, counts, accuracy_study, quick, log, spinup, out,
                        client, threads)
-    finally:
-        if client is not None:
-            client.close()
 
 
 def _report(out_root, particles, steps, repeats, counts, accuracy_study, quick, log, spinup, out, client,
@@ -256,7 +252,7 @@ def _report(out_root, particles, steps, repeats, counts, accuracy_study, quick, 
     log(f"render overhead: {report['render']['overhead_pct']:+.1f} % ({report['render']['frames']} frames; "
         f"median {report['render']['median_with_s']:.2f} s with, {report['render']['median_without_s']:.2f} s without)")
     if accuracy_study:
-        report["accuracy"] = (accuracy(threads or 1, quick, client) if client else accuracy(threads or cores, quick))
+        report["accuracy"] = accuracy(threads or (1 if client else cores), quick, client)
         _write_csv(folder / "accuracy.csv", report["accuracy"])
         log(_table("run time against error", report["accuracy"], ("particles", "wall_time_s", "error")))
     (folder / "report.json").write_text(json.dumps(report, indent=2) + "\n")

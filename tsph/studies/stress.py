@@ -28,7 +28,7 @@ from ..case import case_from_dict, load_case
 from ..particles import FLUID
 from ..sph.kernel import dwdr_numpy
 from ..folders import free_folder, new_folder
-from .dispatch import ChildDied, connect, run_jobs, scheduler_address
+from .dispatch import ChildDied, run_jobs, scheduler_client
 
 A = 0.146  # dam-break column width [m]
 
@@ -219,11 +219,16 @@ def matrix(quick: bool = False) -> list[dict]:
     return runs
 
 
+def _head(run: dict) -> dict:
+    """A verdict row's first columns: the run's name and the settings that make it what it is."""
+    return {"run": run["name"], "settings": " ".join(run["overrides"][-2:]) or "defaults"}
+
+
 def judge(run: dict, threads: int | None = None) -> dict:
     """One run to its end (or its failure) and its verdict; never raises."""
     from ..simulation import Simulation
 
-    row = {"run": run["name"], "settings": " ".join(run["overrides"][-2:]) or "defaults"}
+    row = _head(run)
     start = time.perf_counter()
     rec = Record()
     try:
@@ -269,31 +274,25 @@ def run_stress(out_root: Path = Path("renders") / "stress", quick: bool = False,
     `scheduler` (default $TSPH_SCHEDULER; `threads` per run, default 1 there); the table
     fills as verdicts come."""
     runs = [run for run in matrix(quick) if not only or only in run["name"]]
-    scheduler = scheduler_address(scheduler)
-    client = connect(scheduler) if scheduler else None  # an unreachable one is refused before the folder exists
-    folder = free_folder(out, given=True) if out else new_folder(out_root)
-    if client:
-        verdicts = run_jobs(f"{__name__}:judge_job", [(run, threads or 1) for run in runs], client=client)
-    else:
-        verdicts = ((i, judge(run, threads)) for i, run in enumerate(runs))
     rows = []
-    try:
+    with scheduler_client(scheduler) as client:  # an unreachable one is refused before the folder exists
+        folder = free_folder(out, given=True) if out else new_folder(out_root)
+        if client:
+            verdicts = run_jobs(f"{__name__}:judge_job", [(run, threads or 1) for run in runs], client=client)
+        else:
+            verdicts = ((i, judge(run, threads)) for i, run in enumerate(runs))
         with open(folder / "stress.csv", "w", newline="") as fh, closing(verdicts):
             writer = csv.DictWriter(fh, fieldnames=COLUMNS)
             writer.writeheader()
             for i, row in verdicts:
                 if isinstance(row, ChildDied):  # its process was killed or crashed: a failure like the others
-                    row = {"run": runs[i]["name"], "settings": " ".join(runs[i]["overrides"][-2:]) or "defaults",
-                           "result": "FAIL", "failure": str(row), "notes": "", "wall_time_s": ""}
+                    row = {**_head(runs[i]), "result": "FAIL", "failure": str(row), "notes": "", "wall_time_s": ""}
                 rows.append(row)
                 writer.writerow({k: row.get(k, "") for k in COLUMNS})
                 fh.flush()  # a long matrix keeps every verdict so far
                 took = f"{row['wall_time_s']:7.1f} s" if row["wall_time_s"] != "" else "      - s"
                 log(f"{row['result']:4s}  {row['run']:42s} {took}  {row['failure']}"
                     + (f"  ({row['notes']})" if row["notes"] else ""))
-    finally:
-        if client is not None:
-            client.close()
     passed = sum(r["result"] == "PASS" for r in rows)
     log(f"tsph stress: {passed} of {len(rows)} passed; table in {folder}/stress.csv")
     return folder, rows

@@ -19,7 +19,7 @@ from pathlib import Path
 from ..case import CaseError, case_from_dict, case_to_dict, load_case
 from ..folders import free_folder, new_folder
 from ..result import FrontError, RunResult, Validation
-from .dispatch import ChildDied, connect, run_jobs, scheduler_address
+from .dispatch import ChildDied, run_jobs, scheduler_client
 
 COLUMNS = ("case", "param", "value", "reused", "status", "particles", "steps", "wall_time_s", "particle_steps_per_s",
            "R", "R_over_H", "H0", "xi0", "R_hunt", "R_nonbreaking", "R_spm", "error_hunt", "error_spm",
@@ -61,16 +61,14 @@ def _run_one(job: dict) -> dict:
         except Exception as err:  # a bad value must not take the other runs down
             lines = [ln for ln in str(err).splitlines() if ln.strip()]
             if not stage.exists():  # nothing staged: nothing to continue
-                for extra in (".lock", ".starts"):
-                    stage.with_name(stage.name + extra).unlink(missing_ok=True)
+                _unmark(stage)
             return {**row, "status": "error", "error": f"{type(err).__name__}: {lines[-1] if lines else ''}",
                     "attempts": attempts}
         if s.status != "interrupted":  # stopped runs stay staged, to be continued
             s.out_dir = str(final)
             (stage / "summary.json").write_text(json.dumps(s.to_dict(), indent=2) + "\n")
             os.replace(stage, final)
-            for extra in (".lock", ".starts"):
-                stage.with_name(stage.name + extra).unlink(missing_ok=True)
+            _unmark(stage)
     return {**row, **summary_row(s, Path(job["run_dir"])), "plot_errors": "; ".join(plot_errors),
             "attempts": attempts}
 
@@ -88,6 +86,12 @@ def _attempts(stage: Path, start: bool = False) -> int:
         return max(1, len(log.read_text().splitlines()))
     except OSError:
         return 1
+
+
+def _unmark(stage: Path) -> None:
+    """The staged run's lock and start log go (it has moved, or nothing was staged)."""
+    for extra in (".lock", ".starts"):
+        stage.with_name(stage.name + extra).unlink(missing_ok=True)
 
 
 @contextmanager
@@ -189,9 +193,7 @@ def run_sweep(cases: list[str], param: str, values: list[str], overrides: tuple[
     if checkpoint_every is not None and not checkpoint_every > 0:
         raise CaseError(f"--checkpoint-every {checkpoint_every:g}: must be > 0 (simulated seconds)")
     done = finished_runs(list(reuse))
-    scheduler = scheduler_address(scheduler)
-    client = connect(scheduler) if scheduler else None  # an unreachable one is refused before the folder exists
-    try:
+    with scheduler_client(scheduler) as client:
         cores = os.cpu_count() or 1
         workers = max(1, min(workers or cores, len(cases) * len(values)))
         if arch == "cpu":
@@ -199,18 +201,20 @@ def run_sweep(cases: list[str], param: str, values: list[str], overrides: tuple[
         else:
             threads = None
         folder = free_folder(out, given=True) if out else new_folder(out_root)
+        names = {(c, v): run_name(c, param, v) for c in cases for v in values}
         jobs = [{"case": c, "param": param, "value": v, "overrides": [*overrides, f"{param}={v}"], "arch": arch,
-                 "threads": threads, "render": render, "run_dir": str(folder / run_name(c, param, v)),
-                 "out_dir": str((folder / run_name(c, param, v)).resolve()), "checkpoint_every": checkpoint_every}
+                 "threads": threads, "render": render, "run_dir": str(folder / names[(c, v)]),
+                 "out_dir": str((folder / names[(c, v)]).resolve()), "checkpoint_every": checkpoint_every}
                 for c in cases for v in values if prints[(c, v)] not in done]
         total = len(cases) * len(values)
-        where = f"the Dask scheduler {scheduler}" if client else f"{workers} worker(s)"
+        address = client.scheduler.address if client else ""
+        where = f"the Dask scheduler {address}" if client else f"{workers} worker(s)"
         report(f"tsph: sweep {folder}: {len(jobs)} of {total} runs to make on {where}"
                + (f", {total - len(jobs)} reused" if len(jobs) < total else ""))
         fresh = {}
         try:
-            names = [run_name(j["case"], param, j["value"]) for j in jobs]
-            with closing(run_jobs(f"{__name__}:_run_one", jobs, workers=workers, client=client, names=names)) as runs:
+            with closing(run_jobs(f"{__name__}:_run_one", jobs, workers=workers, client=client,
+                                  names=[names[(j["case"], j["value"])] for j in jobs])) as runs:
                 for i, row in runs:  # (leaving the block early stops the runs in flight)
                     if isinstance(row, ChildDied):  # its process was killed or crashed: that run's error row
                         row = {k: jobs[i][k] for k in ("case", "param", "value")} | {"status": "error", "error": str(row)}
@@ -229,15 +233,11 @@ def run_sweep(cases: list[str], param: str, values: list[str], overrides: tuple[
                     rows.append({**old, "case": c, "param": param, "value": v, "reused": "yes"} if old else
                                 {**new, "reused": ""})
             write_tables(folder, rows, {"param": param, "values": values, "overrides": list(overrides),
-                                        "workers": workers, "threads_per_worker": threads,
-                                        "scheduler": scheduler or ""})
+                                        "workers": workers, "threads_per_worker": threads, "scheduler": address})
             try:
                 (folder / PARTIAL).rmdir()  # nothing staged is left
             except OSError:
                 pass
-    finally:
-        if client is not None:
-            client.close()
     return folder
 
 
