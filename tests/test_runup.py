@@ -254,3 +254,42 @@ def test_run_up_is_read_per_wave_from_the_records_maxima():
     assert out["R"] == pytest.approx(1.0) and out["spread"] == pytest.approx(0.2)
     assert out["error_reference"] == pytest.approx(1.0 / out["R_hunt"] - 1.0) and out["reference"] == "hunt"
     assert runup_summary(t[:300], r[:300], 1.0, 8.0, 2.0, 0.1, ramp_waves=1)["R"] is None  # the ramp wave only
+
+
+def test_run_up_is_also_given_above_the_mean_level_at_the_toe_gauge():
+    """Case 2's records made up: the three flat-bed gauges carry the target wave about a mean
+    level 0.12 m below the still water (a closed flume's beach holds that water), a gauge on the
+    slope carries another level, and the run-up gauge four 0.9 m waves after a ramp wave: R is
+    0.9 m from the still level and 1.02 m from the toe gauge's mean level, the array's gauge
+    nearest the beach; each gauge's own mean level is in its wave-height block."""
+    from types import SimpleNamespace
+
+    from tsph.validation import validate
+
+    case = load_case("runup_case2")
+    t = np.arange(0.0, case.end_time, 0.05)
+    omega = 2.0 * math.pi / case.wavemaker.period
+    gauges = [p for p in case.output.probes if p.kind == "wave_gauge"]
+
+    def probe(spec, values, points=None):
+        return SimpleNamespace(spec=spec, name=spec.name, points=points,
+                               table=lambda: np.column_stack([t, values]))
+
+    probes = [probe(p, -0.12 + 0.5 * np.cos(omega * t - 0.18 * p.x)) for p in gauges]
+    probes.append(probe(SimpleNamespace(kind="wave_gauge", name="on_slope", x=30.0), 0.3 + 0.0 * t))
+    first = 20.0
+    run = np.full_like(t, -0.3)
+    for k in range(5):
+        run = np.maximum(run, (0.6 if k == 0 else 0.9) * np.exp(-((t - first - 8.0 * k) / 1.0) ** 2))
+    beach = next(w for w in case.geometry.walls if w.name == "beach").points
+    spec = next(p for p in case.output.probes if p.name == "runup")
+    probes.append(probe(spec, run, points=beach))
+    v = validate(case, probes)
+    r = v.runup["runup"]
+    assert r.per_wave == pytest.approx([0.9] * 4, abs=1e-3) and r.R == pytest.approx(0.9, abs=1e-3)
+    assert r.mean_level_toe == pytest.approx(-0.12, abs=2e-3)
+    assert r.R_above_mean_level == pytest.approx(1.02, abs=3e-3)
+    assert r.error_reference_above_mean_level == pytest.approx(r.R_above_mean_level / r.R_reference - 1.0)
+    assert all(v.wave_height[p.name].mean_level == pytest.approx(-0.12, abs=2e-3) for p in gauges)
+    assert v.wave_height["on_slope"].mean_level == pytest.approx(0.3)
+    assert v.reflection.conditioning > 3.5  # the array spans 0.25 L (Mansard & Funke: L/6 - L/3)

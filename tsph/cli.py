@@ -276,6 +276,9 @@ def _print_validation(v: Validation) -> None:
               f"xi0 = {r.xi0:.2f}); Hunt on H0 = {r.H0:.3f} m: {r.R_hunt:.3f} m ({100 * r.error_hunt:+.1f} %), "
               f"non-breaking limit {r.R_nonbreaking:.3f} m, SPM {r.R_spm:.3f} m ({100 * r.error_spm:+.1f} %); "
               f"valid here: {valid} ({100 * r.error_reference:+.1f} %)")
+        if r.R_above_mean_level is not None:
+            print(f"tsph: run-up {name} above the mean level at the toe gauge ({r.mean_level_toe:+.3f} m): "
+                  f"R = {r.R_above_mean_level:.3f} m ({100 * r.error_reference_above_mean_level:+.1f} % against {valid})")
 
 
 def _cmd_bench(args) -> int:

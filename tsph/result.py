@@ -77,6 +77,7 @@ class WaveHeight(Record):
     H_measured: float = float("nan")
     H_target: Number = None
     from_t: float = 0.0
+    mean_level: Number = None  # the mean surface elevation over the same whole periods [m]
     t_crest: Number = None  # a single wave's crest
 
 
@@ -119,7 +120,9 @@ class References(Record):
 @dataclass
 class Runup(References):
     """One run-up gauge: the references on the height used (`height_from`), the developed waves'
-    maxima and their mean R (None: no wave reached the gauge), the errors; one wave (solitary,
+    maxima and their mean R (None: no wave reached the gauge), the errors; R is measured from the
+    still water level, R_above_mean_level from the mean level at the gauge array's gauge nearest
+    the beach (`mean_level_toe`, below the still level in a closed flume); one wave (solitary,
     time series): R at t_max, no reference."""
     R: Number = None
     R_max: Number = None
@@ -134,6 +137,9 @@ class Runup(References):
     error_hunt: Number = None
     error_spm: Number = None
     error_reference: Number = None
+    mean_level_toe: Number = None
+    R_above_mean_level: Number = None
+    error_reference_above_mean_level: Number = None
     height_from: str | None = None
     on_target: References | None = None
     t_max: Number = None

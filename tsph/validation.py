@@ -83,21 +83,43 @@ def _runup_validation(case, probes) -> dict:
         out["reflection"] = {**sep, "gauges_x": x.tolist(), "H_target": wm.wave_height}
         if sep["periods"] > 0 and math.isfinite(sep["H_incident"]):
             height = sep["H_incident"]
+    toe = None if array is None else int(np.argmax(array[2]))  # the array's gauge nearest the beach
     for probe in probes:
         tab = probe.table()
         if probe.spec.kind == "wave_gauge" and len(tab):
             t_from = t_ramp + travel_time(wm.x0, probe.spec.x, wm.period, depth, g) + wm.period
             out.setdefault("wave_height", {})[probe.name] = {
                 "H_measured": wave_height(tab[:, 0], tab[:, 1], t_from), "H_target": wm.wave_height,
-                "from_t": t_from}
+                "from_t": t_from, "mean_level": _mean_level(tab[:, 0], tab[:, 1], t_from, wm.period)}
         if probe.spec.kind == "runup" and len(tab):
             (x0, y0), (x1, y1) = probe.points[0], probe.points[-1]
             slope = (y1 - y0) / (x1 - x0)
+            run = runup_summary(tab[:, 0], tab[:, 1], height, wm.period, depth, slope, math.ceil(wm.ramp_periods), g)
+            if toe is not None and run["R"] is not None:
+                level = _mean_level(array[0], array[1][toe], t_ramp + travel_time(
+                    wm.x0, float(array[2][toe]), wm.period, depth, g) + wm.period, wm.period)
+                if level is not None:
+                    above = run["R"] - level
+                    run.update(mean_level_toe=level, R_above_mean_level=above,
+                               error_reference_above_mean_level=above / run["R_reference"] - 1.0)
             out.setdefault("runup", {})[probe.name] = {
-                **runup_summary(tab[:, 0], tab[:, 1], height, wm.period, depth, slope, math.ceil(wm.ramp_periods), g),
-                "height_from": "incident (measured)" if height != wm.wave_height else "target",
+                **run, "height_from": "incident (measured)" if height != wm.wave_height else "target",
                 "on_target": references(wm.wave_height, wm.period, depth, slope, g)}
     return out
+
+
+def _mean_level(t: np.ndarray, eta: np.ndarray, t_from: float, period: float) -> float | None:
+    """The mean of a gauge's surface elevation over the whole periods from t_from (None: not
+    one).  A closed flume's beach holds water above the still level in its swash and wave
+    set-up; the water comes from the flat bed, whose mean level drops by as much over a
+    short flume, so run-up from the still level reads low by it (docs/results/seven_cases)."""
+    good = np.isfinite(eta)
+    t, eta = t[good], eta[good]
+    periods = math.floor((t[-1] - t_from) / period + 1e-9) if len(t) else 0
+    if periods < 1 or t_from < t[0]:
+        return None
+    grid = t_from + np.arange(periods * 64) * (period / 64)
+    return float(np.mean(np.interp(grid, t, eta)))
 
 
 def _single_wave_validation(case, probes) -> dict:

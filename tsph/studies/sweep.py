@@ -21,10 +21,11 @@ from ..folders import free_folder, new_folder
 from ..result import FrontError, RunResult, Validation
 from .dispatch import ChildDied, run_jobs, scheduler_client
 
+RESULT_COLUMNS = ("R", "R_over_H", "H0", "xi0", "R_hunt", "R_nonbreaking", "R_spm", "error_hunt", "error_spm",
+                  "reference", "error_reference", "mean_level_toe", "R_above_mean_level",
+                  "error_reference_above_mean_level")
 COLUMNS = ("case", "param", "value", "reused", "status", "particles", "steps", "wall_time_s", "particle_steps_per_s",
-           "R", "R_over_H", "H0", "xi0", "R_hunt", "R_nonbreaking", "R_spm", "error_hunt", "error_spm",
-           "reference", "error_reference", "front_rms_no_shift", "front_rms_gate_shift", "run_dir", "error",
-           "plot_errors", "attempts")
+           *RESULT_COLUMNS, "front_rms_no_shift", "front_rms_gate_shift", "run_dir", "error", "plot_errors", "attempts")
 
 
 def _run_one(job: dict) -> dict:
@@ -119,9 +120,6 @@ def summary_row(s: RunResult, run_dir: Path) -> dict:
             "wall_time_s": round(s.wall_time_s, 2), "particle_steps_per_s": s.particle_steps_per_s,
             "run_dir": str(run_dir), "error": s.error or "", **validation_columns(s.validation)}
 
-
-RESULT_COLUMNS = ("R", "R_over_H", "H0", "xi0", "R_hunt", "R_nonbreaking", "R_spm", "error_hunt", "error_spm",
-                  "reference", "error_reference")
 
 
 def validation_columns(validation: Validation) -> dict:
