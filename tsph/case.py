@@ -66,6 +66,9 @@ class Numerics:
     cells_per_support: int = _opt(2, lo=1, hi=2,
                                   doc="neighbour-grid cells across the search radius 2h + skin: 1 (3 x 3 cells "
                                       "scanned) or 2 (5 x 5 half-size cells: fewer candidates per particle)")
+    neighbour_list: bool = _opt(True, doc="the force pass reads each particle's neighbours within 2h + skin from a "
+                                          "list built with the grid (false: every candidate of the cells around it, "
+                                          "padded row ranges; docs/performance.md)")
     precision: str = _opt("f32", choices=("f32", "f64"))
     density_band: float = _opt(0.3, lo=0.0, lo_open=True, hi=10.0,
                                doc="|rho/rho0 - 1| above this takes a fluid particle out (counted) and stops the "

@@ -147,3 +147,57 @@ class NeighbourGrid:
                     self.order[m + 1] = self.order[m]
                     m -= 1
                 self.order[m + 1] = item
+
+
+@ti.data_oriented
+class NeighbourList:
+    """Each particle's neighbours within the grid's search radius R = 2h + skin, as a compact
+    list of indices (in the grid's cell order), built right after the grid and its reorder and
+    serving while the grid does: a pair closer than 2h at any step until the next rebuild was
+    closer than R at the build (the grid's rebuild rule, `Solver._grid_stale`), so the pair
+    loops that read the list sum every term the row ranges' candidates give that is not an
+    exact zero.  A fluid particle lists every particle in reach (itself too), a wall particle
+    only fluid ones (its pair terms vanish for any other), and a particle that does not walk
+    (an excluded one; a wall when `walls` is off: mDBC walls take their density from their
+    ghost nodes) lists none.  The order is the row ranges' (rows bottom up, each in cell
+    order), so the sums are the same for any thread count and run.  The capacity holds
+    twice the lattice's count in the disc of radius R; more means the particles have clumped,
+    which `build` reports as its largest count (0: none over)."""
+
+    def __init__(self, grid: NeighbourGrid, n: int, radius: float, dp: float, walls: bool):
+        self.grid, self.n, self.walls = grid, n, walls
+        self.radius2 = float(radius) ** 2
+        self.capacity = 16 * math.ceil(2.0 * math.pi * (radius / dp) ** 2 / 16)
+        self.count = ti.field(ti.i32, n)
+        self.index = ti.field(ti.i32, (n, self.capacity))  # a particle's list is one contiguous row
+        self.largest = ti.field(ti.i32, ())
+
+    @ti.kernel
+    def build(self) -> ti.i32:
+        """Fill every particle's list from the grid's row ranges; returns the largest count
+        beyond the capacity (0: all fitted)."""
+        g = self.grid
+        self.largest[None] = 0
+        for i in range(self.n):
+            fluid_i = g.kind[i] == FLUID
+            walks = fluid_i
+            if ti.static(self.walls):
+                walks = fluid_i or g.kind[i] != EXCLUDED
+            found = 0
+            if walks:
+                p_i = g.pos[i]
+                cc = g.cell_coords(p_i)
+                for dy in ti.static(range(-g.reach, g.reach + 1)):
+                    row = cc[1] + dy
+                    if 0 <= row < g.ncy:
+                        begin, end = g.row_range(cc[0], row)
+                        for j in range(begin, end):
+                            r = p_i - g.pos[j]
+                            if r.dot(r) < self.radius2 and (fluid_i or g.kind[j] == FLUID):
+                                if found < self.capacity:
+                                    self.index[i, found] = j
+                                found += 1
+            self.count[i] = ti.min(found, self.capacity)
+            if found > self.capacity:
+                ti.atomic_max(self.largest[None], found)
+        return self.largest[None]

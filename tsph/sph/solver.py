@@ -21,11 +21,12 @@ import taichi as ti
 
 from ..arch import current_arch, host_real
 from ..eos import pressure as tait_pressure, tait_b
+from ..guard import BlowUp
 from ..particles import EXCLUDED, FLUID, PISTON, Particles
 from . import equations as eq
 from .boundary import boundary_for
 from .friction import NONE, FrictionBeds, FrictionField
-from .grid import NeighbourGrid
+from .grid import NeighbourGrid, NeighbourList
 from .integrators import integrator_for
 from .kernel import alpha_d, wendland_f, wendland_w
 from .state import INT, REAL, VEC, ParticleState, PerParticle, allocate, like
@@ -100,6 +101,9 @@ class Solver:
         self.domain_hi = ti.Vector([float(v) for v in particles.domain_hi])
         self.grid = NeighbourGrid(n, particles.domain_lo, particles.domain_hi, 2.0 * self.h + self.skin,
                                   nu.cells_per_support, self.pos_built, self.pid, self.kind)
+        self.use_list = nu.neighbour_list
+        self.neighbour_list = NeighbourList(self.grid, n, 2.0 * self.h + self.skin, self.dp,
+                                            walls=self.boundary.walks_walls) if self.use_list else None
         self.rebuild_limit2 = (REBUILD_AT * self.skin) ** 2
         self.moved2, self.n_excluded = ti.field(float, ()), ti.field(ti.i32, ())
         self.rebuilds = 0
@@ -191,16 +195,24 @@ class Solver:
         skin), else only re-derive P/rho^2 and 1/rho."""
         if self.skin > 0:
             if not self._grid_built:  # the start, or a restored state: the grid of its last build
-                self.grid.build()
-                self._reorder()
+                self._build_grid()
                 self._derive_and_track()
                 self._grid_built = True
             if not self._grid_stale():
                 return
             self.pos_built.copy_from(self.pos)
+        self._build_grid()
+        self.rebuilds += 1
+
+    def _build_grid(self):
+        """Bin, reorder, and list each particle's neighbours (numerics.neighbour_list)."""
         self.grid.build()
         self._reorder()
-        self.rebuilds += 1
+        if self.use_list:
+            largest = self.neighbour_list.build()
+            if largest:
+                raise BlowUp(f"a particle has {largest} others within 2h + skin, more than the neighbour list's "
+                             f"{self.neighbour_list.capacity} (twice the lattice's): the particles have clumped")
 
     # ------------------------------------------------------------------ stage II: forces
     @ti.func
@@ -284,24 +296,41 @@ class Solver:
             wall_active = False
             if ti.static(self.boundary.walks_walls):
                 wall_active = not fluid_i and self.kind[i] != EXCLUDED and self.grid.fluid_near(cc)
-            for dy in ti.static(range(-self.grid.reach, self.grid.reach + 1)):
-                row = cc[1] + dy
-                if 0 <= row < self.grid.ncy:
-                    begin, end = self.grid.padded_row_range(cc[0], row, self.row_pad)
-                    if fluid_i:
-                        for j in range(begin, end):
-                            a, d, m, c, low = self._fluid_pair(j, p_i, v_i, diff_i, pr_i, irho_i, bed)
-                            acc += a
-                            ddt += d
-                            mu_bits = ti.max(mu_bits, ti.bit_cast(m, self.real_bits))
-                            if ti.static(self.use_friction):  # a minimum of non-negative floats, as mu's maximum
-                                column += c
-                                low_bits = ti.min(low_bits, ti.bit_cast(low, self.real_bits))
-                    elif wall_active:
-                        for j in range(begin, end):
-                            d, w = self._wall_pair(j, p_i, v_i)
-                            ddt += d
-                            wall += w
+            if ti.static(self.use_list):  # the neighbours within 2h + skin (tsph.sph.grid.NeighbourList)
+                nl = self.neighbour_list
+                if fluid_i:
+                    for k in range(nl.count[i]):
+                        a, d, m, c, low = self._fluid_pair(nl.index[i, k], p_i, v_i, diff_i, pr_i, irho_i, bed)
+                        acc += a
+                        ddt += d
+                        mu_bits = ti.max(mu_bits, ti.bit_cast(m, self.real_bits))
+                        if ti.static(self.use_friction):
+                            column += c
+                            low_bits = ti.min(low_bits, ti.bit_cast(low, self.real_bits))
+                else:  # a wall's list is empty unless it walks and has fluid in reach
+                    for k in range(nl.count[i]):
+                        d, w = self._wall_pair(nl.index[i, k], p_i, v_i)
+                        ddt += d
+                        wall += w
+            else:
+                for dy in ti.static(range(-self.grid.reach, self.grid.reach + 1)):
+                    row = cc[1] + dy
+                    if 0 <= row < self.grid.ncy:
+                        begin, end = self.grid.padded_row_range(cc[0], row, self.row_pad)
+                        if fluid_i:
+                            for j in range(begin, end):
+                                a, d, m, c, low = self._fluid_pair(j, p_i, v_i, diff_i, pr_i, irho_i, bed)
+                                acc += a
+                                ddt += d
+                                mu_bits = ti.max(mu_bits, ti.bit_cast(m, self.real_bits))
+                                if ti.static(self.use_friction):  # a minimum of non-negative floats, as mu's maximum
+                                    column += c
+                                    low_bits = ti.min(low_bits, ti.bit_cast(low, self.real_bits))
+                        elif wall_active:
+                            for j in range(begin, end):
+                                d, w = self._wall_pair(j, p_i, v_i)
+                                ddt += d
+                                wall += w
             if ti.static(self.boundary.wall_pressure):
                 if not fluid_i:
                     ddt = self.boundary.after_walk(i, wall, ddt)
