@@ -122,3 +122,56 @@ def test_mdbc_ghost_nodes_mirror_the_boundary_particles_across_the_wall():
     corner = wall & (p.pos[:, 0] < 0) & (p.pos[:, 1] < 0)
     assert corner.sum() == 8 and np.allclose(ghost[corner], -p.pos[corner])
     assert build_particles(case_from_dict(tank_case(width=0.4, depth=0.2, dp=dp))).ghost is None
+
+
+def test_neighbour_list_holds_every_pair_within_2h_while_the_grid_serves():
+    """Dam break, mDBC walls (whose walls list nothing), steps 300-420 across several grid
+    rebuilds: at every step each fluid particle's list holds every particle within 2h of it (a
+    brute-force search over all pairs), and a DBC wall's list every fluid particle within 2h."""
+    from tsph.case import load_case
+    from tsph.simulation import Simulation
+
+    for boundary in ("mdbc", "dbc"):
+        sim = Simulation(load_case("dambreak", ["numerics.dp=0.0146", f"physics.boundary={boundary}"]),
+                         threads=2, out_dir=False)
+        s = sim.solver
+        for _ in range(300):
+            s.step()
+        rebuilds = s.rebuilds
+        for _ in range(120):
+            s.step()
+            pos, kind = s.pos.to_numpy().astype(float), s.kind.to_numpy()
+            count, index = s.neighbour_list.count.to_numpy(), s.neighbour_list.index.to_numpy()
+            d2 = ((pos[:, None, :] - pos[None, :, :]) ** 2).sum(axis=2)
+            near = d2 < (2.0 * s.h) ** 2
+            for i in range(s.n):
+                listed = set(index[i, :count[i]].tolist())
+                if kind[i] == FLUID:
+                    assert set(np.nonzero(near[i])[0].tolist()) <= listed, i
+                elif boundary == "dbc" and kind[i] == WALL:
+                    assert set(np.nonzero(near[i] & (kind == FLUID))[0].tolist()) <= listed, i
+                else:
+                    assert not listed
+        assert s.rebuilds > rebuilds
+
+
+def test_neighbour_list_and_row_ranges_give_the_same_flow_and_an_overfull_list_stops_the_run():
+    """The force pass over the list and over every padded row candidate sums the same terms in
+    another order: the same dam break to f32 rounding after 400 steps.  A list too small for the
+    particles around one (here: capacity 8 of the lattice's ~30) stops the run with the reason."""
+    from tsph.case import load_case
+    from tsph.simulation import Simulation
+
+    snaps = []
+    for listed in ("true", "false"):
+        sim = Simulation(load_case("dambreak", ["numerics.dp=0.0073", f"numerics.neighbour_list={listed}"]),
+                         threads=2, out_dir=False)
+        for _ in range(400):
+            sim.solver.step()
+        snaps.append(sim.solver.snapshot())
+    assert np.abs(snaps[0]["pos"] - snaps[1]["pos"]).max() < 1e-5  # dp = 7.3e-3
+    assert np.abs(snaps[0]["drho"] - snaps[1]["drho"]).max() < 0.05  # kg/m^3, of rho0 = 1000
+    sim = Simulation(load_case("dambreak", ["numerics.dp=0.0146", "end_time=0.01"]), threads=2, out_dir=False)
+    sim.solver.neighbour_list.capacity = 8  # read when the list's kernel compiles, at the first step
+    result = sim.run()
+    assert result.status == "failed" and "others within 2h + skin, more than the neighbour list's 8" in result.error

@@ -153,7 +153,8 @@ def test_results_bitwise_identical_across_runs_and_thread_counts(tmp_path):
 
 
 @pytest.mark.parametrize("overrides", [["numerics.integrator=symplectic"], ["numerics.precision=f64"],
-                                       ["numerics.cells_per_support=1"], ["numerics.neighbour_skin=0"]])
+                                       ["numerics.cells_per_support=1"], ["numerics.neighbour_skin=0"],
+                                       ["numerics.neighbour_list=false"]])
 def test_symplectic_f64_and_grid_variants_give_the_same_front(overrides, coarse_dambreak):
     _, reference, _ = coarse_dambreak
     case = load_case("dambreak", ["numerics.dp=0.0073", "end_time=0.35"] + overrides)

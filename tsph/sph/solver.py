@@ -106,6 +106,7 @@ class Solver:
                                             walls=self.boundary.walks_walls) if self.use_list else None
         self.rebuild_limit2 = (REBUILD_AT * self.skin) ** 2
         self.moved2, self.n_excluded = ti.field(float, ()), ti.field(ti.i32, ())
+        self._pair_totals = ti.field(ti.i64, 3)  # pair_counts: candidates, neighbours, fluid particles
         self.rebuilds = 0
 
         self.pos.from_numpy(particles.pos.astype(host_real()))
@@ -468,6 +469,40 @@ class Solver:
 
     def pressure(self, drho: np.ndarray) -> np.ndarray:
         return tait_pressure(drho, self.rho0, self.b_coef, self.gamma)
+
+    def pair_counts(self) -> dict:
+        """Per fluid particle, the mean number of candidates the force pass evaluates (list: its
+        neighbours within 2h + skin; rows: the padded row ranges) and of true neighbours (r < 2h,
+        itself included): the pair work that gives exact zeros is their difference."""
+        self._count_pairs()
+        fluid = max(int(self._pair_totals[2]), 1)
+        return {"candidates": self._pair_totals[0] / fluid, "neighbours": self._pair_totals[1] / fluid}
+
+    @ti.kernel
+    def _count_pairs(self):
+        for k in ti.static(range(3)):
+            self._pair_totals[k] = 0
+        for i in range(self.n):
+            if self.kind[i] == FLUID:
+                p_i, evaluated, near = self.pos[i], 0, 0
+                if ti.static(self.use_list):
+                    evaluated = self.neighbour_list.count[i]
+                    for k in range(evaluated):
+                        r = p_i - self.pos[self.neighbour_list.index[i, k]]
+                        near += ti.cast(r.dot(r) < self.support2, ti.i32)
+                else:
+                    cc = self.grid.cell_coords(self.pos_built[i])
+                    for dy in ti.static(range(-self.grid.reach, self.grid.reach + 1)):
+                        row = cc[1] + dy
+                        if 0 <= row < self.grid.ncy:
+                            begin, end = self.grid.padded_row_range(cc[0], row, self.row_pad)
+                            evaluated += end - begin
+                            for j in range(begin, end):
+                                r = p_i - self.pos[j]
+                                near += ti.cast(r.dot(r) < self.support2, ti.i32)
+                ti.atomic_add(self._pair_totals[0], evaluated)
+                ti.atomic_add(self._pair_totals[1], near)
+                ti.atomic_add(self._pair_totals[2], 1)
 
     @property
     def particle_steps(self) -> int:

@@ -89,6 +89,8 @@ def bench_result(sim, case, rates: list[float], splits: list[dict], steps: int, 
         "wall_s_per_simulated_s": solver.n / median / mean_dt,
         "stage_ms_per_step": {k: v * 1e3 for k, v in median_split.items()},
         "ratio_to_dualsphysics_2threads": median / DSPH_REFERENCE,
+        "pairs_per_fluid_particle": solver.pair_counts(),
+        "neighbour_list": case.numerics.neighbour_list,
     }
 
 
@@ -104,6 +106,9 @@ def format_bench(r: dict) -> str:
         f"{r['ms_per_step_median']:.3f} ms/step",
         "  stage split (median repeat): " + ", ".join(
             f"{k} {v:.3f} ms ({100 * v / total:.0f} %)" for k, v in stages.items()),
+        f"  pairs per fluid particle: {r['pairs_per_fluid_particle']['candidates']:.1f} candidates evaluated "
+        f"({'neighbour list' if r['neighbour_list'] else 'padded row ranges'}), "
+        f"{r['pairs_per_fluid_particle']['neighbours']:.1f} within 2h",
         f"  vs DualSPHysics 5.4 CPU, 2 threads ({DSPH_REFERENCE / 1e6:.1f} M): x{r['ratio_to_dualsphysics_2threads']:.2f}",
     ]
     return "\n".join(lines)

@@ -84,6 +84,8 @@ FEATURES = (  # (label, case, overrides): the bench dam break, then run-up case 
     ("  friction stepped, f = 0.1", "bench", ("friction.method=stepped", "friction.f=0.1")),
     ("  grid rebuilt every step (neighbour_skin = 0)", "bench", ("numerics.neighbour_skin=0",)),
     ("  cells of 2h + skin, 3 x 3 scanned (cells_per_support = 1)", "bench", ("numerics.cells_per_support=1",)),
+    ("  no neighbour list: every padded row candidate (neighbour_list = false)", "bench",
+     ("numerics.neighbour_list=false",)),
     ("flume (case 1): mDBC walls, piston wave maker", "runup_case1", ()),
     ("  DBC walls (no ghost-node walk)", "runup_case1", ("physics.boundary=dbc",)),
     ("  no wave maker (paddle code compiled out)", "runup_case1", ("wavemaker.kind=none",)),
