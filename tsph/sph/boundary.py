@@ -49,6 +49,7 @@ class DynamicBoundary:
     """DBC: the continuity equation with the fluid in reach, never below rho0."""
     walks_walls = True
     wall_pressure = False
+    ghost_nodes = False
 
     def __init__(self, solver):
         self.s = solver
@@ -134,6 +135,7 @@ class AdamiBoundary(DynamicBoundary):
 class ModifiedDynamicBoundary(DynamicBoundary):
     """mDBC: the wall's density from the fluid around its ghost node, before each force pass."""
     walks_walls = False
+    ghost_nodes = True
 
     def __init__(self, solver, ghost):
         super().__init__(solver)
@@ -150,6 +152,19 @@ class ModifiedDynamicBoundary(DynamicBoundary):
     @ti.func
     def density(self, i, new_d, step):
         return self.s.drho[i]  # set by `_ghost_density` before the force pass
+
+    @ti.func
+    def _ghost_pair(self, j, g):
+        """Particle j's terms of the ghost node g's sums A and b (zero for a wall particle and
+        beyond the support)."""
+        s = self.s
+        x = s.pos[j] - g
+        q = ti.sqrt(x.dot(x)) * s.inv_h
+        fluid_j = s.kind[j] == FLUID
+        f = wendland_f(q, s.kernel_fac)  # W and F vanish beyond the support
+        u = ti.Vector([wendland_w(q, s.kernel_ad), f * x[0], f * x[1]])
+        a = ti.select(fluid_j, s.mass * s.inv_rho[j], 0.0) * u.outer_product(ti.Vector([1.0, x[0], x[1]]))
+        return a, ti.select(fluid_j, s.mass, 0.0) * u  # V_j rho_j = m
 
     @ti.kernel
     def _ghost_density(self):
@@ -171,20 +186,21 @@ class ModifiedDynamicBoundary(DynamicBoundary):
             g = s.pos[i] + self.ghost[i]
             a = ti.Matrix.zero(float, 3, 3)
             b = ti.Vector.zero(float, 3)
-            cc = s.grid.cell_coords(g)
-            for dy in ti.static(range(-s.grid.reach, s.grid.reach + 1)):
-                row = cc[1] + dy
-                if 0 <= row < s.grid.ncy:
-                    begin, end = s.grid.padded_row_range(cc[0], row, s.row_pad)
-                    for j in range(begin, end):  # branch-free, as the force pass: it vectorises
-                        x = s.pos[j] - g
-                        q = ti.sqrt(x.dot(x)) * s.inv_h
-                        fluid_j = s.kind[j] == FLUID
-                        f = wendland_f(q, s.kernel_fac)  # W and F vanish beyond the support
-                        u = ti.Vector([wendland_w(q, s.kernel_ad), f * x[0], f * x[1]])
-                        a += ti.select(fluid_j, s.mass * s.inv_rho[j], 0.0) * u.outer_product(
-                            ti.Vector([1.0, x[0], x[1]]))
-                        b += ti.select(fluid_j, s.mass, 0.0) * u  # V_j rho_j = m
+            if ti.static(s.use_list):  # the fluid within 2h + skin of the ghost (tsph.sph.grid.NeighbourList)
+                for k in range(s.ghost_list.count[i]):
+                    da, db = self._ghost_pair(s.ghost_list.index[i, k], g)
+                    a += da
+                    b += db
+            else:
+                cc = s.grid.cell_coords(g)
+                for dy in ti.static(range(-s.grid.reach, s.grid.reach + 1)):
+                    row = cc[1] + dy
+                    if 0 <= row < s.grid.ncy:
+                        begin, end = s.grid.padded_row_range(cc[0], row, s.row_pad)
+                        for j in range(begin, end):  # branch-free, as the force pass: it vectorises
+                            da, db = self._ghost_pair(j, g)
+                            a += da
+                            b += db
             d = 0.0
             if a[0, 0] > 0.0:
                 rho_g = b[0] / a[0, 0]  # Shepard

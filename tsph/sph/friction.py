@@ -140,6 +140,7 @@ class FrictionField:
         self.seg_f.from_numpy(beds.f.astype(real))
         self.seg_method.from_numpy(beds.method)
         self.use_column = bool(np.any(beds.method == COLUMN))
+        self.pair_terms = bool(np.any((beds.method == STEPPED) | (beds.method == SMOOTHED)))  # column weights, d_low
         recomputed = {"moved": False, "saved": False}
         self._slots = allocate(self, n, [
             PerParticle("acc", VEC, "friction: a_f = -k |u_t| u_t [m/s^2]", name="friction_acc", **recomputed),

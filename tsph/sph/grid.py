@@ -156,16 +156,23 @@ class NeighbourList:
     serving while the grid does: a pair closer than 2h at any step until the next rebuild was
     closer than R at the build (the grid's rebuild rule, `Solver._grid_stale`), so the pair
     loops that read the list sum every term the row ranges' candidates give that is not an
-    exact zero.  A fluid particle lists every particle in reach (itself too), a wall particle
-    only fluid ones (its pair terms vanish for any other), and a particle that does not walk
-    (an excluded one; a wall when `walls` is off: mDBC walls take their density from their
-    ghost nodes) lists none.  The order is the row ranges' (rows bottom up, each in cell
-    order), so the sums are the same for any thread count and run.  The capacity holds
+    exact zero.  Who lists what (`who`):
+
+    * "particles": a fluid particle every particle in reach (itself too), a wall particle the
+      fluid in reach (its pair terms vanish for any other): the force pass of DBC and Adami;
+    * "fluid": as "particles", but walls list none (mDBC walls take their density from their
+      ghost nodes);
+    * "ghosts": a wall particle the fluid within R of its ghost node, pos + `offset` (the
+      ghost moves with its particle, so the rebuild rule holds for it too): mDBC's ghost walk.
+
+    An excluded particle lists none.  The order is the row ranges' (rows bottom up, each in
+    cell order), so the sums are the same for any thread count and run.  The capacity holds
     twice the lattice's count in the disc of radius R; more means the particles have clumped,
     which `build` reports as its largest count (0: none over)."""
 
-    def __init__(self, grid: NeighbourGrid, n: int, radius: float, dp: float, walls: bool):
-        self.grid, self.n, self.walls = grid, n, walls
+    def __init__(self, grid: NeighbourGrid, n: int, radius: float, dp: float, who: str = "particles",
+                 offset=None):
+        self.grid, self.n, self.who, self.offset = grid, n, who, offset
         self.radius2 = float(radius) ** 2
         self.capacity = 16 * math.ceil(2.0 * math.pi * (radius / dp) ** 2 / 16)
         self.count = ti.field(ti.i32, n)
@@ -181,18 +188,21 @@ class NeighbourList:
         for i in range(self.n):
             fluid_i = g.kind[i] == FLUID
             walks = fluid_i
-            if ti.static(self.walls):
-                walks = fluid_i or g.kind[i] != EXCLUDED
+            centre = g.pos[i]
+            if ti.static(self.who == "particles"):
+                walks = g.kind[i] != EXCLUDED
+            if ti.static(self.who == "ghosts"):
+                walks = not fluid_i and g.kind[i] != EXCLUDED
+                centre += self.offset[i]
             found = 0
             if walks:
-                p_i = g.pos[i]
-                cc = g.cell_coords(p_i)
+                cc = g.cell_coords(centre)
                 for dy in ti.static(range(-g.reach, g.reach + 1)):
                     row = cc[1] + dy
                     if 0 <= row < g.ncy:
                         begin, end = g.row_range(cc[0], row)
                         for j in range(begin, end):
-                            r = p_i - g.pos[j]
+                            r = centre - g.pos[j]
                             if r.dot(r) < self.radius2 and (fluid_i or g.kind[j] == FLUID):
                                 if found < self.capacity:
                                     self.index[i, found] = j

@@ -91,6 +91,9 @@ class Solver:
         beds = FrictionBeds.from_case(case)
         self.use_friction = beds.n > 0
         self.friction = FrictionField(beds, n, self.h, self.dp, self.rho0) if self.use_friction else None
+        # stepped and smoothed share a column's stress by weights summed over i's neighbours in
+        # the force pass; column friction takes its sums from the bins (compiled out of the pairs)
+        self.pair_friction = self.use_friction and self.friction.pair_terms
         self.state_decl = ParticleState(self._own_slots + self.integrator.slots() + self.boundary.slots()
                                         + (self.friction.slots() if self.use_friction else []))
         self._moved = self.state_decl.moved  # what the reorder gathers, and its buffers
@@ -102,8 +105,13 @@ class Solver:
         self.grid = NeighbourGrid(n, particles.domain_lo, particles.domain_hi, 2.0 * self.h + self.skin,
                                   nu.cells_per_support, self.pos_built, self.pid, self.kind)
         self.use_list = nu.neighbour_list
-        self.neighbour_list = NeighbourList(self.grid, n, 2.0 * self.h + self.skin, self.dp,
-                                            walls=self.boundary.walks_walls) if self.use_list else None
+        self.neighbour_list = self.ghost_list = None
+        if self.use_list:
+            reach = 2.0 * self.h + self.skin
+            self.neighbour_list = NeighbourList(self.grid, n, reach, self.dp,
+                                                "particles" if self.boundary.walks_walls else "fluid")
+            if self.boundary.ghost_nodes:
+                self.ghost_list = NeighbourList(self.grid, n, reach, self.dp, "ghosts", self.boundary.ghost)
         self.rebuild_limit2 = (REBUILD_AT * self.skin) ** 2
         self.moved2, self.n_excluded = ti.field(float, ()), ti.field(ti.i32, ())
         self._pair_totals = ti.field(ti.i64, 3)  # pair_counts: candidates, neighbours, fluid particles
@@ -209,11 +217,12 @@ class Solver:
         """Bin, reorder, and list each particle's neighbours (numerics.neighbour_list)."""
         self.grid.build()
         self._reorder()
-        if self.use_list:
-            largest = self.neighbour_list.build()
-            if largest:
-                raise BlowUp(f"a particle has {largest} others within 2h + skin, more than the neighbour list's "
-                             f"{self.neighbour_list.capacity} (twice the lattice's): the particles have clumped")
+        for nl in (self.neighbour_list, self.ghost_list):
+            if nl is not None:
+                largest = nl.build()
+                if largest:
+                    raise BlowUp(f"a particle has {largest} others within 2h + skin, more than the neighbour list's "
+                                 f"{nl.capacity} (twice the lattice's): the particles have clumped")
 
     # ------------------------------------------------------------------ stage II: forces
     @ti.func
@@ -244,7 +253,7 @@ class Solver:
                 f_ij, self.mass * self.inv_rho[j]), 0.0)
         column = 0.0
         low = 1e30
-        if ti.static(self.use_friction):
+        if ti.static(self.pair_friction):
             w, d_j = self.friction.column_weight(bed_i, -r_ij)
             member = fluid_j and r2 < self.support2
             column = ti.select(member, w, 0.0)
@@ -305,7 +314,7 @@ class Solver:
                         acc += a
                         ddt += d
                         mu_bits = ti.max(mu_bits, ti.bit_cast(m, self.real_bits))
-                        if ti.static(self.use_friction):
+                        if ti.static(self.pair_friction):
                             column += c
                             low_bits = ti.min(low_bits, ti.bit_cast(low, self.real_bits))
                 else:  # a wall's list is empty unless it walks and has fluid in reach
@@ -324,7 +333,7 @@ class Solver:
                                 acc += a
                                 ddt += d
                                 mu_bits = ti.max(mu_bits, ti.bit_cast(m, self.real_bits))
-                                if ti.static(self.use_friction):  # a minimum of non-negative floats, as mu's maximum
+                                if ti.static(self.pair_friction):  # a minimum of non-negative floats, as mu's maximum
                                     column += c
                                     low_bits = ti.min(low_bits, ti.bit_cast(low, self.real_bits))
                         elif wall_active:
@@ -341,7 +350,8 @@ class Solver:
             if ti.static(self.use_friction):
                 if fluid_i:
                     self.friction.compute(i, v_i, irho_i, bed, column)
-                    self.friction.d_low[i] = ti.bit_cast(low_bits, float)  # for the next step
+                    if ti.static(self.pair_friction):
+                        self.friction.d_low[i] = ti.bit_cast(low_bits, float)  # for the next step
                 else:
                     self.friction.clear(i)
             # on 0-D fields Taichi turns these into thread-local reductions (on elements of a
