@@ -10,6 +10,26 @@ ROOT = Path(__file__).resolve().parent.parent
 sys.path.insert(0, str(ROOT))
 
 
+def pytest_addoption(parser):
+    parser.addoption("--arch", default="cpu", choices=("cpu", "cuda"),
+                     help="the arch the tests' simulations run on (default cpu; cuda: tsph.studies.gpu_check)")
+
+
+def pytest_configure(config):
+    """--arch cuda: every Simulation asked for the CPU runs on CUDA instead (tests that run tsph
+    in a subprocess, or time or digest the CPU, stay on it)."""
+    arch = config.getoption("--arch")
+    if arch != "cpu":
+        import tsph.simulation as simulation
+
+        real = simulation.init_taichi
+
+        def on_arch(want="cpu", threads=None, *args, **kwargs):
+            return real(arch, None, *args, **kwargs) if want == "cpu" else real(want, threads, *args, **kwargs)
+
+        simulation.init_taichi = on_arch
+
+
 def tank_case(width=0.4, depth=0.2, dp=0.01, water_width=None, end_time=0.5, **sections) -> dict:
     """A closed-bottom tank of `width`, water `depth` deep over `water_width` from the left wall."""
     return stress.tank_case(depth, width, dp, end_time=end_time, water_width=water_width,

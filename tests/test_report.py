@@ -1,6 +1,7 @@
 """`tsph bench --report` end to end on tiny sizes (correctness only: no timing assertions)."""
 import csv
 import json
+import pytest
 
 from tsph.studies.plots import pareto_front
 from tsph.studies.report import FEATURES, run_report
@@ -29,3 +30,19 @@ def test_report_runs_every_section_and_writes_its_files(tmp_path):
 def test_pareto_front_keeps_only_undominated_points():
     pts = [(10, 0.3), (20, 0.2), (15, 0.35), (40, 0.25), (80, 0.1)]
     assert pareto_front(pts) == [(10, 0.3), (20, 0.2), (80, 0.1)]
+
+
+def test_gpu_check_says_when_there_is_no_device_and_runs_nothing(tmp_path, capsys):
+    """Without a CUDA driver the GPU check stops at once with one line and writes nothing (its
+    CPU path, `--arch cpu --quick`, runs every step: docs/results/gpu_check)."""
+    from tsph.studies import gpu_check
+    from tsph.studies.report import gpu_present
+
+    if gpu_present():
+        pytest.skip("a CUDA device is here: run python -m tsph.studies.gpu_check itself")
+    assert gpu_check.main(["--out", str(tmp_path / "g")]) == 2
+    assert "no CUDA device here" in capsys.readouterr().out and not (tmp_path / "g").exists()
+    (tmp_path / "full").mkdir()
+    (tmp_path / "full" / "x").write_text("x")
+    assert gpu_check.main(["--arch", "cpu", "--out", str(tmp_path / "full")]) == 2
+    assert "not empty" in capsys.readouterr().out
