@@ -68,7 +68,7 @@ class Numerics:
                                       "scanned) or 2 (5 x 5 half-size cells: fewer candidates per particle)")
     neighbour_list: bool = _opt(True, doc="the force pass reads each particle's neighbours within 2h + skin from a "
                                           "list built with the grid (false: every candidate of the cells around it, "
-                                          "padded row ranges; docs/performance.md)")
+                                          "padded row ranges; docs/results/neighbour_list)")
     precision: str = _opt("f32", choices=("f32", "f64"))
     density_band: float = _opt(0.3, lo=0.0, lo_open=True, hi=10.0,
                                doc="|rho/rho0 - 1| above this takes a fluid particle out (counted) and stops the "
