@@ -10,7 +10,12 @@
 Columns: the incident and reflected heights and K_r of the gauge array (Mansard & Funke), the
 run-up R of the `edge` gauge (5 % H) per developed wave and their mean, the `top_particle`
 gauge's mean beside it, the valid reference on the measured incident height, the error against
-it, particles and wall time.  A run still going (no summary.json) is left out.
+it, particles and wall time; then the flat bed's length (the beach toe's x), the array's
+conditioning D (Mansard & Funke: 4.5 at best), the mean level at the array's gauge nearest the
+beach over the developed waves, R measured from it and its error against the same reference,
+and the valid reference on the target height with R's error against it.  A run still going
+(no summary.json) is left out.  The long-bed runs (queue_long.sh):
+    python docs/results/seven_cases/table.py renders/i18L/c*_* > docs/results/seven_cases/table_long.csv
 """
 import csv
 import json
@@ -43,7 +48,14 @@ def row(run: Path) -> dict | None:
             "reference": edge.get("reference", ""), "R_reference": fmt(edge.get("R_reference")),
             "error_reference": fmt(edge.get("error_reference"), 4), "R_spm": fmt(edge.get("R_spm")),
             "error_spm": fmt(edge.get("error_spm"), 4),
-            "particles": summary["particles"]["total"], "wall_s": round(summary["wall_time_s"])}
+            "particles": summary["particles"]["total"], "wall_s": round(summary["wall_time_s"]),
+            "flat_bed": next(w["points"][0][0] for w in case["geometry"]["walls"] if w["name"] == "beach"),
+            "conditioning": fmt(ref.get("conditioning"), 2), "mean_level_toe": fmt(edge.get("mean_level_toe")),
+            "R_above_mean_level": fmt(edge.get("R_above_mean_level")),
+            "error_above_mean_level": fmt(edge.get("error_reference_above_mean_level"), 4),
+            "R_reference_on_target": fmt((edge.get("on_target") or {}).get("R_reference")),
+            "error_on_target": fmt(edge["R"] / edge["on_target"]["R_reference"] - 1.0, 4)
+            if edge.get("R") is not None and edge.get("on_target") else ""}
 
 
 def _pyplot():
