@@ -1,6 +1,6 @@
 #!/bin/bash
 # The seven cases on the longer flat beds (case 1: 10 m, cases 2-4: 14 m, 5-7: 25 m), where the gauge array
-# spans 0.25 L: frictionless and with column friction f = 0.04, case 4 and case 1 first, into
+# spans 0.25 L: frictionless and with column friction f = 0.04 (and 0.02, 0.08 for case 1), into
 # $Q/<case>_<variant>/, two runs at a time on one thread each, snapshots every 0.2 s (for
 # mean_level.py).  Run from the repository root, or from a worktree at a fixed commit:
 #   Q=/work/main/renders/i18L TSPH="python3 -m tsph.cli" PYTHONPATH=$PWD queue_long.sh
@@ -8,7 +8,9 @@ Q=${Q:-renders/i18L}
 mkdir -p $Q
 col="--set friction.method=column --set friction.f=0.04"
 jobs=("c4_none runup_case4" "c1_col004 runup_case1 $col" "c2_col004 runup_case2 $col" "c1_none runup_case1"
-      "c2_none runup_case2" "c4_col004 runup_case4 $col" "c3_col004 runup_case3 $col" "c3_none runup_case3")
+      "c4_col004 runup_case4 $col")
+for f in 002 008; do jobs+=("c1_col$f runup_case1 --set friction.method=column --set friction.f=0.${f#0}"); done
+jobs+=("c2_none runup_case2" "c3_col004 runup_case3 $col" "c3_none runup_case3")
 for c in 5 6 7; do jobs+=("c${c}_col004 runup_case$c $col"); done
 for c in 5 6 7; do jobs+=("c${c}_none runup_case$c"); done
 worker() {
