@@ -66,14 +66,15 @@ class ForcePass:
 
     @ti.kernel
     def forces(self):
-        """One neighbour walk per particle computing d rho/dt and dv/dt together, over every
-        candidate of the 2 reach + 1 row ranges around i (each one contiguous range of the
-        cell-ordered particles) with branch-free pair code, which LLVM vectorises on the CPU
-        (seen: 8 f32 lanes on this project's AVX-512 machine, 3.1x the same loop unvectorised,
-        1.6-1.9x the former pass that filtered true neighbours into batches first).  The
-        largest approach rate -mu_ij >= 0 is reduced as the integer maximum of its bits
-        (monotonic for non-negative floats): a float maximum does not vectorise without the
-        no-NaN flag Taichi leaves off."""
+        """One neighbour walk per particle computing d rho/dt and dv/dt together, with
+        branch-free pair code (every term exactly zero beyond 2h), over i's neighbour list
+        (default: ~30 candidates per fluid particle, 3.7x the row ranges on an AMD EPYC Zen 1,
+        docs/results/neighbour_list) or every candidate of the 2 reach + 1 row ranges around i
+        (~80; each one contiguous range of the cell-ordered particles, which LLVM vectorised on
+        the AVX-512 machines: 8 f32 lanes, 3.1x the same loop unvectorised, 1.6-1.9x a pass that
+        filtered the true neighbours into batches every step).  The largest approach rate
+        -mu_ij >= 0 is reduced as the integer maximum of its bits (monotonic for non-negative
+        floats): a float maximum does not vectorise without the no-NaN flag Taichi leaves off."""
         for i in range(self.n):
             p_i, v_i, pr_i, irho_i = self.pos[i], self.vel[i], self.pr[i], self.inv_rho[i]
             diff_i = self.integrator.diffused[i]
