@@ -89,12 +89,6 @@ class ForcePass:
             if ti.static(self.use_friction):
                 if fluid_i:
                     bed = self.friction.locate(i, p_i)
-            cc = self.grid.cell_coords(self.pos_built[i])  # the cell i was binned into
-            # a boundary particle with no fluid in reach has nothing to compute (DBC), nor has
-            # an excluded particle; mDBC walls take their density from their ghost nodes
-            wall_active = False
-            if ti.static(self.boundary.walks_walls):
-                wall_active = not fluid_i and self.kind[i] != EXCLUDED and self.grid.fluid_near(cc)
             if ti.static(self.use_list):  # the neighbours within 2h + skin (tsph.sph.grid.NeighbourList)
                 nl = self.neighbour_list
                 if fluid_i:
@@ -112,6 +106,12 @@ class ForcePass:
                         ddt += d
                         wall += w
             else:
+                cc = self.grid.cell_coords(self.pos_built[i])  # the cell i was binned into
+                # a boundary particle with no fluid in reach has nothing to compute (DBC), nor has
+                # an excluded particle; mDBC walls take their density from their ghost nodes
+                wall_active = False
+                if ti.static(self.boundary.walks_walls):
+                    wall_active = not fluid_i and self.kind[i] != EXCLUDED and self.grid.fluid_near(cc)
                 for dy in ti.static(range(-self.grid.reach, self.grid.reach + 1)):
                     row = cc[1] + dy
                     if 0 <= row < self.grid.ncy:
