@@ -238,7 +238,9 @@ class FrictionField:
         else:
             d, s = bed[0], ti.cast(bed[4], ti.i32)
             tangent = ti.Vector([bed[1], bed[2]])
-            share = self.weight(method, d) / column
+            share = 0.0
+            if ti.static(self.pair_terms):  # stepped, smoothed: i's weight over its column's
+                share = self.weight(method, d) / column
             ut = (v - self.seg_vel[s]).dot(tangent)
             if ti.static(self.use_column):
                 if method == COLUMN:  # the column's mean velocity, an equal share each
