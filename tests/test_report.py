@@ -1,6 +1,7 @@
 """`tsph bench --report` end to end on tiny sizes (correctness only: no timing assertions)."""
 import csv
 import json
+
 import pytest
 
 from tsph.studies.plots import pareto_front

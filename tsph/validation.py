@@ -7,7 +7,7 @@ from importlib import resources
 import numpy as np
 
 from .probes import wave_height
-from .reflection import separate
+from .reflection import SAMPLES_PER_PERIOD, separate
 from .result import Validation
 from .runup import references, runup_summary, travel_time
 
@@ -118,7 +118,7 @@ def _mean_level(t: np.ndarray, eta: np.ndarray, t_from: float, period: float) ->
     periods = math.floor((t[-1] - t_from) / period + 1e-9) if len(t) else 0
     if periods < 1 or t_from < t[0]:
         return None
-    grid = t_from + np.arange(periods * 64) * (period / 64)
+    grid = t_from + np.arange(periods * SAMPLES_PER_PERIOD) * (period / SAMPLES_PER_PERIOD)
     return float(np.mean(np.interp(grid, t, eta)))
 
 

@@ -121,7 +121,6 @@ def summary_row(s: RunResult, run_dir: Path) -> dict:
             "run_dir": str(run_dir), "error": s.error or "", **validation_columns(s.validation)}
 
 
-
 def validation_columns(validation: Validation) -> dict:
     """A run's table columns from its validation (tsph.validation.validate)."""
     out = {}
