@@ -75,19 +75,27 @@ def _runup_validation(case, probes) -> dict:
     g, depth = case.physics.gravity, case.paddle_depth
     t_ramp = wm.ramp_periods * wm.period
     height = wm.wave_height
+
+    def developed_from(x: float) -> float:
+        """When fully developed waves can be at station x: the ramp-in, the travel from the
+        paddle at the group velocity, and one more period."""
+        return t_ramp + travel_time(wm.x0, x, wm.period, depth, g) + wm.period
+
     array = _gauge_array(case, probes)
     if array is not None:
         t, eta, x = array
-        t_from = t_ramp + travel_time(wm.x0, float(x.max()), wm.period, depth, g) + wm.period
-        sep = separate(t, eta, x, wm.period, depth, t_from, g=g)
+        sep = separate(t, eta, x, wm.period, depth, developed_from(float(x.max())), g=g)
         out["reflection"] = {**sep, "gauges_x": x.tolist(), "H_target": wm.wave_height}
         if sep["periods"] > 0 and math.isfinite(sep["H_incident"]):
             height = sep["H_incident"]
-    toe = None if array is None else int(np.argmax(array[2]))  # the array's gauge nearest the beach
+    toe_level = None  # the mean level at the array's gauge nearest the beach
+    if array is not None:
+        toe = int(np.argmax(array[2]))
+        toe_level = _mean_level(array[0], array[1][toe], developed_from(float(array[2][toe])), wm.period)
     for probe in probes:
         tab = probe.table()
         if probe.spec.kind == "wave_gauge" and len(tab):
-            t_from = t_ramp + travel_time(wm.x0, probe.spec.x, wm.period, depth, g) + wm.period
+            t_from = developed_from(probe.spec.x)
             out.setdefault("wave_height", {})[probe.name] = {
                 "H_measured": wave_height(tab[:, 0], tab[:, 1], t_from), "H_target": wm.wave_height,
                 "from_t": t_from, "mean_level": _mean_level(tab[:, 0], tab[:, 1], t_from, wm.period)}
@@ -95,13 +103,10 @@ def _runup_validation(case, probes) -> dict:
             (x0, y0), (x1, y1) = probe.points[0], probe.points[-1]
             slope = (y1 - y0) / (x1 - x0)
             run = runup_summary(tab[:, 0], tab[:, 1], height, wm.period, depth, slope, math.ceil(wm.ramp_periods), g)
-            if toe is not None and run["R"] is not None:
-                level = _mean_level(array[0], array[1][toe], t_ramp + travel_time(
-                    wm.x0, float(array[2][toe]), wm.period, depth, g) + wm.period, wm.period)
-                if level is not None:
-                    above = run["R"] - level
-                    run.update(mean_level_toe=level, R_above_mean_level=above,
-                               error_reference_above_mean_level=above / run["R_reference"] - 1.0)
+            if toe_level is not None and run["R"] is not None:
+                above = run["R"] - toe_level
+                run.update(mean_level_toe=toe_level, R_above_mean_level=above,
+                           error_reference_above_mean_level=above / run["R_reference"] - 1.0)
             out.setdefault("runup", {})[probe.name] = {
                 **run, "height_from": "incident (measured)" if height != wm.wave_height else "target",
                 "on_target": references(wm.wave_height, wm.period, depth, slope, g)}

@@ -49,6 +49,18 @@ class ForcePass:
         return acc, ddt, neg_mu, column, low
 
     @ti.func
+    def _add_fluid_pair(self, j, p_i, v_i, diff_i, pr_i, irho_i, bed, acc, ddt, mu_bits, column, low_bits):
+        """Fluid particle i's sums with candidate j added (the same for the list and the row ranges)."""
+        a, d, m, c, low = self._fluid_pair(j, p_i, v_i, diff_i, pr_i, irho_i, bed)
+        acc += a
+        ddt += d
+        mu_bits = ti.max(mu_bits, ti.bit_cast(m, self.real_bits))
+        if ti.static(self.pair_friction):  # a minimum of non-negative floats, as mu's maximum
+            column += c
+            low_bits = ti.min(low_bits, ti.bit_cast(low, self.real_bits))
+        return acc, ddt, mu_bits, column, low_bits
+
+    @ti.func
     def _wall_pair(self, j, p_i, v_i):
         """Boundary particle i (DBC: it interacts with fluid only) and candidate j, without a
         branch: (d rho/dt, (W_ij, Adami pressure term)), zero beyond the support."""
@@ -93,13 +105,8 @@ class ForcePass:
                 nl = self.neighbour_list
                 if fluid_i:
                     for k in range(nl.count[i]):
-                        a, d, m, c, low = self._fluid_pair(nl.index[i, k], p_i, v_i, diff_i, pr_i, irho_i, bed)
-                        acc += a
-                        ddt += d
-                        mu_bits = ti.max(mu_bits, ti.bit_cast(m, self.real_bits))
-                        if ti.static(self.pair_friction):
-                            column += c
-                            low_bits = ti.min(low_bits, ti.bit_cast(low, self.real_bits))
+                        acc, ddt, mu_bits, column, low_bits = self._add_fluid_pair(
+                            nl.index[i, k], p_i, v_i, diff_i, pr_i, irho_i, bed, acc, ddt, mu_bits, column, low_bits)
                 else:  # a wall's list is empty unless it walks and has fluid in reach
                     for k in range(nl.count[i]):
                         d, w = self._wall_pair(nl.index[i, k], p_i, v_i)
@@ -118,13 +125,8 @@ class ForcePass:
                         begin, end = self.grid.padded_row_range(cc[0], row, self.row_pad)
                         if fluid_i:
                             for j in range(begin, end):
-                                a, d, m, c, low = self._fluid_pair(j, p_i, v_i, diff_i, pr_i, irho_i, bed)
-                                acc += a
-                                ddt += d
-                                mu_bits = ti.max(mu_bits, ti.bit_cast(m, self.real_bits))
-                                if ti.static(self.pair_friction):  # a minimum of non-negative floats, as mu's maximum
-                                    column += c
-                                    low_bits = ti.min(low_bits, ti.bit_cast(low, self.real_bits))
+                                acc, ddt, mu_bits, column, low_bits = self._add_fluid_pair(
+                                    j, p_i, v_i, diff_i, pr_i, irho_i, bed, acc, ddt, mu_bits, column, low_bits)
                         elif wall_active:
                             for j in range(begin, end):
                                 d, w = self._wall_pair(j, p_i, v_i)

@@ -9,8 +9,7 @@ and one folder, in under ten minutes on one GPU:
    (summary.json: wall time, R against Hunt);
 
 and check.json, what each part gave.  Without a CUDA device it says so and stops, unless
-`--arch cpu` (the same steps on the CPU, `--quick` sized, which is how the test suite checks
-this script).
+`--arch cpu` (the same steps on the CPU; `--quick` sizes them down: docs/results/gpu_check).
 """
 from __future__ import annotations
 
@@ -34,7 +33,7 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--arch", default="cuda", choices=("cuda", "cpu"), help="cpu: check this script on the CPU path")
     ap.add_argument("--quick", action="store_true", help="tiny sizes: one test, a short bench, case 1 for 0.5 s")
     args = ap.parse_args(argv)
-    from .report import gpu_present
+    from .report import gpu_present, run_report
 
     if args.arch == "cuda" and not gpu_present():
         print("gpu_check: no CUDA device here (no driver); nothing was run. On the CPU path: --arch cpu --quick")
@@ -59,8 +58,6 @@ def main(argv: list[str] | None = None) -> int:
     print(f"gpu_check: tests on {args.arch}: {last}")
 
     # 2. the benchmark report, with the CUDA row and scaling where a device is
-    from .report import run_report
-
     t0 = time.perf_counter()
     counts = [10_000] if args.quick else [10_000, 20_000, 40_000, 80_000]
     folder = run_report(particles=5_000 if args.quick else 21_000, steps=20 if args.quick else 300,
