@@ -13,7 +13,7 @@ import time
 from ..case import case_from_dict
 from ..sph.solver import STAGES
 
-DSPH_REFERENCE = 2.1e6  # particle-steps/s, DualSPHysics 5.4 CPU, 2 threads (built from source, measured side by side, README: Performance)
+DSPH_REFERENCE = 2.1e6  # particle-steps/s, DualSPHysics 5.4 CPU, 2 threads (built from source, measured side by side, docs/performance.md)
 
 
 def bench_case_dict(particles: int, h_over_dp: float) -> dict:
