@@ -121,16 +121,16 @@ def _wall_flume(absorption: bool):
 
 
 def test_absorption_lets_the_wave_reflected_by_a_wall_leave_at_the_paddle():
-    """The wall reflects the wave (K_r ~ 0.85 at the gauges); back at the paddle, a rigid paddle
+    """The wall reflects the wave (K_r ~ 0.86 at the gauges); back at the paddle, a rigid paddle
     reflects it again and the incident wave grows (measured 0.063 -> 0.088 m, +40 %); the
-    absorbing paddle lets it out: the incident height stays within 5 % of the first window's
-    (0.056-0.058 m, the target 0.06), so the paddle's own reflection coefficient, at most
-    |dH_I| / H_R, is below 0.1."""
+    absorbing paddle lets it out and steers its wave to the target: 0.056 m in the first window,
+    where the absorber has not yet acted, 0.060 m in the last (the target 0.06).  So the paddle's
+    own reflection coefficient, at most |dH_I| / H_R (0.08 here, the steering included), is
+    below 0.1."""
     early, late = _wall_flume(absorption=True)
     assert late["K_r"] > 0.7
-    assert abs(late["H_incident"] / early["H_incident"] - 1) < 0.05
+    assert late["H_incident"] == pytest.approx(0.06, rel=0.05)
     assert abs(late["H_incident"] - early["H_incident"]) / late["H_reflected"] < 0.1
-    assert late["H_incident"] == pytest.approx(0.06, rel=0.1)
     early0, late0 = _wall_flume(absorption=False)
     assert late0["H_incident"] / early0["H_incident"] - 1 > 0.25
 
@@ -159,26 +159,52 @@ def test_an_absorbing_run_restored_from_its_state_continues_bitwise():
         assert a[key].tobytes() == b[key].tobytes(), key
 
 
-def _absorb_reflection(k_r: float) -> AbsorbingMotion:
-    """Case 4's paddle (d = 2 m, T = 8 s, H = 1 m) fed, every 5 ms for 10 periods, the elevation
-    of its target wave plus a wave of k_r times its height coming back (open loop: the measured
-    surface does not answer the paddle)."""
+def _absorb_reflection(k_r: float, offset: float = 0.0) -> tuple[AbsorbingMotion, np.ndarray]:
+    """Case 4's paddle (d = 2 m, T = 8 s, H = 1 m) fed, every 5 ms for 12 periods, the elevation
+    of its target wave plus a wave of k_r times its height coming back from the second period and
+    a mean level `offset` from the third (open loop: the measured surface does not answer the
+    paddle).  Returns the paddle and its record: t, the correction's displacement and velocity,
+    and the velocity that would absorb the returning wave exactly, -sqrt(g / d) eta_R."""
     d, period, height = 2.0, 8.0, 1.0
     paddle = AbsorbingMotion(RegularMotion(height, period, d, ramp_periods=1.0), height, period, d)
-    for t in np.arange(0.005, 10 * period, 0.005):
+    rows = []
+    for t in np.arange(0.005, 12 * period, 0.005):
         back = 0.5 * k_r * height * paddle.base._ramp(t - 2 * period)[0] * math.cos(paddle.omega * t + 1.0)
-        paddle.absorb(t, paddle.eta_target(t) + back)
-    return paddle
+        paddle.absorb(t, paddle.eta_target(t) + back + offset * paddle.base._ramp(t - 3 * period)[0])
+        rows.append((t, paddle.state[1], paddle.state[2], -paddle.gain * back))
+    return paddle, np.array(rows).T
+
+
+def test_the_absorbers_correction_matches_the_returning_wave():
+    """Its filters (the smoothing's lag, the drift control's lead) leave the correction velocity
+    within 10 % (rms) of the one that absorbs a returning wave exactly; with the drift control
+    over 4 periods it was 22 % (a 13 degree lag)."""
+    paddle, (t, _, u_c, exact) = _absorb_reflection(1.0)
+    late = t > 8 * 8.0
+    assert np.sqrt(np.mean((u_c[late] - exact[late]) ** 2) / np.mean(exact[late] ** 2)) < 0.1
+
+
+def test_a_mean_level_error_does_not_walk_the_paddle_away():
+    """The surface at the paddle's gauge standing 5 cm above its target's mean (wave set-up, a
+    gauge reading particles) is taken off as a mean error; the paddle's drift it causes stays
+    below 0.4 m, and one period's mean is back within 2 cm of 0 after 9 periods (0.30 m at most,
+    0.003 m at the end; with the drift control over 4 periods it walked back 1.3 m, 0.75 of the
+    limit, and was still 0.97 m back after 12 periods)."""
+    _, (t, x_c, _, _) = _absorb_reflection(0.0, offset=0.05)
+    period = 8.0
+    means = [x_c[(t >= k * period) & (t < (k + 1) * period)].mean() for k in range(12)]
+    assert max(np.abs(means)) < 0.4
+    assert abs(means[-1]) < 0.02
 
 
 def test_the_absorber_has_room_for_a_full_reflection_and_reports_when_it_runs_out():
     """A reflection as large as the wave itself (a steep beach's K_r ~ 1) needs a correction of
     about one half stroke; the limit leaves room for it.  One half again as large is held at the
     limit, and the report says for how long."""
-    full = _absorb_reflection(1.0).report()
+    full = _absorb_reflection(1.0)[0].report()
     assert 0.7 < full["largest_correction_m"] / full["correction_limit_m"] < 1.0
     assert full["time_at_limit_s"] == 0.0
-    over = _absorb_reflection(1.6)
+    over = _absorb_reflection(1.6)[0]
     report = over.report()
     assert report["time_at_limit_s"] > 5.0
     assert report["largest_correction_m"] <= report["correction_limit_m"] * 1.01

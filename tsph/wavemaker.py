@@ -87,7 +87,12 @@ class RegularMotion(PistonMotion):
         return 0.5 * self.stroke, 0.5 * self.stroke
 
 
-DRIFT_PERIODS = 4.0  # the absorbing correction's displacement returns to 0 over this many periods
+DRIFT_PERIODS = 1.0  # the absorbing correction's displacement returns to 0 over this many periods, and the
+                     # mean error is taken over as many: each is a high-pass that leads the wave by
+                     # atan(1 / (2 pi DRIFT_PERIODS)) = 9 degrees, and the two cancel the smoothing's lag,
+                     # atan(2 pi SMOOTH_PERIODS) = 17 degrees.  Over 4 periods the correction lagged the
+                     # returning wave by 13 degrees (22 % of it not absorbed), and a 5 cm mean error
+                     # walked the paddle 1.3 m back (tests/test_wavemaker.py, docs/waves.md)
 SMOOTH_PERIODS = 0.05  # ... and the measured elevation is smoothed over this fraction of a period
 GAUGE_DEPTHS = 0.5  # the surface is read this many depths ahead of the face (the evanescent modes have
                     # decayed to exp(-pi / 2) = 0.2 there)

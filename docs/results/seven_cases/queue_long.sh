@@ -4,6 +4,8 @@
 # $Q/<case>_<variant>/, two runs at a time on one thread each, snapshots every 0.2 s (for
 # mean_level.py).  Run from the repository root, or from a worktree at a fixed commit:
 #   Q=/work/main/renders/i18L TSPH="python3 -m tsph.cli" PYTHONPATH=$PWD queue_long.sh
+# ONLY="c4_none c4_col004" runs those jobs alone, in that order; SUFFIX=_drift1 appends to the run names
+# (the runs of 2026-12-17 on the absorber's drift control over 1 period: SUFFIX=_drift1).
 Q=${Q:-renders/i18L}
 mkdir -p $Q
 col="--set friction.method=column --set friction.f=0.04"
@@ -13,9 +15,15 @@ for f in 002 008; do jobs+=("c1_col$f runup_case1 --set friction.method=column -
 jobs+=("c2_none runup_case2" "c3_col004 runup_case3 $col" "c3_none runup_case3")
 for c in 5 6 7; do jobs+=("c${c}_col004 runup_case$c $col"); done
 for c in 5 6 7; do jobs+=("c${c}_none runup_case$c"); done
+if [ -n "$ONLY" ]; then
+  picked=()
+  for want in $ONLY; do for job in "${jobs[@]}"; do [ "${job%% *}" = "$want" ] && picked+=("$job"); done; done
+  jobs=("${picked[@]}")
+fi
 worker() {
   for job in "${jobs[@]}"; do
     read -r name args <<< "$job"
+    name=$name$SUFFIX
     mkdir "$Q/lock_$name" 2>/dev/null || continue  # taken by the other worker
     ${TSPH:-tsph} run $args --set output.snapshot_interval=0.2 --no-render --quiet --threads 1 --checkpoint-every 5 \
         --out "$Q/$name" > "$Q/log_$name.txt" 2>&1
