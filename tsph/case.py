@@ -53,9 +53,9 @@ class Physics:
 class Numerics:
     dp: float = _opt(lo=1e-5, hi=10.0, doc="initial particle spacing [m]")
     h_over_dp: float = _opt(1.4142, lo=0.8, hi=2.5,
-                            doc="smoothing length h / dp; sqrt 2 as DualSPHysics (see README: 1.2 biases pressure)")
+                            doc="smoothing length h / dp; sqrt 2 as DualSPHysics (docs/design.md: 1.2 biases pressure)")
     cfl: float = _opt(0.2, lo=0.0, lo_open=True, hi=1.0, doc="CFL number of the variable time step")
-    integrator: str = _opt("verlet", choices=("verlet", "symplectic"))
+    integrator: str = _opt("verlet", choices=("verlet", "symplectic"), doc="time integration: Verlet (the paper's) or symplectic")
     verlet_euler_every: int = _opt(40, lo=1, hi=10000, doc="Verlet: one Euler step every N steps")
     neighbour_skin: float = _opt(0.2, lo=0.0, hi=1.0,
                                  doc="cell margin for reusing the neighbour grid, in units of h: the grid is "
@@ -69,7 +69,7 @@ class Numerics:
     neighbour_list: bool = _opt(True, doc="the force pass reads each particle's neighbours within 2h + skin from a "
                                           "list built with the grid (false: every candidate of the cells around it, "
                                           "padded row ranges; docs/results/neighbour_list)")
-    precision: str = _opt("f32", choices=("f32", "f64"))
+    precision: str = _opt("f32", choices=("f32", "f64"), doc="floating-point precision of the particle fields")
     density_band: float = _opt(0.3, lo=0.0, lo_open=True, hi=10.0,
                                doc="|rho/rho0 - 1| above this takes a fluid particle out (counted) and stops the "
                                    "run for a wall particle (0.3: DualSPHysics' valid range 700-1300 kg/m^3)")
@@ -93,8 +93,8 @@ class Friction:
 @dataclass(frozen=True)
 class WallFriction:
     """Per-wall friction; a field left out takes the case-wide [friction] value."""
-    method: Optional[str] = _opt(None, choices=FRICTION_METHODS)
-    f: Optional[float] = _opt(None, lo=0.0, hi=10.0)
+    method: Optional[str] = _opt(None, choices=FRICTION_METHODS, doc="this wall's method; default: [friction] method")
+    f: Optional[float] = _opt(None, lo=0.0, hi=10.0, doc="this wall's coefficient; default: [friction] f")
 
 
 @dataclass(frozen=True)
@@ -102,9 +102,9 @@ class Wall:
     """A solid boundary along a polyline; the fluid lies to the LEFT of the travel direction.
     Open ends are capped square, so polylines meeting at a vertex close the corner."""
     points: tuple[Point, ...] = _opt(doc="polyline vertices [[x, y], ...], at least two")
-    name: str = _opt("wall")
+    name: str = _opt("wall", doc="what probes call it (a runup probe's `wall`)")
     layers: int = _opt(3, lo=1, hi=10, doc="boundary particle layers behind the line")
-    friction: WallFriction = _opt(factory=WallFriction)
+    friction: WallFriction = _opt(factory=WallFriction, doc="this wall's bed friction")
 
 
 @dataclass(frozen=True)
@@ -117,11 +117,12 @@ class Water:
 @dataclass(frozen=True)
 class Wavemaker:
     """A vertical piston paddle at x0 whose face follows x0 + x_p(t) (tsph.wavemaker)."""
-    kind: str = _opt("none", choices=("none", "regular", "solitary", "csv"))
+    kind: str = _opt("none", choices=("none", "regular", "solitary", "csv"),
+                    doc="regular waves (Biesel), a solitary wave (Goring), a tabulated path, or no paddle")
     x0: float = _opt(0.0, doc="rest position of the paddle face [m]")
     bed_y: float = _opt(0.0, doc="elevation of the paddle's foot (the bed) [m]")
     height: float = _opt(1.0, lo=0.0, lo_open=True, hi=1e3, doc="paddle height above bed_y [m]")
-    layers: int = _opt(3, lo=1, hi=10)
+    layers: int = _opt(3, lo=1, hi=10, doc="paddle particle layers behind its face")
     wave_height: float = _opt(0.1, lo=0.0, lo_open=True, hi=100.0, doc="H [m] (regular, solitary)")
     period: float = _opt(1.0, lo=0.0, lo_open=True, hi=1e3, doc="T [s] (regular)")
     ramp_periods: float = _opt(2.0, lo=0.0, hi=100.0, doc="periods over which the motion ramps in")
@@ -134,24 +135,25 @@ class Wavemaker:
 
 @dataclass(frozen=True)
 class Geometry:
-    walls: tuple[Wall, ...] = _opt(factory=tuple)
-    water: tuple[Water, ...] = _opt(factory=tuple)
+    walls: tuple[Wall, ...] = _opt(factory=tuple, doc="the solid boundaries: [[geometry.walls]]")
+    water: tuple[Water, ...] = _opt(factory=tuple, doc="the water at t = 0: [[geometry.water]]")
 
 
 @dataclass(frozen=True)
 class Domain:
     """Where particles may be; leaving it is a failure.  Default: the walls' bounding box
     grown by `margin` on every side and by `headroom` (x its height) above."""
-    min: Optional[Point] = _opt(None)
-    max: Optional[Point] = _opt(None)
+    min: Optional[Point] = _opt(None, doc="lower left corner [x, y] [m]; default: from the walls")
+    max: Optional[Point] = _opt(None, doc="upper right corner [x, y] [m]; default: from the walls")
     margin: float = _opt(0.05, lo=0.0, hi=10.0, doc="fraction of the box size added on each side")
     headroom: float = _opt(0.5, lo=0.0, hi=10.0, doc="fraction of the box height added on top")
 
 
 @dataclass(frozen=True)
 class Probe:
-    kind: str = _opt(choices=("surge_front", "water_height", "velocity_profile", "wave_gauge", "runup"))
-    name: str = _opt("")
+    kind: str = _opt(choices=("surge_front", "water_height", "velocity_profile", "wave_gauge", "runup"),
+                    doc="what it measures; each writes <name>.csv (docs/usage.md)")
+    name: str = _opt("", doc="its file name; default: its kind")
     x: float = _opt(0.0, doc="water_height, velocity_profile: station x [m]")
     bed_y: float = _opt(0.0, doc="surge_front, velocity_profile: bed elevation [m]")
     time: float = _opt(0.0, lo=0.0, doc="velocity_profile: when to sample [s] (first output at or after)")
@@ -175,7 +177,7 @@ class Output:
                                     "seconds (snapshots/, for tsph reanalyse); 0: never")
     vtu_interval: float = _opt(0.0, lo=0.0, hi=1e4, doc="write the particles for ParaView every this many "
                                "simulated seconds (vtu/*.vtu and run.pvd, tsph.paraview); 0: never")
-    probes: tuple[Probe, ...] = _opt(factory=tuple)
+    probes: tuple[Probe, ...] = _opt(factory=tuple, doc="the gauges: [[output.probes]]")
 
 
 @dataclass(frozen=True)
@@ -187,7 +189,7 @@ class Render:
     interval: float = _opt(0.0, lo=0.0, hi=1e4, doc="simulated seconds between frames; 0: end_time / 150")
     fps: int = _opt(25, lo=1, hi=240, doc="frames per second of the MP4")
     speed_max: float = _opt(0.0, lo=0.0, hi=1e4, doc="top of the colour scale [m/s]; 0: sqrt(g * depth)")
-    colormap: str = _opt("viridis", choices=("viridis", "turbo"))
+    colormap: str = _opt("viridis", choices=("viridis", "turbo"), doc="colours of the speed scale")
     view: Optional[tuple[float, float, float, float]] = _opt(None, doc="[x0, y0, x1, y1] shown; default: every particle")
     zoom: Optional[tuple[float, float, float, float]] = _opt(None, doc="tsph compare: an extra zoomed window [x0, y0, x1, y1]")
     png_frames: bool = _opt(False, doc="also write every frame as PNG under frames/")
@@ -195,25 +197,26 @@ class Render:
 
 @dataclass(frozen=True)
 class Validation:
-    reference: str = _opt("none", choices=("none", "martin_moyce_1952"))
+    reference: str = _opt("none", choices=("none", "martin_moyce_1952"),
+                         doc="laboratory data the run is compared with (the dam break's surge front)")
     column_width: float = _opt(0.146, lo=0.0, lo_open=True, doc="dam-break column width a [m]")
     gate_shift: float = _opt(0.175, lo=0.0, hi=2.0, doc="customary time shift of the data, in T")
 
 
 @dataclass(frozen=True)
 class Case:
-    name: str = _opt()
+    name: str = _opt(doc="the case's name: renders/<name>/ and the plots' titles")
     end_time: float = _opt(lo=0.0, lo_open=True, hi=1e5, doc="simulated time [s]")
-    numerics: Numerics = _opt()
-    geometry: Geometry = _opt()
-    description: str = _opt("")
-    physics: Physics = _opt(factory=Physics)
-    friction: Friction = _opt(factory=Friction)
-    wavemaker: Wavemaker = _opt(factory=Wavemaker)
-    domain: Domain = _opt(factory=Domain)
-    output: Output = _opt(factory=Output)
-    render: Render = _opt(factory=Render)
-    validation: Validation = _opt(factory=Validation)
+    numerics: Numerics = _opt(doc="[numerics]")
+    geometry: Geometry = _opt(doc="[geometry]: walls and water")
+    description: str = _opt("", doc="free text, shown by `tsph cases`")
+    physics: Physics = _opt(factory=Physics, doc="[physics]")
+    friction: Friction = _opt(factory=Friction, doc="[friction]")
+    wavemaker: Wavemaker = _opt(factory=Wavemaker, doc="[wavemaker]")
+    domain: Domain = _opt(factory=Domain, doc="[domain]")
+    output: Output = _opt(factory=Output, doc="[output]")
+    render: Render = _opt(factory=Render, doc="[render]")
+    validation: Validation = _opt(factory=Validation, doc="[validation]")
 
     # Derived quantities used by every later stage.
     @property
