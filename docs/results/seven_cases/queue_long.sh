@@ -15,6 +15,7 @@ for f in 002 008; do jobs+=("c1_col$f runup_case1 --set friction.method=column -
 jobs+=("c2_none runup_case2" "c3_col004 runup_case3 $col" "c3_none runup_case3")
 for c in 5 6 7; do jobs+=("c${c}_col004 runup_case$c $col"); done
 for c in 5 6 7; do jobs+=("c${c}_none runup_case$c"); done
+for f in 001 002; do jobs+=("c2_col$f runup_case2 --set friction.method=column --set friction.f=0.${f#0}"); done
 if [ -n "$ONLY" ]; then
   picked=()
   for want in $ONLY; do for job in "${jobs[@]}"; do [ "${job%% *}" = "$want" ] && picked+=("$job"); done; done
