@@ -16,6 +16,7 @@ jobs+=("c2_none runup_case2" "c3_col004 runup_case3 $col" "c3_none runup_case3")
 for c in 5 6 7; do jobs+=("c${c}_col004 runup_case$c $col"); done
 for c in 5 6 7; do jobs+=("c${c}_none runup_case$c"); done
 for f in 001 002; do jobs+=("c2_col$f runup_case2 --set friction.method=column --set friction.f=0.${f#0}"); done
+jobs+=("c2_col004_d30 runup_case2 $col --set numerics.dp=0.0666667")  # d/30: does R move with dp?
 if [ -n "$ONLY" ]; then
   picked=()
   for want in $ONLY; do for job in "${jobs[@]}"; do [ "${job%% *}" = "$want" ] && picked+=("$job"); done; done
