@@ -55,7 +55,8 @@ def row(run: Path) -> dict | None:
             "error_above_mean_level": fmt(edge.get("error_reference_above_mean_level"), 4),
             "R_reference_on_target": fmt((edge.get("on_target") or {}).get("R_reference")),
             "error_on_target": fmt(edge["R"] / edge["on_target"]["R_reference"] - 1.0, 4)
-            if edge.get("R") is not None and edge.get("on_target") else ""}
+            if edge.get("R") is not None and edge.get("on_target") else "",
+            "run": run.name}  # a name ending _drift1: the absorber's drift control over one period
 
 
 def _pyplot():
@@ -108,7 +109,7 @@ def main(args: list[str]) -> None:
     if args[:1] in (["--plot"], ["--sweep"]):
         drawer, out_png, args = {"--plot": plot, "--sweep": plot_sweep}[args[0]], args[1], args[2:]
     rows = [r for r in (row(Path(a)) for a in args) if r]
-    rows.sort(key=lambda r: (r["case"], VARIANTS.index(r["friction"]), r["f"]))
+    rows.sort(key=lambda r: (r["case"], VARIANTS.index(r["friction"]), r["f"], r["dp"], r["run"]))
     if drawer:
         drawer(rows, out_png)
         return
