@@ -107,6 +107,16 @@ def test_a_worker_killed_mid_run_costs_only_a_retry_from_its_checkpoint(cluster,
 def test_ctrl_c_stops_the_runs_in_flight_and_keeps_the_finished(where, cluster, tmp_path):
     c, client = cluster
     folder = tmp_path / where
+    # a shell's background job inherits SIGINT ignored, and then Python installs no Ctrl-C handler
+    # and interrupt_main() does nothing: give the test the handler an interactive run has
+    previous = signal.signal(signal.SIGINT, signal.default_int_handler)
+    try:
+        _ctrl_c_a_sweep(where, client, c, folder)
+    finally:
+        signal.signal(signal.SIGINT, previous)
+
+
+def _ctrl_c_a_sweep(where, client, c, folder):
 
     def report(line):
         if "1/2 done" in line:
