@@ -20,14 +20,17 @@ def _slug(heading: str) -> str:
     return re.sub(r"[^\w\- ]", "", text).replace(" ", "-")
 
 
+def _prose(page: Path) -> str:
+    """The page without its code blocks (they hold commands, not links or headings)."""
+    return re.sub(r"```.*?```", "", page.read_text(), flags=re.S)
+
+
 def _anchors(page: Path) -> set[str]:
-    text = re.sub(r"```.*?```", "", page.read_text(), flags=re.S)
-    return {_slug(m) for m in re.findall(r"^#+\s+(.*)$", text, flags=re.M)}
+    return {_slug(m) for m in re.findall(r"^#+\s+(.*)$", _prose(page), flags=re.M)}
 
 
 def _links(page: Path):
-    text = re.sub(r"```.*?```", "", page.read_text(), flags=re.S)  # code blocks hold commands, not links
-    for m in LINK.finditer(text):
+    for m in LINK.finditer(_prose(page)):
         yield m.group(1) or m.group(2)
 
 
@@ -43,12 +46,10 @@ def test_every_relative_link_resolves(page):
             continue
         path, _, anchor = target.partition("#")
         dest = (page.parent / path).resolve() if path else page
-        if not dest.exists():
-            broken.append(target)
-        elif anchor and dest.suffix == ".md" and anchor not in _anchors(dest):
-            broken.append(target)
-        elif ROOT not in dest.parents and dest != ROOT:
+        if ROOT not in dest.parents and dest != ROOT:
             broken.append(target + " (outside the repository)")
+        elif not dest.exists() or (anchor and dest.suffix == ".md" and anchor not in _anchors(dest)):
+            broken.append(target)
     assert not broken, broken
 
 

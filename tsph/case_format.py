@@ -11,6 +11,7 @@ import dataclasses
 import typing
 
 from .case import Case
+from .schema import _describe_range
 
 HEADER = """# Case files: every field
 
@@ -48,14 +49,20 @@ Made when the case is loaded or its particles are laid out, before any output ex
 """
 
 
+def _array_of(tp):
+    """The element type of an array field (tuple[X, ...]), else None."""
+    args = typing.get_args(tp)
+    return args[0] if typing.get_origin(tp) is tuple and len(args) == 2 and args[1] is Ellipsis else None
+
+
 def _type_name(tp) -> str:
     origin, args = typing.get_origin(tp), typing.get_args(tp)
     if origin is typing.Union:
         inner = [a for a in args if a is not type(None)]
         return _type_name(inner[0]) if len(inner) == 1 else " or ".join(map(_type_name, inner))
+    if _array_of(tp) is not None:
+        return f"array of {_type_name(_array_of(tp))}"
     if origin is tuple:
-        if len(args) == 2 and args[1] is Ellipsis:
-            return f"array of {_type_name(args[0])}"
         return f"[{', '.join(map(_type_name, args))}]"
     if dataclasses.is_dataclass(tp):
         return "table"
@@ -83,39 +90,35 @@ def _default(f: dataclasses.Field) -> str:
 
 
 def _allowed(meta: dict) -> str:
+    """The choices, or the range in the words the loader's error uses ("in [0, 1]", "> 0")."""
     if meta.get("choices"):
         return ", ".join(f"`{c}`" for c in meta["choices"])
-    lo, hi = meta.get("lo"), meta.get("hi")
-    if lo is None and hi is None:
+    if meta.get("lo") is None and meta.get("hi") is None:
         return ""
-    left = "" if lo is None else f"{lo:g} {'<' if meta['lo_open'] else '≤'} "
-    right = "" if hi is None else f" {'<' if meta['hi_open'] else '≤'} {hi:g}"
-    return f"{left}x{right}"
+    return _describe_range(meta).removeprefix("must be ")
 
 
 def _sections(cls, path: str = "", array: bool = False):
-    """(dotted path, section class, whether it is an array of tables) for cls and every section
-    below it, in declaration order."""
-    yield path, cls, array
+    """(dotted path, section class, its type hints, whether it is an array of tables) for cls
+    and every section below it, in declaration order."""
     hints = typing.get_type_hints(cls)
+    yield path, cls, hints, array
     for f in dataclasses.fields(cls):
-        tp, args = hints[f.name], typing.get_args(hints[f.name])
-        many = typing.get_origin(tp) is tuple and len(args) == 2 and args[1] is Ellipsis
-        inner = args[0] if many else tp
-        if dataclasses.is_dataclass(inner):
-            yield from _sections(inner, f"{path}.{f.name}" if path else f.name, many)
+        inner = _array_of(hints[f.name])
+        many = inner is not None
+        if dataclasses.is_dataclass(inner if many else hints[f.name]):
+            yield from _sections(inner if many else hints[f.name], f"{path}.{f.name}" if path else f.name, many)
 
 
 def render() -> str:
     out = [HEADER]
-    for path, cls, array in _sections(Case):
+    for path, cls, hints, array in _sections(Case):
         title = "Top level" if not path else (f"`[[{path}]]` (an array of tables)" if array else f"`[{path}]`")
         out.append(f"\n## {title}\n")
         doc = " ".join((cls.__doc__ or "").split())
         if doc and not doc.startswith(cls.__name__ + "("):  # a dataclass without a docstring gets its signature
             out.append(doc + "\n")
         out.append("| field | type | default | allowed | meaning |\n|---|---|---|---|---|")
-        hints = typing.get_type_hints(cls)
         for f in dataclasses.fields(cls):
             meaning = " ".join(f.metadata.get("doc", "").split()).replace("|", "\\|")
             out.append(f"| `{f.name}` | {_type_name(hints[f.name])} | {_default(f)} | {_allowed(f.metadata)} | {meaning} |")
