@@ -266,12 +266,18 @@ def make_probes(case, out_dir: Path | None = None) -> list[Probe]:
     return [PROBES[spec.kind](spec, case, out_dir) for spec in case.output.probes]
 
 
+def zero_upcrossing_waves(eta: np.ndarray) -> list[tuple[int, int]]:
+    """The record's zero-up-crossing waves as index pairs (a, b), a and b the last samples below
+    zero before two successive up-crossings: the wave is eta[a:b + 1]."""
+    up = np.nonzero((eta[:-1] < 0) & (eta[1:] >= 0))[0]
+    return [(int(a), int(b)) for a, b in zip(up[:-1], up[1:])]
+
+
 def wave_height(t: np.ndarray, eta: np.ndarray, t_from: float = 0.0) -> float:
     """Mean zero-up-crossing wave height of the record after t_from (NaN without a full wave)."""
     eta = eta[(t >= t_from) & np.isfinite(eta)]
     if len(eta) < 3:
         return float("nan")
     eta = eta - eta.mean()
-    up = np.nonzero((eta[:-1] < 0) & (eta[1:] >= 0))[0]
-    heights = [eta[a:b + 1].max() - eta[a:b + 1].min() for a, b in zip(up[:-1], up[1:])]
+    heights = [eta[a:b + 1].max() - eta[a:b + 1].min() for a, b in zero_upcrossing_waves(eta)]
     return float(np.mean(heights)) if heights else float("nan")

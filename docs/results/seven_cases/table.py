@@ -29,6 +29,8 @@ from pathlib import Path
 
 import numpy as np
 
+from tsph.probes import zero_upcrossing_waves
+
 VARIANTS = ("none", "stepped", "smoothed", "column")
 BEST_F = 0.04  # the table's one f for column friction (the sweep of cases 1 and 2)
 READINGS = [("ramp_R", "R_reference_on_target", "First wave, on a dry beach (reference on the target H)"),
@@ -43,10 +45,9 @@ def first_wave_height(run: Path, period: float, gauge: str = "gauge_2d") -> floa
     if not path.exists():
         return None
     t, eta = np.loadtxt(path, delimiter=",", skiprows=2, unpack=True)
-    up = np.flatnonzero((eta[:-1] < 0) & (eta[1:] >= 0))
-    for a, b in zip(up[:-1], up[1:]):
+    for a, b in zero_upcrossing_waves(eta):
         if t[a] >= 0.75 * period and t[b] - t[a] > 0.5 * period:
-            return float(eta[a:b].max() - eta[a:b].min())
+            return float(eta[a:b + 1].max() - eta[a:b + 1].min())
     return None
 
 
