@@ -1,6 +1,7 @@
 #!/bin/bash
 # The seven cases on the longer flat beds (case 1: 10 m, cases 2-4: 14 m, 5-7: 25 m), where the gauge array
-# spans 0.25 L: frictionless and with column friction f = 0.04 (and 0.02, 0.08 for case 1), into
+# spans 0.25 L: frictionless and with column friction f = 0.04 and 0.05 (and 0.02, 0.08 for case 1; 0.06 for
+# each first wave alone), into
 # $Q/<case>_<variant>/, two runs at a time on one thread each, snapshots every 0.2 s (for
 # mean_level.py).  Run from the repository root, or from a worktree at a fixed commit:
 #   Q=/work/main/renders/i18L TSPH="python3 -m tsph.cli" PYTHONPATH=$PWD queue_long.sh
@@ -19,9 +20,14 @@ for f in 001 002; do jobs+=("c2_col$f runup_case2 --set friction.method=column -
 jobs+=("c2_col004_d30 runup_case2 $col --set numerics.dp=0.0666667")  # d/30: does R move with dp?
 for f in 002 008; do  # case 2's first wave alone (to 21 s) for the friction sweep
   jobs+=("c2r_col$f runup_case2 --set friction.method=column --set friction.f=0.${f#0} --set end_time=21"); done
-for job in "2 20.5" "5 27.5" "1 16.5" "6 22.5" "3 17" "7 19.5" "4 15"; do  # each case's first wave alone at f = 0.06
-  read -r c end <<< "$job"
-  jobs+=("c${c}r_col006 runup_case$c --set friction.method=column --set friction.f=0.06 --set end_time=$end"); done
+firsts=("2 20.5" "5 27.5" "1 16.5" "6 22.5" "3 17" "7 19.5" "4 15")  # each case's first wave alone, to just after its peak
+for f in 006 005; do
+  for job in "${firsts[@]}"; do
+    read -r c end <<< "$job"
+    jobs+=("c${c}r_col$f runup_case$c --set friction.method=column --set friction.f=0.${f#0} --set end_time=$end"); done
+done
+for c in 4 7 3 6 1 5 2; do  # the full runs at f = 0.05: a copy of the first wave's run, continued to the case's end
+  jobs+=("c${c}_col005 extend c${c}r_col005 $(sed -n 's/^end_time = \([0-9.]*\).*/\1/p' tsph/cases/runup_case$c.toml)"); done
 if [ -n "$ONLY" ]; then
   picked=()
   for want in $ONLY; do for job in "${jobs[@]}"; do [ "${job%% *}" = "$want" ] && picked+=("$job"); done; done
@@ -32,8 +38,15 @@ worker() {
     read -r name args <<< "$job"
     name=$name$SUFFIX
     mkdir "$Q/lock_$name" 2>/dev/null || continue  # taken by the other worker
-    ${TSPH:-tsph} run $args --set output.snapshot_interval=0.2 --no-render --quiet --threads 1 --checkpoint-every 5 \
-        --out "$Q/$name" > "$Q/log_$name.txt" 2>&1
+    if [ "${args%% *}" = extend ]; then  # "extend <run> <end time>": that run, copied, continued to its end
+      read -r _ from end <<< "$args"
+      while [ -d "$Q/lock_$from$SUFFIX" ] && [ ! -f "$Q/$from$SUFFIX/summary.json" ]; do sleep 20; done  # still running
+      cp -r "$Q/$from$SUFFIX" "$Q/$name" && ${TSPH:-tsph} run --resume "$Q/$name" --set end_time=$end --no-render \
+          --quiet --threads 1 > "$Q/log_$name.txt" 2>&1
+    else
+      ${TSPH:-tsph} run $args --set output.snapshot_interval=0.2 --no-render --quiet --threads 1 --checkpoint-every 5 \
+          --out "$Q/$name" > "$Q/log_$name.txt" 2>&1
+    fi
     echo "$name rc=$? $(date +%T)" >> "$Q/done.txt"
   done
 }
