@@ -169,14 +169,15 @@ def markdown(rows: list[dict]) -> str:
 
 def error_summary(rows: list[dict]) -> str:
     """Per case, the error of the first wave and of the developed waves without friction and with
-    column friction at BEST_F (one run of each given); ¹ marks a run on the absorber before its
+    column friction at BEST_F (the last run given that has the reading); ¹ marks a run on the absorber before its
     drift control was mended (a run name without `_drift1`)."""
     out = []
     for case in sorted({r["case"] for r in rows}):
         cells = []
         for value in ("ramp_error_on_target", "error_reference"):
             for variant, f in (("none", 0.0), ("column", BEST_F)):
-                got = [r for r in rows if r["case"] == case and r["friction"] == variant and r["f"] == f]
+                got = [r for r in rows if r["case"] == case and r["friction"] == variant and r["f"] == f
+                       and r[value] != ""]  # a first wave's run alone has no developed waves
                 mark = "" if not got or got[-1]["run"].endswith("_drift1") else "¹"
                 cells.append(_percent(got[-1][value]) + mark if got else "not run")
         out.append(f"| {case} ({SLOPES[case]}) | " + " | ".join(cells) + " |")
