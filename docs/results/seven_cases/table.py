@@ -133,7 +133,7 @@ def plot_sweep(rows: list[dict], path: str) -> None:
         ax.axhspan(0.9, 1.1, color="0.85", zorder=0, label="reference ± 10 %")
         ax.set_xlabel("column friction f")
         ax.set_title(title, fontsize=9)
-    axes[0].set_ylabel("R / R_reference (Hunt)")
+    axes[0].set_ylabel("R / R_reference (the valid reference)")
     axes[0].legend(fontsize=8)
     fig.suptitle("Friction sweep, d/40", fontsize=10)
     fig.tight_layout()
