@@ -24,6 +24,7 @@ from the paddle (H_first_2d).  A run still going
 """
 import csv
 import json
+import math
 import sys
 from pathlib import Path
 
@@ -49,6 +50,14 @@ def first_wave_height(run: Path, period: float, gauge: str = "gauge_2d") -> floa
         if t[a] >= 0.75 * period and t[b] - t[a] > 0.5 * period:
             return float(eta[a:b + 1].max() - eta[a:b + 1].min())
     return None
+
+
+def swash_ratio(runup: float, slope: float, period: float, g: float = 9.81) -> float:
+    """The swash's ballistic duration over the wave period: a shoreline launched up the slope at
+    sqrt(2 g R), slowed by gravity alone (Shen & Meyer 1963), is back after 2 sqrt(2 g R) / (g sin b).
+    Above 1 the next wave arrives while the last one's backwash is still on the slope (the swash
+    interaction of Baldock & Holmes 1999)."""
+    return 2.0 * math.sqrt(2.0 * g * runup) / (g * math.sin(math.atan(slope))) / period
 
 
 def row(run: Path) -> dict | None:
@@ -84,6 +93,8 @@ def row(run: Path) -> dict | None:
             "H_first_2d": fmt(first_wave_height(run, case["wavemaker"]["period"])),
             "ramp_error_on_target": fmt(edge["ramp_waves"][0] / edge["on_target"]["R_reference"] - 1.0, 4)
             if edge.get("ramp_waves") and edge.get("on_target") else "",
+            "swash_ratio": fmt(swash_ratio(edge["R_reference"], edge["slope"], edge["T"]), 2)
+            if edge.get("R_reference") else "",
             "run": run.name}  # a name ending _drift1: the absorber's drift control over one period
 
 
