@@ -42,7 +42,7 @@ worker() {
     if [ "${args%% *}" = extend ]; then  # "extend <run> <end time>": that run, copied, continued to its end
       read -r _ from end <<< "$args"
       while [ -d "$Q/lock_$from$SUFFIX" ] && [ ! -f "$Q/$from$SUFFIX/summary.json" ]; do sleep 20; done  # still running
-      cp -r "$Q/$from$SUFFIX" "$Q/$name" && ${TSPH:-tsph} run --resume "$Q/$name" --set end_time=$end --no-render \
+      cp -r "$Q/$from$SUFFIX" "$Q/$name" && rm "$Q/$name/summary.json" && ${TSPH:-tsph} run --resume "$Q/$name" --set end_time=$end --no-render \
           --quiet --threads 1 > "$Q/log_$name.txt" 2>&1
     else
       ${TSPH:-tsph} run $args --set output.snapshot_interval=0.2 --no-render --quiet --threads 1 --checkpoint-every 5 \

@@ -33,7 +33,8 @@ import numpy as np
 from tsph.probes import zero_upcrossing_waves
 
 VARIANTS = ("none", "stepped", "smoothed", "column")
-BEST_F = 0.04  # the table's one f for column friction (the sweep of cases 1 and 2)
+BEST_F = 0.05  # the table's one f for column friction: of 0.04, 0.05 and 0.06, the smallest worst error
+SUMMARY_F = {"ramp_error_on_target": (0.0, 0.04, 0.05, 0.06), "error_reference": (0.0, 0.04, 0.05)}  # --errors
 READINGS = [("ramp_R", "R_reference_on_target", "First wave, on a dry beach (reference on the target H)"),
             ("R", "R_reference", "Developed waves (reference on the measured H_I)")]
 
@@ -180,15 +181,15 @@ def markdown(rows: list[dict]) -> str:
 
 def error_summary(rows: list[dict]) -> str:
     """Per case, the error of the first wave and of the developed waves without friction and with
-    column friction at BEST_F (the last run given that has the reading); ¹ marks a run on the absorber before its
-    drift control was mended (a run name without `_drift1`)."""
+    column friction at each f of SUMMARY_F (the last run given that has the reading); ¹ marks a
+    run on the absorber before its drift control was mended (a run name without `_drift1`)."""
     out = []
     for case in sorted({r["case"] for r in rows}):
         cells = []
-        for value in ("ramp_error_on_target", "error_reference"):
-            for variant, f in (("none", 0.0), ("column", BEST_F)):
-                got = [r for r in rows if r["case"] == case and r["friction"] == variant and r["f"] == f
-                       and r[value] != ""]  # a first wave's run alone has no developed waves
+        for value, fs in SUMMARY_F.items():
+            for f in fs:
+                got = [r for r in rows if r["case"] == case and r["f"] == f and r[value] != ""
+                       and r["friction"] == ("none" if f == 0 else "column")]  # a first wave's run alone has no developed waves
                 mark = "" if not got or got[-1]["run"].endswith("_drift1") else "¹"
                 cells.append(_percent(got[-1][value]) + mark if got else "not run")
         out.append(f"| {case} ({SLOPES[case]}) | " + " | ".join(cells) + " |")
