@@ -19,6 +19,7 @@ for c in 5 6 7; do jobs+=("c${c}_none runup_case$c"); done
 for f in 001 002; do jobs+=("c2_col$f runup_case2 --set friction.method=column --set friction.f=0.${f#0}"); done
 jobs+=("c2_col004_d30 runup_case2 $col --set numerics.dp=0.0666667")  # d/30: does R move with dp?
 jobs+=("c1_col004_a0005 runup_case1 $col --set physics.alpha=0.005")  # half the artificial viscosity
+jobs+=("c2r_col005_d60 runup_case2 --set friction.method=column --set friction.f=0.05 --set end_time=20.5 --set numerics.dp=0.0333333")  # d/60
 for f in 002 008; do  # case 2's first wave alone (to 21 s) for the friction sweep
   jobs+=("c2r_col$f runup_case2 --set friction.method=column --set friction.f=0.${f#0} --set end_time=21"); done
 firsts=("2 20.5" "5 27.5" "1 16.5" "6 22.5" "3 17" "7 19.5" "4 15")  # each case's first wave alone, to just after its peak
