@@ -187,9 +187,9 @@ def error_summary(rows: list[dict]) -> str:
     for case in sorted({r["case"] for r in rows}):
         cells = []
         for value, fs in SUMMARY_F.items():
-            for f in fs:
+            for f in fs:  # (a first wave's run alone has no developed waves)
                 got = [r for r in rows if r["case"] == case and r["f"] == f and r[value] != ""
-                       and r["friction"] == ("none" if f == 0 else "column")]  # a first wave's run alone has no developed waves
+                       and r["friction"] == ("none" if f == 0 else "column")]
                 mark = "" if not got or got[-1]["run"].endswith("_drift1") else "¹"
                 cells.append(_percent(got[-1][value]) + mark if got else "not run")
         out.append(f"| {case} ({SLOPES[case]}) | " + " | ".join(cells) + " |")
