@@ -4,7 +4,7 @@ import math
 import pytest
 
 from tsph.case import CaseError, bundled_cases, case_from_dict, load_case
-from tsph.geometry import build_particles, check_capacity
+from tsph.geometry import build_particles, check_capacity, memory_bytes
 
 from conftest import tank_case
 
@@ -73,9 +73,25 @@ def test_missing_required_and_wrong_table():
 
 def test_capacity_limit_names_dp_and_the_limit():
     case = case_from_dict(tank_case(dp=0.001))
-    assert check_capacity(case, limit_bytes=1 << 40) > 80000
+    n = check_capacity(case, limit_bytes=1 << 40)
+    assert n > 80000
+    per = memory_bytes(case) / n
     with pytest.raises(CaseError, match=r"numerics.dp = 0.001: .*\(at most ~2,621 particles\)"):
-        check_capacity(case, limit_bytes=2621 * 400)
+        check_capacity(case, limit_bytes=int(2621.5 * per))
+
+
+def test_memory_estimate_holds_the_neighbour_lists():
+    """A list row per particle (64 i32 at h/dp = sqrt 2, skin 0.2 h), and on mDBC walls one more
+    per wall particle: the estimate grows by those bytes over the state's, for the particles
+    the geometry actually lays (within the estimate's 10 %)."""
+    raw = tank_case(dp=0.01)
+    rows = case_from_dict(dict(raw, numerics=dict(raw["numerics"], neighbour_list=False)))
+    listed = case_from_dict(raw)
+    mdbc = case_from_dict(dict(raw, physics=dict(raw.get("physics", {}), boundary="mdbc")))
+    laid = build_particles(mdbc)
+    row = 64 * 4
+    assert memory_bytes(listed) - memory_bytes(rows) == pytest.approx(laid.n * row, rel=0.1)
+    assert memory_bytes(mdbc) - memory_bytes(listed) == pytest.approx(laid.n_boundary * row, rel=0.1)
 
 
 def test_unknown_case_and_bad_toml(tmp_path):

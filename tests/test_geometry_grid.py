@@ -5,7 +5,7 @@ import taichi as ti
 
 from tsph.case import case_from_dict
 from tsph.geometry import build_particles
-from tsph.particles import FLUID, WALL
+from tsph.particles import EXCLUDED, FLUID, WALL
 from tsph.walls import polyline_distance, wall_particles
 from tsph.sph.grid import NeighbourGrid
 
@@ -153,6 +153,17 @@ def test_neighbour_list_holds_every_pair_within_2h_while_the_grid_serves():
                 else:
                     assert not listed
         assert s.rebuilds > rebuilds
+        if boundary == "mdbc":  # the ghosts' list: a row per wall particle, each ghost's fluid within 2h
+            gl = s.ghost_list
+            assert gl.index.shape[0] == s.n - s.n_fluid
+            walls = np.nonzero((kind != FLUID) & (kind != EXCLUDED))[0]
+            rows, gcount, gindex = gl.row_of.to_numpy(), gl.count.to_numpy(), gl.index.to_numpy()
+            assert sorted(rows[walls].tolist()) == list(range(len(walls)))  # each wall its own row
+            ghost = pos[walls] + s.boundary.ghost.to_numpy()[walls].astype(float)
+            gd2 = ((ghost[:, None, :] - pos[None, :, :]) ** 2).sum(axis=2)
+            for w, i in enumerate(walls):
+                listed = set(gindex[rows[i], :gcount[i]].tolist())
+                assert set(np.nonzero((gd2[w] < (2.0 * s.h) ** 2) & (kind == FLUID))[0].tolist()) <= listed, i
 
 
 def test_neighbour_list_and_row_ranges_give_the_same_flow_and_an_overfull_list_stops_the_run():

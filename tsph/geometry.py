@@ -16,17 +16,36 @@ import numpy as np
 from .case import Case, CaseError
 from .eos import density_deviation, tait_b
 from .packing import BAND, pack
-from .particles import BYTES_PER_PARTICLE, FLUID, PISTON, WALL, Particles, lattice
+from .particles import BYTES_PER_PARTICLE, FLUID, PISTON, WALL, Particles, lattice, list_capacity
 from .walls import _along, _Segment, _within, ghost_offsets, polyline_distance, wall_layout
 
 # ----------------------------------------------------------------------------- the particle set
 def estimate_particles(case: Case) -> int:
+    return sum(_estimate_kinds(case))
+
+
+def _estimate_kinds(case: Case) -> tuple[int, int]:
+    """About how many fluid and wall particles the case lays (the water boxes whole, unclipped)."""
     dp = case.numerics.dp
-    n = sum((w.box[2] - w.box[0]) * (w.box[3] - w.box[1]) for w in case.geometry.water) / dp**2
+    fluid = sum((w.box[2] - w.box[0]) * (w.box[3] - w.box[1]) for w in case.geometry.water) / dp**2
+    walls = 0.0
     for wall in case.geometry.walls:
         pts = np.asarray(wall.points, dtype=float)
-        n += np.sum(np.linalg.norm(np.diff(pts, axis=0), axis=1)) / dp * wall.layers + 4 * wall.layers**2
-    return int(n)
+        walls += np.sum(np.linalg.norm(np.diff(pts, axis=0), axis=1)) / dp * wall.layers + 4 * wall.layers**2
+    return int(fluid), int(walls)
+
+
+def memory_bytes(case: Case) -> int:
+    """About the memory a run of the case takes: the particle state (`BYTES_PER_PARTICLE`) and,
+    with numerics.neighbour_list, a list row per particle and, on mDBC walls, one per wall
+    particle for the ghost nodes (`tsph.sph.grid.NeighbourList`)."""
+    fluid, walls = _estimate_kinds(case)
+    nu = case.numerics
+    total = (fluid + walls) * BYTES_PER_PARTICLE * (2 if nu.precision == "f64" else 1)
+    if nu.neighbour_list:
+        row = 4 * list_capacity(nu.h_over_dp * (2.0 + nu.neighbour_skin), 1.0)  # i32 indices
+        total += (fluid + walls) * row + (walls * row if case.physics.boundary == "mdbc" else 0)
+    return int(total)
 
 
 def memory_limit_bytes() -> int:
@@ -48,12 +67,12 @@ def check_capacity(case: Case, limit_bytes: int | None = None) -> int:
     """Refuse, before allocating anything, a particle count this machine cannot hold."""
     n = estimate_particles(case)
     limit = memory_limit_bytes() if limit_bytes is None else limit_bytes
-    per = BYTES_PER_PARTICLE * (2 if case.numerics.precision == "f64" else 1)
-    if n * per > limit:
+    need = memory_bytes(case)
+    if need > limit:
         raise CaseError(
             f"numerics.dp = {case.numerics.dp:g}: the case needs about {n:,} particles "
-            f"(~{n * per / 2**20:,.0f} MiB), more than this machine can hold "
-            f"(at most ~{limit // per:,} particles); raise numerics.dp")
+            f"(~{need / 2**20:,.0f} MiB), more than this machine can hold "
+            f"(at most ~{int(n * limit / need):,} particles); raise numerics.dp")
     return n
 
 

@@ -13,6 +13,13 @@ EXCLUDED = 3  # a fluid particle that left the domain or the density band: out o
 BYTES_PER_PARTICLE = 400  # device fields (~200 B at f32, twice at f64) + host copies; generous
 
 
+def list_capacity(radius: float, dp: float) -> int:
+    """Entries of one neighbour list (`tsph.sph.grid.NeighbourList`): twice the lattice's count
+    in the disc of radius R, to a multiple of 16 (64 at h/dp = sqrt 2 with the 0.2 h skin, where
+    the lattice has about 30)."""
+    return 16 * math.ceil(2.0 * math.pi * (radius / dp) ** 2 / 16)
+
+
 @dataclass
 class Particles:
     pos: np.ndarray  # (n, 2) float64

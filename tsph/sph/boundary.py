@@ -188,7 +188,7 @@ class ModifiedDynamicBoundary(DynamicBoundary):
             b = ti.Vector.zero(float, 3)
             if ti.static(s.use_list):  # the fluid within 2h + skin of the ghost (tsph.sph.grid.NeighbourList)
                 for k in range(s.ghost_list.count[i]):
-                    da, db = self._ghost_pair(s.ghost_list.index[i, k], g)
+                    da, db = self._ghost_pair(s.ghost_list.neighbour(i, k), g)
                     a += da
                     b += db
             else:

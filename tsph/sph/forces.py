@@ -106,10 +106,10 @@ class ForcePass:
                 if fluid_i:
                     for k in range(nl.count[i]):
                         acc, ddt, mu_bits, column, low_bits = self._add_fluid_pair(
-                            nl.index[i, k], p_i, v_i, diff_i, pr_i, irho_i, bed, acc, ddt, mu_bits, column, low_bits)
+                            nl.neighbour(i, k), p_i, v_i, diff_i, pr_i, irho_i, bed, acc, ddt, mu_bits, column, low_bits)
                 else:  # a wall's list is empty unless it walks and has fluid in reach
                     for k in range(nl.count[i]):
-                        d, w = self._wall_pair(nl.index[i, k], p_i, v_i)
+                        d, w = self._wall_pair(nl.neighbour(i, k), p_i, v_i)
                         ddt += d
                         wall += w
             else:
@@ -168,7 +168,7 @@ class ForcePass:
                 if ti.static(self.use_list):
                     evaluated = self.neighbour_list.count[i]
                     for k in range(evaluated):
-                        r = p_i - self.pos[self.neighbour_list.index[i, k]]
+                        r = p_i - self.pos[self.neighbour_list.neighbour(i, k)]
                         near += ti.cast(r.dot(r) < self.support2, ti.i32)
                 else:
                     cc = self.grid.cell_coords(self.pos_built[i])

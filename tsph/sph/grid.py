@@ -27,7 +27,7 @@ import math
 
 import taichi as ti
 
-from ..particles import EXCLUDED, FLUID
+from ..particles import EXCLUDED, FLUID, list_capacity
 
 SCAN_BLOCK = 512
 
@@ -168,16 +168,41 @@ class NeighbourList:
     An excluded particle lists none.  The order is the row ranges' (rows bottom up, each in
     cell order), so the sums are the same for any thread count and run.  The capacity holds
     twice the lattice's count in the disc of radius R; more means the particles have clumped,
-    which `build` reports as its largest count (0: none over)."""
+    which `build` reports as its largest count (0: none over).
+
+    A list is one contiguous row of `index`, read through `neighbour(i, k)`.  The particles'
+    lists have a row per particle (row i).  The ghosts' have a row per wall particle only
+    (`rows`, the walls' count, which no step changes): each build hands the walking walls their
+    rows in a racy order through an atomic counter and notes them in `row_of` (4 B a particle
+    where a row is 4 capacity B); a row's content does not depend on which row it is, so the
+    sums stay the same."""
 
     def __init__(self, grid: NeighbourGrid, n: int, radius: float, dp: float, who: str = "particles",
-                 offset=None):
+                 offset=None, rows: int | None = None):
         self.grid, self.n, self.who, self.offset = grid, n, who, offset
         self.radius2 = float(radius) ** 2
-        self.capacity = 16 * math.ceil(2.0 * math.pi * (radius / dp) ** 2 / 16)
+        self.capacity = list_capacity(radius, dp)
+        self.compact = who == "ghosts"
+        self.rows = max(int(rows if self.compact else n), 1)
         self.count = ti.field(ti.i32, n)
-        self.index = ti.field(ti.i32, (n, self.capacity))  # a particle's list is one contiguous row
+        self.index = ti.field(ti.i32, (self.rows, self.capacity))
+        if self.compact:
+            self.row_of = ti.field(ti.i32, n)  # a walking wall's row of `index`
+            self.next_row = ti.field(ti.i32, ())
         self.largest = ti.field(ti.i32, ())
+
+    @ti.func
+    def row(self, i):
+        """The row of `index` that holds particle i's list."""
+        r = i
+        if ti.static(self.compact):
+            r = self.row_of[i]
+        return r
+
+    @ti.func
+    def neighbour(self, i, k):
+        """The k-th entry (k < count[i]) of particle i's list."""
+        return self.index[self.row(i), k]
 
     @ti.kernel
     def build(self) -> ti.i32:
@@ -185,6 +210,8 @@ class NeighbourList:
         beyond the capacity (0: all fitted)."""
         g = self.grid
         self.largest[None] = 0
+        if ti.static(self.compact):
+            self.next_row[None] = 0
         for i in range(self.n):
             fluid_i = g.kind[i] == FLUID
             walks = fluid_i
@@ -196,6 +223,10 @@ class NeighbourList:
                 centre += self.offset[i]
             found = 0
             if walks:
+                row_i = i
+                if ti.static(self.compact):
+                    row_i = ti.min(ti.atomic_add(self.next_row[None], 1), self.rows - 1)  # rows: the walls' count
+                    self.row_of[i] = row_i
                 cc = g.cell_coords(centre)
                 for dy in ti.static(range(-g.reach, g.reach + 1)):
                     row = cc[1] + dy
@@ -205,7 +236,7 @@ class NeighbourList:
                             r = centre - g.pos[j]
                             if r.dot(r) < self.radius2 and (fluid_i or g.kind[j] == FLUID):
                                 if found < self.capacity:
-                                    self.index[i, found] = j
+                                    self.index[row_i, found] = j
                                 found += 1
             self.count[i] = ti.min(found, self.capacity)
             if found > self.capacity:

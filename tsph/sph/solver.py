@@ -112,7 +112,8 @@ class Solver(ForcePass):
             self.neighbour_list = NeighbourList(self.grid, n, reach, self.dp,
                                                 "particles" if self.boundary.walks_walls else "fluid")
             if self.boundary.ghost_nodes:
-                self.ghost_list = NeighbourList(self.grid, n, reach, self.dp, "ghosts", self.boundary.ghost)
+                self.ghost_list = NeighbourList(self.grid, n, reach, self.dp, "ghosts", self.boundary.ghost,
+                                                rows=n - self.n_fluid)  # a row per wall particle
         self.rebuild_limit2 = (REBUILD_AT * self.skin) ** 2
         self.moved2, self.n_excluded = ti.field(float, ()), ti.field(ti.i32, ())
         self._pair_totals = ti.field(ti.i64, 3)  # pair_counts: candidates, neighbours, fluid particles
