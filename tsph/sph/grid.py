@@ -192,17 +192,13 @@ class NeighbourList:
         self.largest = ti.field(ti.i32, ())
 
     @ti.func
-    def row(self, i):
-        """The row of `index` that holds particle i's list."""
-        r = i
-        if ti.static(self.compact):
-            r = self.row_of[i]
-        return r
-
-    @ti.func
     def neighbour(self, i, k):
-        """The k-th entry (k < count[i]) of particle i's list."""
-        return self.index[self.row(i), k]
+        """The k-th entry (k < count[i]) of particle i's list.  (Row i read directly, not
+        through a local row variable: that form ran the bench's force pass 10 % slower.)"""
+        if ti.static(self.compact):
+            return self.index[self.row_of[i], k]
+        else:
+            return self.index[i, k]
 
     @ti.kernel
     def build(self) -> ti.i32:
@@ -223,10 +219,8 @@ class NeighbourList:
                 centre += self.offset[i]
             found = 0
             if walks:
-                row_i = i
-                if ti.static(self.compact):
-                    row_i = ti.min(ti.atomic_add(self.next_row[None], 1), self.rows - 1)  # rows: the walls' count
-                    self.row_of[i] = row_i
+                if ti.static(self.compact):  # a row of its own, of the walls' count
+                    self.row_of[i] = ti.min(ti.atomic_add(self.next_row[None], 1), self.rows - 1)
                 cc = g.cell_coords(centre)
                 for dy in ti.static(range(-g.reach, g.reach + 1)):
                     row = cc[1] + dy
@@ -236,7 +230,10 @@ class NeighbourList:
                             r = centre - g.pos[j]
                             if r.dot(r) < self.radius2 and (fluid_i or g.kind[j] == FLUID):
                                 if found < self.capacity:
-                                    self.index[row_i, found] = j
+                                    if ti.static(self.compact):
+                                        self.index[self.row_of[i], found] = j
+                                    else:
+                                        self.index[i, found] = j
                                 found += 1
             self.count[i] = ti.min(found, self.capacity)
             if found > self.capacity:

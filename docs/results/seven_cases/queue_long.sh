@@ -5,7 +5,8 @@
 # $Q/<case>_<variant>/, two runs at a time on one thread each, snapshots every 0.2 s (for
 # mean_level.py).  Run from the repository root, or from a worktree at a fixed commit:
 #   Q=/work/main/renders/i18L TSPH="python3 -m tsph.cli" PYTHONPATH=$PWD queue_long.sh
-# ONLY="c4_none c4_col004" runs those jobs alone, in that order; SUFFIX=_drift1 appends to the run names
+# ONLY="c4_none c4_col004" runs those jobs alone, in that order; THREADS=2 gives each run two threads (one by
+# default); SUFFIX=_drift1 appends to the run names
 # (the runs of 2026-12-17 on the absorber's drift control over 1 period: SUFFIX=_drift1).
 Q=${Q:-renders/i18L}
 mkdir -p $Q
@@ -30,6 +31,7 @@ for f in 006 005; do
 done
 for c in 4 7 3 6 1 5 2; do  # the full runs at f = 0.05: a copy of the first wave's run, continued to the case's end
   jobs+=("c${c}_col005 extend c${c}r_col005 $(sed -n 's/^end_time = \([0-9.]*\).*/\1/p' tsph/cases/runup_case$c.toml)"); done
+jobs+=("c2_col005_d60 extend c2r_col005_d60 56")  # case 2 at d/60 to its end (run with THREADS=2 WORKERS=1)
 if [ -n "$ONLY" ]; then
   picked=()
   for want in $ONLY; do for job in "${jobs[@]}"; do [ "${job%% *}" = "$want" ] && picked+=("$job"); done; done
@@ -44,9 +46,9 @@ worker() {
       read -r _ from end <<< "$args"
       while [ -d "$Q/lock_$from$SUFFIX" ] && [ ! -f "$Q/$from$SUFFIX/summary.json" ]; do sleep 20; done  # still running
       cp -r "$Q/$from$SUFFIX" "$Q/$name" && rm "$Q/$name/summary.json" && ${TSPH:-tsph} run --resume "$Q/$name" --set end_time=$end --no-render \
-          --quiet --threads 1 > "$Q/log_$name.txt" 2>&1
+          --quiet --threads ${THREADS:-1} > "$Q/log_$name.txt" 2>&1
     else
-      ${TSPH:-tsph} run $args --set output.snapshot_interval=0.2 --no-render --quiet --threads 1 --checkpoint-every 5 \
+      ${TSPH:-tsph} run $args --set output.snapshot_interval=0.2 --no-render --quiet --threads ${THREADS:-1} --checkpoint-every 5 \
           --out "$Q/$name" > "$Q/log_$name.txt" 2>&1
     fi
     echo "$name rc=$? $(date +%T)" >> "$Q/done.txt"
