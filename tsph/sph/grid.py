@@ -193,8 +193,8 @@ class NeighbourList:
 
     @ti.func
     def neighbour(self, i, k):
-        """The k-th entry (k < count[i]) of particle i's list.  (Row i read directly, not
-        through a local row variable: that form ran the bench's force pass 10 % slower.)"""
+        """The k-th entry (k < count[i]) of particle i's list (the particles' lists: row i, read
+        as directly as before the ghosts' rows were compacted)."""
         if ti.static(self.compact):
             return self.index[self.row_of[i], k]
         else:
@@ -219,7 +219,7 @@ class NeighbourList:
                 centre += self.offset[i]
             found = 0
             if walks:
-                if ti.static(self.compact):  # a row of its own, of the walls' count
+                if ti.static(self.compact):  # a row of its own: walls never change, so rows suffice
                     self.row_of[i] = ti.min(ti.atomic_add(self.next_row[None], 1), self.rows - 1)
                 cc = g.cell_coords(centre)
                 for dy in ti.static(range(-g.reach, g.reach + 1)):
