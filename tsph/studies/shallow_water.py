@@ -82,12 +82,9 @@ class ShallowWater:
         left = flux[:, :-1].copy()
         left[1] += 0.5 * g * (hh[1:-1] ** 2 - hr[:-1] ** 2)
         self.h = np.maximum(h - dt / self.dx * (right[0] - left[0]), 0.0)
-        q = self.q - dt / self.dx * (right[1] - left[1])
-        wet = self.h > DRY
+        self.q = np.where(self.h > DRY, self.q - dt / self.dx * (right[1] - left[1]), 0.0)
         if self.friction_f > 0:  # du/dt = -(f / 2) |u| u / h, point-implicit
-            un = np.where(wet, q / np.maximum(self.h, DRY), 0.0)
-            q = q / (1.0 + dt * 0.5 * self.friction_f * np.abs(un) / np.maximum(self.h, DRY))
-        self.q = np.where(wet, q, 0.0)
+            self.q = self.q / (1.0 + dt * 0.5 * self.friction_f * np.abs(self.velocity()) / np.maximum(self.h, DRY))
         self.t += dt
         return dt
 

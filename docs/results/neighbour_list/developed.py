@@ -12,7 +12,6 @@ grid rebuilds per 100 steps, and the candidates and true neighbours per fluid pa
 import argparse
 import csv
 import json
-import statistics
 import sys
 from pathlib import Path
 
@@ -20,7 +19,7 @@ import numpy as np
 
 from tsph.case import case_from_dict
 from tsph.simulation import Simulation
-from tsph.studies.bench import time_steps
+from tsph.studies.bench import bench_result, time_steps
 
 
 def measure(folder: Path, threads: int, steps: int, repeats: int, sets: list[str]) -> dict:
@@ -33,13 +32,12 @@ def measure(folder: Path, threads: int, steps: int, repeats: int, sets: list[str
         solver.step()
     t0, rebuilt = solver.time, solver.rebuilds
     rates, splits = zip(*(time_steps(solver, steps) for _ in range(repeats)))
-    median = statistics.median(rates)
-    split = splits[rates.index(sorted(rates)[len(rates) // 2])]
-    pairs = solver.pair_counts()
+    r = bench_result(sim, case, list(rates), list(splits), steps, t0)  # what `tsph bench` reports
+    ps, pairs = r["particle_steps_per_s"], r["pairs_per_fluid_particle"]
     return {"run": folder.name, "sets": " ".join(sets), "threads": threads, "particles": solver.n,
-            "from_t": round(t0, 3), "M_particle_steps_per_s": round(median / 1e6, 3),
-            "min": round(min(rates) / 1e6, 3), "max": round(max(rates) / 1e6, 3),
-            **{f"{k}_ms": round(v * 1e3, 3) for k, v in split.items()},
+            "from_t": round(t0, 3), "M_particle_steps_per_s": round(ps["median"] / 1e6, 3),
+            "min": round(ps["min"] / 1e6, 3), "max": round(ps["max"] / 1e6, 3),
+            **{f"{k}_ms": round(v, 3) for k, v in r["stage_ms_per_step"].items()},
             "rebuilds_per_100_steps": round(100 * (solver.rebuilds - rebuilt) / (steps * repeats), 2),
             "candidates": round(pairs["candidates"], 1), "neighbours": round(pairs["neighbours"], 1)}
 
