@@ -5,6 +5,7 @@
 # $Q/<case>_<variant>/, two runs at a time on one thread each, snapshots every 0.2 s (for
 # mean_level.py).  Run from the repository root, or from a worktree at a fixed commit:
 #   Q=/work/main/renders/i18L TSPH="python3 -m tsph.cli" PYTHONPATH=$PWD queue_long.sh
+# stepped and smoothed: c<case>r_ste<f> / c<case>r_smo<f> (f 010 = 0.10, 0075 = 0.075).
 # ONLY="c4_none c4_col004" runs those jobs alone, in that order; THREADS=2 gives each run two threads (one by
 # default); SUFFIX=_drift1 appends to the run names
 # (the runs of 2026-12-17 on the absorber's drift control over 1 period: SUFFIX=_drift1).
@@ -28,6 +29,13 @@ for f in 006 005; do
   for job in "${firsts[@]}"; do
     read -r c end <<< "$job"
     jobs+=("c${c}r_col$f runup_case$c --set friction.method=column --set friction.f=0.${f#0} --set end_time=$end"); done
+done
+for method in stepped smoothed; do  # the paper's near-bed variants, each first wave alone (Figs 6-8): f = 0.05 to 0.2
+  for f in 010 005 015 020 0075 0125; do
+    for job in "${firsts[@]}"; do
+      read -r c end <<< "$job"
+      jobs+=("c${c}r_${method:0:3}$f runup_case$c --set friction.method=$method --set friction.f=0.${f#0} --set end_time=$end"); done
+  done
 done
 for c in 4 7 3 6 1 5 2; do  # the full runs at f = 0.05: a copy of the first wave's run, continued to the case's end
   jobs+=("c${c}_col005 extend c${c}r_col005 $(sed -n 's/^end_time = \([0-9.]*\).*/\1/p' tsph/cases/runup_case$c.toml)"); done
