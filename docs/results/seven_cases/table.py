@@ -20,7 +20,9 @@ from the paddle (H_first_2d).  A run still going
 (no summary.json) is left out.  The long-bed runs (queue_long.sh):
     python docs/results/seven_cases/table.py renders/i18L/c*_* > docs/results/seven_cases/table_long.csv
 `--markdown` prints the runs as the docs' table, `--errors` the per-case summary of both readings
-(the README's and validation.md's table).
+(the README's and validation.md's table), `--paper` the first wave with the paper's stepped and
+smoothed variants beside column friction (Figs 7-8), `--paper-plot PNG` those with the sweep.  An argument ending .csv stands for the rows of a
+CSV this script wrote.
 """
 import csv
 import json
@@ -34,7 +36,13 @@ from tsph.probes import zero_upcrossing_waves
 
 VARIANTS = ("none", "stepped", "smoothed", "column")
 BEST_F = 0.05  # the table's one f for column friction: of 0.04, 0.05 and 0.06, the smallest worst error
-SUMMARY_F = {"ramp_error_on_target": (0.0, 0.04, 0.05, 0.06), "error_reference": (0.0, 0.04, 0.05)}  # --errors
+NEAR_BED_F = 0.1  # the table's one f for the paper's stepped and smoothed variants: the sweep of cases 1 and 2
+_FIRST, _DEVELOPED = "ramp_error_on_target", "error_reference"
+SUMMARIES = {  # the per-case tables, their columns (reading, friction, f): --errors, and --paper (Figs 7-8)
+    "--errors": [(_FIRST, "none", 0.0)] + [(_FIRST, "column", f) for f in (0.04, 0.05, 0.06)]
+    + [(_DEVELOPED, "none", 0.0)] + [(_DEVELOPED, "column", f) for f in (0.04, 0.05)],
+    "--paper": [(_FIRST, "none", 0.0), (_FIRST, "stepped", NEAR_BED_F), (_FIRST, "smoothed", NEAR_BED_F),
+                (_FIRST, "column", BEST_F)]}
 READINGS = [("ramp_R", "R_reference_on_target", "First wave, on a dry beach (reference on the target H)"),
             ("R", "R_reference", "Developed waves (reference on the measured H_I)")]
 
@@ -96,7 +104,33 @@ def row(run: Path) -> dict | None:
             if edge.get("ramp_waves") and edge.get("on_target") else "",
             "swash_ratio": fmt(swash_ratio(edge["R_reference"], edge["slope"], edge["T"]), 2)
             if edge.get("R_reference") else "",
-            "run": run.name}  # a name ending _drift1: the absorber's drift control over one period
+            "run": run.name}
+
+
+def _value(text: str):
+    """A CSV cell back as row() wrote it: an int, a float, or the text."""
+    for kind in (int, float):
+        try:
+            return kind(text)
+        except ValueError:
+            pass
+    return text
+
+
+def rows_of(arg: str) -> list[dict]:
+    """The rows of a run folder, or of a CSV this script wrote (the committed table_long.csv:
+    runs whose folders are gone are tabulated from it)."""
+    if arg.endswith(".csv"):
+        with open(arg, newline="") as f:
+            return [{k: _value(v) for k, v in r.items()} for r in csv.DictReader(f)]
+    r = row(Path(arg))
+    return [r] if r else []
+
+
+# The long-bed runs made on the absorber before its drift control was mended (2026-12-17); the
+# runs after it carry `_drift1` in their names, or (from 2026-12-20) no suffix.
+EARLIER_ABSORBER = {"c1_none", "c1_col002", "c1_col004", "c1_col008", "c2_none", "c2_col004", "c3_col004",
+                    "c4_none", "c4_col004"}
 
 
 def _pyplot():
@@ -152,6 +186,47 @@ def plot_sweep(rows: list[dict], path: str) -> None:
     fig.savefig(path, dpi=120)
 
 
+def plot_paper(rows: list[dict], path: str) -> None:
+    """The paper's Figs 6-8 on the first wave (reference on the target height): left, R / R_reference
+    against f for each friction variant (solid stepped, dashed smoothed, dotted column; the paper's
+    sweep is of cases 1 and 2); right, the seven cases without friction, stepped and smoothed at
+    NEAR_BED_F and column at BEST_F."""
+    plt = _pyplot()
+    fig, (sweep, bars) = plt.subplots(1, 2, figsize=(11, 4), sharey=True)
+    value, reference, _ = READINGS[0]
+    styles = {"stepped": "o-", "smoothed": "s--", "column": "^:"}
+    first = [r for r in rows if r[value] != "" and r["dp"] == default_dp(rows, r["case"])]
+    for case in (1, 2):
+        none = [(0.0, r[value] / r[reference]) for r in first if r["case"] == case and r["friction"] == "none"][-1:]
+        for k, (variant, style) in enumerate(styles.items()):
+            got = sorted({r["f"]: r[value] / r[reference] for r in first
+                          if r["case"] == case and r["friction"] == variant}.items())
+            if got:
+                sweep.plot(*zip(*(none + got)), style, color=f"C{case - 1}",
+                           label=f"case {case} {variant}")
+    sweep.set_xlabel("friction coefficient f")
+    sweep.set_title("Friction sweep (the paper's Fig. 6), first wave", fontsize=9)
+    sweep.legend(fontsize=7, ncol=2)
+    shown = [("none", 0.0, "no friction"), ("stepped", NEAR_BED_F, f"stepped f = {NEAR_BED_F:g}"),
+             ("smoothed", NEAR_BED_F, f"smoothed f = {NEAR_BED_F:g}"), ("column", BEST_F, f"column f = {BEST_F:g}")]
+    for k, (variant, f, label) in enumerate(shown):
+        got = {r["case"]: r[value] / r[reference] for r in first if r["friction"] == variant and r["f"] == f}
+        bars.bar([c + (k - 1.5) * 0.2 for c in got], list(got.values()), 0.19, label=label)
+    bars.set_xticks(sorted({r["case"] for r in first}))
+    bars.set_xlabel("case")
+    bars.set_title("The seven cases (the paper's Figs 7-8), first wave", fontsize=9)
+    bars.legend(fontsize=7, ncol=2, loc="upper center")
+    for ax in (sweep, bars):
+        ax.axhline(1.0, color="k", lw=0.8)
+        ax.axhspan(0.9, 1.1, color="0.85", zorder=0)
+    sweep.set_ylabel("R / R_reference (valid reference, on the target H)")
+    sweep.set_ylim(0.0, 2.3)
+    fig.suptitle("Run-up, d/40, absorbing paddle: the paper's stepped and smoothed friction beside column friction",
+                 fontsize=10)
+    fig.tight_layout()
+    fig.savefig(path, dpi=120)
+
+
 SLOPES = {1: "1:10", 2: "1:10", 3: "1:5", 4: "1:3", 5: "1:10", 6: "1:5", 7: "1:3"}
 REFERENCE_NAMES = {"hunt": "Hunt (H0)", "nonbreaking": "non-breaking", "spm": "SPM"}
 
@@ -179,30 +254,42 @@ def markdown(rows: list[dict]) -> str:
     return "\n".join(out)
 
 
-def error_summary(rows: list[dict]) -> str:
-    """Per case, the error of the first wave and of the developed waves without friction and with
-    column friction at each f of SUMMARY_F (the last run given that has the reading); ¹ marks a
-    run on the absorber before its drift control was mended (a run name without `_drift1`)."""
+def default_dp(rows: list[dict], case: int) -> float:
+    """The dp most of a case's runs have (the case file's d/40; the d/30 and d/60 runs are the
+    convergence check, not the table)."""
+    dps = [r["dp"] for r in rows if r["case"] == case]
+    return max(set(dps), key=dps.count)
+
+
+def error_summary(rows: list[dict], columns: list[tuple]) -> str:
+    """Per case, one cell per column (reading, friction, f): the error of the last run given at
+    the case's default dp that has the reading (a first wave's run alone has no developed waves);
+    ¹ marks a run on the absorber before its drift control was mended (EARLIER_ABSORBER)."""
     out = []
     for case in sorted({r["case"] for r in rows}):
+        dp = default_dp(rows, case)
         cells = []
-        for value, fs in SUMMARY_F.items():
-            for f in fs:  # (a first wave's run alone has no developed waves)
-                got = [r for r in rows if r["case"] == case and r["f"] == f and r[value] != ""
-                       and r["friction"] == ("none" if f == 0 else "column")]
-                mark = "" if not got or got[-1]["run"].endswith("_drift1") else "¹"
-                cells.append(_percent(got[-1][value]) + mark if got else "not run")
+        for value, friction, f in columns:
+            got = [r for r in rows if r["case"] == case and r["dp"] == dp and r[value] != ""
+                   and r["friction"] == friction and r["f"] == f]
+            mark = "¹" if got and got[-1]["run"] in EARLIER_ABSORBER else ""
+            cells.append(_percent(got[-1][value]) + mark if got else "not run")
         out.append(f"| {case} ({SLOPES[case]}) | " + " | ".join(cells) + " |")
     return "\n".join(out)
 
 
 def main(args: list[str]) -> None:
     drawer = None
-    if args[:1] in (["--plot"], ["--sweep"]):
-        drawer, out_png, args = {"--plot": plot, "--sweep": plot_sweep}[args[0]], args[1], args[2:]
-    text = {"--markdown": markdown, "--errors": error_summary}.get(args[0]) if args else None
+    drawers = {"--plot": plot, "--sweep": plot_sweep, "--paper-plot": plot_paper}
+    if args and args[0] in drawers:
+        drawer, out_png, args = drawers[args[0]], args[1], args[2:]
+    text = None
+    if args and args[0] == "--markdown":
+        text = markdown
+    elif args and args[0] in SUMMARIES:
+        text = lambda rows, columns=SUMMARIES[args[0]]: error_summary(rows, columns)
     args = args[1:] if text else args
-    rows = [r for r in (row(Path(a)) for a in args) if r]
+    rows = [r for a in args for r in rows_of(a)]
     rows.sort(key=lambda r: (r["case"], VARIANTS.index(r["friction"]), r["f"], r["dp"], r["run"]))
     if drawer:
         drawer(rows, out_png)
