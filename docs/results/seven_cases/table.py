@@ -207,11 +207,12 @@ def plot_paper(rows: list[dict], path: str) -> None:
     sweep.set_xlabel("friction coefficient f")
     sweep.set_title("Friction sweep (the paper's Fig. 6), first wave", fontsize=9)
     sweep.legend(fontsize=7, ncol=2)
-    shown = [("none", 0.0, "no friction"), ("stepped", NEAR_BED_F, f"stepped f = {NEAR_BED_F:g}"),
-             ("smoothed", NEAR_BED_F, f"smoothed f = {NEAR_BED_F:g}"), ("column", BEST_F, f"column f = {BEST_F:g}")]
-    for k, (variant, f, label) in enumerate(shown):
+    shown = [("none", 0.0, "no friction", "0.6"), ("stepped", NEAR_BED_F, f"stepped f = {NEAR_BED_F:g}", "C0"),
+             ("smoothed", NEAR_BED_F, f"smoothed f = {NEAR_BED_F:g}", "C1"),
+             ("column", BEST_F, f"column f = {BEST_F:g}", "C3")]
+    for k, (variant, f, label, colour) in enumerate(shown):
         got = {r["case"]: r[value] / r[reference] for r in first if r["friction"] == variant and r["f"] == f}
-        bars.bar([c + (k - 1.5) * 0.2 for c in got], list(got.values()), 0.19, label=label)
+        bars.bar([c + (k - 1.5) * 0.2 for c in got], list(got.values()), 0.19, label=label, color=colour)
     bars.set_xticks(sorted({r["case"] for r in first}))
     bars.set_xlabel("case")
     bars.set_title("The seven cases (the paper's Figs 7-8), first wave", fontsize=9)
