@@ -21,7 +21,8 @@ from the paddle (H_first_2d).  A run still going
     python docs/results/seven_cases/table.py renders/i18L/c*_* > docs/results/seven_cases/table_long.csv
 `--markdown` prints the runs as the docs' table, `--errors` the per-case summary of both readings
 (the README's and validation.md's table), `--paper` the first wave with the paper's stepped and
-smoothed variants beside column friction (Figs 7-8), `--paper-plot PNG` those with the sweep.  An argument ending .csv stands for the rows of a
+smoothed variants beside column friction (Figs 7-8), `--paper-plot PNG` those with the sweep,
+`--markdown-first` runs that hold the first wave alone as a table.  An argument ending .csv stands for the rows of a
 CSV this script wrote.
 """
 import csv
@@ -255,6 +256,20 @@ def markdown(rows: list[dict]) -> str:
     return "\n".join(out)
 
 
+def markdown_first(rows: list[dict]) -> str:
+    """The first waves alone as the docs' table (runs that hold only the first wave)."""
+    m = lambda v: "" if v == "" else f"{v:.3f}"
+    out = ["| case | friction | H at 2d [m] | R [m] | reference on the target H [m] | error | particles | wall [s] |",
+           "|---|---|---|---|---|---|---|---|"]
+    for r in rows:
+        friction = "none" if r["friction"] == "none" else f"{r['friction']} {r['f']:g}"
+        reference = f"{REFERENCE_NAMES.get(r['reference'], r['reference'])} {m(r['R_reference_on_target'])}"
+        out.append(" | ".join([f"| {r['case']} ({SLOPES[r['case']]})", friction, m(r["H_first_2d"]),
+                               m(r["ramp_R"]), reference, _percent(r["ramp_error_on_target"]),
+                               f"{r['particles']:,}".replace(",", " "), f"{r['wall_s']} |"]))
+    return "\n".join(out)
+
+
 def default_dp(rows: list[dict], case: int) -> float:
     """The dp most of a case's runs have (the case file's d/40; the d/30 and d/60 runs are the
     convergence check, not the table)."""
@@ -285,8 +300,8 @@ def main(args: list[str]) -> None:
     if args and args[0] in drawers:
         drawer, out_png, args = drawers[args[0]], args[1], args[2:]
     text = None
-    if args and args[0] == "--markdown":
-        text = markdown
+    if args and args[0] in ("--markdown", "--markdown-first"):
+        text = {"--markdown": markdown, "--markdown-first": markdown_first}[args[0]]
     elif args and args[0] in SUMMARIES:
         text = lambda rows, columns=SUMMARIES[args[0]]: error_summary(rows, columns)
     args = args[1:] if text else args
