@@ -37,13 +37,14 @@ from tsph.probes import zero_upcrossing_waves
 
 VARIANTS = ("none", "stepped", "smoothed", "column")
 BEST_F = 0.05  # the table's one f for column friction: of 0.04, 0.05 and 0.06, the smallest worst error
-NEAR_BED_F = 0.1  # the table's one f for the paper's stepped and smoothed variants: the sweep of cases 1 and 2
+PAPER_F = 0.1  # the paper's f for its stepped and smoothed variants
+SWEEP_F = 0.075  # the stepped sweep's best of its f (0.05-0.2): the smallest worst error of cases 1 and 2
 _FIRST, _DEVELOPED = "ramp_error_on_target", "error_reference"
 SUMMARIES = {  # the per-case tables, their columns (reading, friction, f): --errors, and --paper (Figs 7-8)
     "--errors": [(_FIRST, "none", 0.0)] + [(_FIRST, "column", f) for f in (0.04, 0.05, 0.06)]
     + [(_DEVELOPED, "none", 0.0)] + [(_DEVELOPED, "column", f) for f in (0.04, 0.05)],
-    "--paper": [(_FIRST, "none", 0.0), (_FIRST, "stepped", NEAR_BED_F), (_FIRST, "smoothed", NEAR_BED_F),
-                (_FIRST, "column", BEST_F)]}
+    "--paper": [(_FIRST, "none", 0.0), (_FIRST, "stepped", SWEEP_F), (_FIRST, "stepped", PAPER_F),
+                (_FIRST, "smoothed", PAPER_F), (_FIRST, "column", BEST_F)]}
 READINGS = [("ramp_R", "R_reference_on_target", "First wave, on a dry beach (reference on the target H)"),
             ("R", "R_reference", "Developed waves (reference on the measured H_I)")]
 
@@ -191,7 +192,7 @@ def plot_paper(rows: list[dict], path: str) -> None:
     """The paper's Figs 6-8 on the first wave (reference on the target height): left, R / R_reference
     against f for each friction variant (solid stepped, dashed smoothed, dotted column; the paper's
     sweep is of cases 1 and 2); right, the seven cases without friction, stepped and smoothed at
-    NEAR_BED_F and column at BEST_F."""
+    the sweep's SWEEP_F, stepped and smoothed at the paper's PAPER_F and column at BEST_F."""
     plt = _pyplot()
     fig, (sweep, bars) = plt.subplots(1, 2, figsize=(11, 4), sharey=True)
     value, reference, _ = READINGS[0]
@@ -208,21 +209,22 @@ def plot_paper(rows: list[dict], path: str) -> None:
     sweep.set_xlabel("friction coefficient f")
     sweep.set_title("Friction sweep (the paper's Fig. 6), first wave", fontsize=9)
     sweep.legend(fontsize=7, ncol=2)
-    shown = [("none", 0.0, "no friction", "0.6"), ("stepped", NEAR_BED_F, f"stepped f = {NEAR_BED_F:g}", "C0"),
-             ("smoothed", NEAR_BED_F, f"smoothed f = {NEAR_BED_F:g}", "C1"),
+    shown = [("none", 0.0, "no friction", "0.6"), ("stepped", SWEEP_F, f"stepped f = {SWEEP_F:g}", "C2"),
+             ("stepped", PAPER_F, f"stepped f = {PAPER_F:g}", "C0"),
+             ("smoothed", PAPER_F, f"smoothed f = {PAPER_F:g}", "C1"),
              ("column", BEST_F, f"column f = {BEST_F:g}", "C3")]
     for k, (variant, f, label, colour) in enumerate(shown):
         got = {r["case"]: r[value] / r[reference] for r in first if r["friction"] == variant and r["f"] == f}
-        bars.bar([c + (k - 1.5) * 0.2 for c in got], list(got.values()), 0.19, label=label, color=colour)
+        bars.bar([c + (k - 2) * 0.17 for c in got], list(got.values()), 0.16, label=label, color=colour)
     bars.set_xticks(sorted({r["case"] for r in first}))
     bars.set_xlabel("case")
     bars.set_title("The seven cases (the paper's Figs 7-8), first wave", fontsize=9)
-    bars.legend(fontsize=7, ncol=2, loc="upper center")
+    bars.legend(fontsize=7, ncol=3, loc="upper center")
     for ax in (sweep, bars):
         ax.axhline(1.0, color="k", lw=0.8)
         ax.axhspan(0.9, 1.1, color="0.85", zorder=0)
     sweep.set_ylabel("R / R_reference (valid reference, on the target H)")
-    sweep.set_ylim(0.0, 2.3)
+    sweep.set_ylim(0.0, 2.6)
     fig.suptitle("Run-up, d/40, absorbing paddle: the paper's stepped and smoothed friction beside column friction",
                  fontsize=10)
     fig.tight_layout()
