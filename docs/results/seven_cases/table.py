@@ -307,7 +307,7 @@ def main(args: list[str]) -> None:
     elif args and args[0] in SUMMARIES:
         text = lambda rows, columns=SUMMARIES[args[0]]: error_summary(rows, columns)
     args = args[1:] if text else args
-    rows = [r for a in args for r in rows_of(a)]
+    rows = list({r["run"]: r for a in args for r in rows_of(a)}.values())  # a run given twice: its last row
     rows.sort(key=lambda r: (r["case"], VARIANTS.index(r["friction"]), r["f"], r["dp"], r["run"]))
     if drawer:
         drawer(rows, out_png)
