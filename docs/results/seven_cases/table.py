@@ -22,8 +22,9 @@ from the paddle (H_first_2d).  A run still going
 `--markdown` prints the runs as the docs' table, `--errors` the per-case summary of both readings
 (the README's and validation.md's table), `--paper` the first wave with the paper's stepped and
 smoothed variants beside column friction (Figs 7-8), `--paper-plot PNG` those with the sweep,
-`--markdown-first` runs that hold the first wave alone as a table.  An argument ending .csv stands for the rows of a
-CSV this script wrote.
+`--markdown-first` the runs that hold the first wave alone, as a table.  An argument ending .csv
+stands for the rows of a CSV this script wrote (the run folders of the earlier sessions are gone:
+table_long.csv stands in for them).
 """
 import csv
 import json
@@ -191,8 +192,8 @@ def plot_sweep(rows: list[dict], path: str) -> None:
 def plot_paper(rows: list[dict], path: str) -> None:
     """The paper's Figs 6-8 on the first wave (reference on the target height): left, R / R_reference
     against f for each friction variant (solid stepped, dashed smoothed, dotted column; the paper's
-    sweep is of cases 1 and 2); right, the seven cases without friction, stepped and smoothed at
-    the sweep's SWEEP_F, stepped and smoothed at the paper's PAPER_F and column at BEST_F."""
+    sweep is of cases 1 and 2); right, the seven cases without friction, stepped at the sweep's
+    SWEEP_F, stepped and smoothed at the paper's PAPER_F and column at BEST_F."""
     plt = _pyplot()
     fig, (sweep, bars) = plt.subplots(1, 2, figsize=(11, 4), sharey=True)
     value, reference, _ = READINGS[0]
@@ -200,7 +201,7 @@ def plot_paper(rows: list[dict], path: str) -> None:
     first = [r for r in rows if r[value] != "" and r["dp"] == default_dp(rows, r["case"])]
     for case in (1, 2):
         none = [(0.0, r[value] / r[reference]) for r in first if r["case"] == case and r["friction"] == "none"][-1:]
-        for k, (variant, style) in enumerate(styles.items()):
+        for variant, style in styles.items():
             got = sorted({r["f"]: r[value] / r[reference] for r in first
                           if r["case"] == case and r["friction"] == variant}.items())
             if got:
