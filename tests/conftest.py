@@ -10,6 +10,19 @@ ROOT = Path(__file__).resolve().parent.parent
 sys.path.insert(0, str(ROOT))
 
 
+def cpu_info() -> dict:
+    """The first value of each /proc/cpuinfo key (empty where there is none): the CPU's model
+    name and SIMD flags, which decide what is bitwise reproducible."""
+    info = {}
+    try:
+        for line in open("/proc/cpuinfo"):
+            key, _, value = line.partition(":")
+            info.setdefault(key.strip(), value.strip())
+    except OSError:
+        pass
+    return info
+
+
 def pytest_addoption(parser):
     parser.addoption("--arch", default="cpu", choices=("cpu", "cuda"),
                      help="the arch the tests' simulations run on (default cpu; cuda: tsph.studies.gpu_check)")

@@ -16,6 +16,8 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+from conftest import cpu_info
+
 DIGESTS = Path(__file__).parent / "data" / "digests.json"
 
 RUNS = {
@@ -36,13 +38,7 @@ RUNS = {
 def platform_key() -> str:
     import taichi as ti
 
-    info = {}
-    try:
-        for line in open("/proc/cpuinfo"):
-            key, _, value = line.partition(":")
-            info.setdefault(key.strip(), value.strip())
-    except OSError:
-        pass
+    info = cpu_info()
     simd = " ".join(f for f in info.get("flags", "").split() if f.startswith(("avx", "fma", "sse4")))
     return f"taichi {ti.__version__} {platform.system()} {platform.machine()} {info.get('model name', '')} [{simd}]"
 

@@ -10,7 +10,7 @@ from tsph.case import case_from_dict, load_case
 from tsph.particles import FLUID
 from tsph.simulation import Simulation
 
-from conftest import ROOT, tank_case
+from conftest import ROOT, cpu_info, tank_case
 
 
 @pytest.mark.parametrize("boundary", [{"boundary": "dbc"}, {"boundary": "adami"},
@@ -139,13 +139,6 @@ np.savez(sys.argv[2], pos=snap["pos"], vel=snap["vel"], drho=snap["drho"], steps
 """
 
 
-def _avx512() -> bool:
-    try:
-        return " avx512f" in open("/proc/cpuinfo").read()
-    except OSError:
-        return False
-
-
 def test_results_bitwise_identical_across_runs_and_thread_counts(tmp_path):
     """Two runs on two threads are bitwise the same on any CPU, and a run on one thread is too,
     except on an AVX-512 CPU: there, with fast math (tsph.arch), LLVM's 16-wide loop bodies and
@@ -164,7 +157,7 @@ def test_results_bitwise_identical_across_runs_and_thread_counts(tmp_path):
         assert int(other["steps"]) == int(one["steps"])
     for key in ("pos", "vel", "drho"):
         assert np.array_equal(two[key], again[key]), key
-        if _avx512():
+        if "avx512f" in cpu_info().get("flags", "").split():
             scale = np.abs(one[key]).max()
             assert np.abs(one[key] - two[key]).max() <= 1e-4 * scale, key
         else:

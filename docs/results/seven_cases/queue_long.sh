@@ -37,10 +37,11 @@ for method in stepped smoothed; do  # the paper's near-bed variants, each first 
       jobs+=("c${c}r_${method:0:3}$f runup_case$c --set friction.method=$method --set friction.f=0.${f#0} --set end_time=$end"); done
   done
 done
+end_of() { sed -n 's/^end_time = \([0-9.]*\).*/\1/p' tsph/cases/runup_case$1.toml; }  # the case file's end time
 for c in 4 7 3 6 1 5 2; do  # the full runs at f = 0.05: a copy of the first wave's run, continued to the case's end
-  jobs+=("c${c}_col005 extend c${c}r_col005 $(sed -n 's/^end_time = \([0-9.]*\).*/\1/p' tsph/cases/runup_case$c.toml)"); done
+  jobs+=("c${c}_col005 extend c${c}r_col005 $(end_of $c)"); done
 for c in 1 4; do  # stepped at the paper's f = 0.1 to the case's end: the developed waves
-  jobs+=("c${c}_ste010 extend c${c}r_ste010 $(sed -n 's/^end_time = \([0-9.]*\).*/\1/p' tsph/cases/runup_case$c.toml)"); done
+  jobs+=("c${c}_ste010 extend c${c}r_ste010 $(end_of $c)"); done
 jobs+=("c2_col005_d60 extend c2r_col005_d60 56")  # case 2 at d/60 to its end (run with THREADS=2 WORKERS=1)
 if [ -n "$ONLY" ]; then
   picked=()

@@ -30,6 +30,7 @@ import csv
 import json
 import math
 import sys
+from functools import partial
 from pathlib import Path
 
 import numpy as np
@@ -198,7 +199,8 @@ def plot_paper(rows: list[dict], path: str) -> None:
     fig, (sweep, bars) = plt.subplots(1, 2, figsize=(11, 4), sharey=True)
     value, reference, _ = READINGS[0]
     styles = {"stepped": "o-", "smoothed": "s--", "column": "^:"}
-    first = [r for r in rows if r[value] != "" and r["dp"] == default_dp(rows, r["case"])]
+    dp = {case: default_dp(rows, case) for case in {r["case"] for r in rows}}
+    first = [r for r in rows if r[value] != "" and r["dp"] == dp[r["case"]]]
     for case in (1, 2):
         none = [(0.0, r[value] / r[reference]) for r in first if r["case"] == case and r["friction"] == "none"][-1:]
         for variant, style in styles.items():
@@ -236,6 +238,18 @@ SLOPES = {1: "1:10", 2: "1:10", 3: "1:5", 4: "1:3", 5: "1:10", 6: "1:5", 7: "1:3
 REFERENCE_NAMES = {"hunt": "Hunt (H0)", "nonbreaking": "non-breaking", "spm": "SPM"}
 
 
+def _metres(v) -> str:
+    return "" if v == "" else f"{v:.3f}"
+
+
+def _friction(r: dict) -> str:
+    return "none" if r["friction"] == "none" else f"{r['friction']} {r['f']:g}"
+
+
+def _count(n: int) -> str:
+    return f"{n:,}".replace(",", " ")
+
+
 def _percent(v) -> str:
     """A CSV fraction as the docs write it ("+9.4 %", "−20.5 %"); empty stays empty."""
     return "" if v == "" else f"{100 * v:+.1f} %".replace("-", "−")
@@ -243,33 +257,30 @@ def _percent(v) -> str:
 
 def markdown(rows: list[dict]) -> str:
     """The runs as the docs' table: both readings, one row per run."""
-    m = lambda v: "" if v == "" else f"{v:.3f}"
+    m = _metres
     out = ["| case | friction | first wave: H at 2d / R [m] | its error (reference on the target H) "
            "| H_I [m] / K_r | developed waves: R per wave [m] | R [m] | reference on H_I [m] | error "
            "| particles | wall [s] |",
            "|---|---|---|---|---|---|---|---|---|---|---|"]
     for r in rows:
-        friction = "none" if r["friction"] == "none" else f"{r['friction']} {r['f']:g}"
         reference = f"{REFERENCE_NAMES.get(r['reference'], r['reference'])} {m(r['R_reference'])}"
         out.append(" | ".join([
-            f"| {r['case']} ({SLOPES[r['case']]})", friction, f"{m(r['H_first_2d'])} / {m(r['ramp_R'])}",
+            f"| {r['case']} ({SLOPES[r['case']]})", _friction(r), f"{m(r['H_first_2d'])} / {m(r['ramp_R'])}",
             _percent(r["ramp_error_on_target"]), f"{m(r['H_I'])} / {r['K_r']}", r["R_per_wave"].replace(" ", ", "),
-            m(r["R"]), reference, _percent(r["error_reference"]), f"{r['particles']:,}".replace(",", " "),
-            f"{r['wall_s']} |"]))
+            m(r["R"]), reference, _percent(r["error_reference"]), _count(r["particles"]), f"{r['wall_s']} |"]))
     return "\n".join(out)
 
 
 def markdown_first(rows: list[dict]) -> str:
     """The first waves alone as the docs' table (runs that hold only the first wave)."""
-    m = lambda v: "" if v == "" else f"{v:.3f}"
+    m = _metres
     out = ["| case | friction | H at 2d [m] | R [m] | reference on the target H [m] | error | particles | wall [s] |",
            "|---|---|---|---|---|---|---|---|"]
     for r in rows:
-        friction = "none" if r["friction"] == "none" else f"{r['friction']} {r['f']:g}"
         reference = f"{REFERENCE_NAMES.get(r['reference'], r['reference'])} {m(r['R_reference_on_target'])}"
-        out.append(" | ".join([f"| {r['case']} ({SLOPES[r['case']]})", friction, m(r["H_first_2d"]),
+        out.append(" | ".join([f"| {r['case']} ({SLOPES[r['case']]})", _friction(r), m(r["H_first_2d"]),
                                m(r["ramp_R"]), reference, _percent(r["ramp_error_on_target"]),
-                               f"{r['particles']:,}".replace(",", " "), f"{r['wall_s']} |"]))
+                               _count(r["particles"]), f"{r['wall_s']} |"]))
     return "\n".join(out)
 
 
@@ -302,11 +313,9 @@ def main(args: list[str]) -> None:
     drawers = {"--plot": plot, "--sweep": plot_sweep, "--paper-plot": plot_paper}
     if args and args[0] in drawers:
         drawer, out_png, args = drawers[args[0]], args[1], args[2:]
-    text = None
-    if args and args[0] in ("--markdown", "--markdown-first"):
-        text = {"--markdown": markdown, "--markdown-first": markdown_first}[args[0]]
-    elif args and args[0] in SUMMARIES:
-        text = lambda rows, columns=SUMMARIES[args[0]]: error_summary(rows, columns)
+    texts = {"--markdown": markdown, "--markdown-first": markdown_first,
+             **{flag: partial(error_summary, columns=columns) for flag, columns in SUMMARIES.items()}}
+    text = texts.get(args[0]) if args else None
     args = args[1:] if text else args
     rows = list({r["run"]: r for a in args for r in rows_of(a)}.values())  # a run given twice: its last row
     rows.sort(key=lambda r: (r["case"], VARIANTS.index(r["friction"]), r["f"], r["dp"], r["run"]))
