@@ -130,7 +130,13 @@ class Wavemaker:
                                       "a wave coming back leaves the flume instead of reflecting; the paddle may "
                                       "then travel up to 2.25 times its half stroke each way")
     depth: Optional[float] = _opt(None, lo=0.0, lo_open=True, doc="still depth for the transfer function [m]; default: the case depth")
-    csv: str = _opt("", doc="csv: path of a 't, x' time series (relative to the case file)")
+    csv: str = _opt("", doc="csv: path of a 't, x' time series (relative to the case file): the face's "
+                            "displacement from x0 [m], positive down the flume")
+    column: str = _opt("", doc="csv: the column the paddle follows, by its header name (a record of several "
+                               "paddle runs); default: the second column")
+    start: Optional[float] = _opt(None, doc="csv: the record's time at simulation t = 0 [s] (a laboratory clock); "
+                                            "default: its first sample.  The paddle starts where the record "
+                                            "has it then, the water at its face")
 
 
 @dataclass(frozen=True)
@@ -197,7 +203,8 @@ class Render:
 
 @dataclass(frozen=True)
 class Validation:
-    reference: str = _opt("none", choices=("none", "martin_moyce_1952"),
+    reference: str = _opt("none", choices=("none", "martin_moyce_1952", "composite_beach_bp5_A", "composite_beach_bp5_B",
+                                           "composite_beach_bp5_C", "synolakis_1987"),
                          doc="laboratory data the run is compared with (the dam break's surge front)")
     column_width: float = _opt(0.146, lo=0.0, lo_open=True, doc="dam-break column width a [m]")
     gate_shift: float = _opt(0.175, lo=0.0, hi=2.0, doc="customary time shift of the data, in T")
@@ -232,6 +239,13 @@ class Case:
     def paddle_depth(self) -> float:
         """Still depth at the wave maker, for its transfer function: [wavemaker] depth, else `depth`."""
         return self.wavemaker.depth if self.wavemaker.depth is not None else self.depth
+
+    @property
+    def paddle_face(self) -> float:
+        """Where the paddle's face stands at t = 0: x0, plus a csv record's displacement at its start."""
+        from .wavemaker import start_displacement
+
+        return self.wavemaker.x0 + start_displacement(self.wavemaker)
 
     @property
     def still_level(self) -> float:
@@ -274,9 +288,9 @@ def resolve_case_path(name_or_path: str | Path) -> Path:
 
 # the wave maker's fields each kind does not read
 UNUSED_BY_KIND = {"none": ("x0", "bed_y", "height", "layers", "wave_height", "period", "ramp_periods", "absorption",
-                           "depth", "csv"),
-                  "regular": ("csv",),
-                  "solitary": ("period", "ramp_periods", "absorption", "csv"),
+                           "depth", "csv", "column", "start"),
+                  "regular": ("csv", "column", "start"),
+                  "solitary": ("period", "ramp_periods", "absorption", "csv", "column", "start"),
                   "csv": ("wave_height", "period", "ramp_periods", "absorption", "depth")}
 
 

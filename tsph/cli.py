@@ -135,6 +135,22 @@ def _parser() -> argparse.ArgumentParser:
     sweep.add_argument("--reuse", type=Path, action="append", default=[], metavar="DIR",
                        help="take runs an earlier sweep folder already made identically instead of rerunning them")
 
+    val = sub.add_parser("validate", help="the laboratory benchmarks against their measurements: one report")
+    val.add_argument("names", nargs="*", metavar="NAME",
+                     help="benchmarks (default: dambreak composite_beach_B composite_beach_C; also composite_beach_A, "
+                          "synolakis_solitary)")
+    val.add_argument("--quick", action="store_true", help="the coarse resolution of each (what the test suite runs)")
+    val.add_argument("--set", dest="overrides", action="append", default=[], metavar="KEY=VALUE",
+                     help="override a field of every benchmark's case (repeatable)")
+    val.add_argument("--reuse", type=Path, action="append", default=[], metavar="RUN_DIR",
+                     help="a finished run of a benchmark (tsph run composite_beach_B ...): compared, not run again")
+    val.add_argument("--workers", type=int, default=None, help="parallel runs on this machine (default: one per core)")
+    val.add_argument("--threads", type=int, default=None, help="CPU threads per run (default: the cores shared out)")
+    val.add_argument("--arch", default="cpu", choices=ARCHES, help="cpu (threads) or cuda for every run; default cpu")
+    val.add_argument("--out", type=Path, default=None, metavar="DIR",
+                     help="the folder to write into, new or empty (default: a stamped one under renders/validate/)")
+    _add_scheduler_option(val)
+
     bench = sub.add_parser("bench", help="solver speed: particle-steps/s and stage split")
     bench.add_argument("--particles", type=int, default=21000, help="approximate particle count (default 21000)")
     bench.add_argument("--steps", type=int, default=300, help="steps per repeat (default 300)")
@@ -334,6 +350,21 @@ def _cmd_sweep(args) -> int:
     return 0
 
 
+def _cmd_validate(args) -> int:
+    from .studies.validate import DEFAULT, run_validation
+
+    for flag, given in (("--workers", args.workers), ("--threads", args.threads)):
+        if given is not None and given < 1:
+            raise CaseError(f"{flag} {given}: must be >= 1")
+    names = args.names or ([] if args.reuse else list(DEFAULT))
+    folder = run_validation(names, quick=args.quick, overrides=tuple(args.overrides), workers=args.workers,
+                            threads=args.threads, arch=args.arch, out=args.out, reuse=args.reuse,
+                            scheduler=args.scheduler)
+    print((folder / "report.csv").read_text(), end="")
+    print(f"tsph: validation report in {folder}/report.md (and report.json, report.csv)")
+    return 0
+
+
 def _cmd_reanalyse(args) -> int:
     from .snapshots import reanalyse
 
@@ -386,6 +417,8 @@ def main(argv: list[str] | None = None) -> int:
             return _cmd_sweep(args)
         if args.command == "compare":
             return _cmd_compare(args)
+        if args.command == "validate":
+            return _cmd_validate(args)
         if args.command == "reanalyse":
             return _cmd_reanalyse(args)
         if args.command == "export":

@@ -77,13 +77,13 @@ def check_capacity(case: Case, limit_bytes: int | None = None) -> int:
 
 
 def piston_particles(case: Case) -> np.ndarray:
-    """The paddle: `layers` lattice columns behind its face x0, from the bed up `height`."""
+    """The paddle: `layers` lattice columns behind its face (`Case.paddle_face`), from the bed up `height`."""
     wm = case.wavemaker
     if wm.kind == "none":
         return np.zeros((0, 2))
-    dp = case.numerics.dp
-    xy = lattice(wm.x0 - wm.layers * dp, wm.bed_y, wm.x0, wm.bed_y + wm.height, dp)
-    inside = (xy[:, 0] < wm.x0) & (xy[:, 0] > wm.x0 - wm.layers * dp) & (xy[:, 1] > wm.bed_y)
+    dp, face = case.numerics.dp, case.paddle_face
+    xy = lattice(face - wm.layers * dp, wm.bed_y, face, wm.bed_y + wm.height, dp)
+    inside = (xy[:, 0] < face) & (xy[:, 0] > face - wm.layers * dp) & (xy[:, 1] > wm.bed_y)
     return xy[inside]
 
 
@@ -104,8 +104,17 @@ def _in_the_water(case: Case, xy: np.ndarray, block: int) -> np.ndarray:
                 f"(point ({x:.4g}, {y:.4g}) is behind wall {wall.name!r})")
         keep &= ~behind & ~(dist < 0.5 * dp * (1 - 1e-6))
     if case.wavemaker.kind != "none":  # no water behind or inside the paddle
-        keep &= xy[:, 0] > case.wavemaker.x0 + 0.5 * dp * (1 - 1e-6)
+        keep &= xy[:, 0] > case.paddle_face + 0.5 * dp * (1 - 1e-6)
     return keep
+
+
+def _behind_a_wall(case: Case, xy: np.ndarray) -> np.ndarray:
+    """Which points lie on the far side of a wall's line (between its ends)."""
+    behind = np.zeros(len(xy), dtype=bool)
+    for wall in case.geometry.walls:
+        _, side, beyond = polyline_distance(wall.points, xy)
+        behind |= (side > 0) & ~beyond
+    return behind
 
 
 SLOPE_CLEARANCE = 1.0  # [dp] lattice water this close to a slope gives way to the row along it
@@ -145,8 +154,8 @@ def _check_stroke(case: Case, stroke: tuple[float, float], wall_xy: np.ndarray, 
     """The paddle's stroke must fit the flume: its back stroke stays over the bed, its forward
     stroke inside the water."""
     wm, dp = case.wavemaker, case.numerics.dp
-    back, front = wm.x0 - stroke[0], wm.x0 + stroke[1]
-    bed_end = float(wall_xy[:, 0].min()) if len(wall_xy) else wm.x0
+    back, front = case.paddle_face - stroke[0], case.paddle_face + stroke[1]
+    bed_end = float(wall_xy[:, 0].min()) if len(wall_xy) else case.paddle_face
     if back < bed_end + wm.layers * dp:
         raise CaseError(f"wavemaker: the paddle's back stroke reaches x = {back:.4g} m, so the bed must reach "
                         f"x <= {back - wm.layers * dp:.4g} m behind it (it ends at x = {bed_end:.4g} m); extend the bed "
@@ -206,6 +215,8 @@ def build_particles(case: Case, stroke: tuple[float, float] = (0.0, 0.0)) -> Par
     if slopes and case.numerics.packing:  # the seam between lattice and slope rows, evened out
         fluid_xy = pack(fluid_xy, surface, solid_xy, solid_surface, _near_slopes(fluid_xy, slopes, BAND * dp, BAND * dp),
                         case.h, dp)
+        inside = ~_behind_a_wall(case, fluid_xy)  # packing pushes a corner's water through a wall meeting the slope
+        fluid_xy, surface = fluid_xy[inside], surface[inside]
 
     pos = np.concatenate([fluid_xy, solid_xy])
     kind = np.concatenate([np.full(len(fluid_xy), FLUID), solid_kind]).astype(np.int32)

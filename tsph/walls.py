@@ -298,5 +298,5 @@ def ghost_offsets(case: Case, pos: np.ndarray, kind: np.ndarray) -> np.ndarray:
             best[closer] = dist2[rows, k][closer]
             off[wall[closer]] = 2.0 * (near[rows, k][closer] - xy[closer])
     piston = kind == PISTON
-    off[piston, 0] = 2.0 * (case.wavemaker.x0 - pos[piston, 0])
+    off[piston, 0] = 2.0 * (case.paddle_face - pos[piston, 0])
     return off

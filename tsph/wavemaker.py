@@ -7,7 +7,8 @@
 * solitary: Goring's (1978) method: dx_p/dt = c eta(x_p, t) / (d + eta), eta the solitary wave
   H sech^2(K (c t - x_p - x_0)), K = sqrt(3H / 4d^3), c = sqrt(g (d + H)), started at rest at the
   rest position, 3.8/K + S/2 ahead of the crest (eta/H < 0.002), the stroke S = 2H / (K d) forward.
-* csv: any motion from a two-column time series (t [s], x [m]); velocity by central differences.
+* csv: any motion from a time series (t [s], x [m]; a column of several by name), from the time
+  `start` of its clock on; velocity by central differences.
 
 Positions are evaluated from t, never accumulated, so the paddle does not drift; the absorbing
 paddle (AbsorbingMotion) adds a correction that follows the measured surface.
@@ -188,19 +189,57 @@ class TabulatedMotion(PistonMotion):
         return max(0.0, -float(self.x.min())), max(0.0, float(self.x.max()))
 
     @classmethod
-    def from_csv(cls, path: str | Path) -> "TabulatedMotion":
-        data = np.loadtxt(path, delimiter=",", comments="#", ndmin=2, skiprows=_header_rows(path))
-        return cls(data[:, 0], data[:, 1])
+    def from_csv(cls, path: str | Path, column: str = "", start: float | None = None) -> "TabulatedMotion":
+        """The record's `column` (default: its second) from time `start` (default: its first
+        sample) on, as a motion from t = 0 relative to where the record has the paddle then
+        (`start_displacement`): the solver moves the paddle's particles from where they are laid."""
+        t, x = read_record(path, column)
+        start = float(t[0]) if start is None else start
+        return cls(t - start, x - float(np.interp(start, t, x)))
 
 
-def _header_rows(path) -> int:
+def read_record(path: str | Path, column: str = "") -> tuple[np.ndarray, np.ndarray]:
+    """(t, x) of a paddle record: the first column and `column` by its header name (default:
+    the second).  Lines starting with '#' are comments; a header line of names is optional."""
+    skip, header = _header(path)
+    data = np.loadtxt(path, delimiter=",", comments="#", ndmin=2, skiprows=skip)
+    if column:
+        names = [h.split("[")[0].strip() for h in header]
+        if column not in names and column not in header:
+            raise ValueError(f"no column {column!r} (columns: {', '.join(names) or 'no header'})")
+        j = names.index(column) if column in names else header.index(column)
+    else:
+        j = 1
+    return data[:, 0], data[:, j]
+
+
+def _header(path) -> tuple[int, list[str]]:
+    """(lines before the data, the column names): the first line that is no comment holds the
+    names unless it holds numbers."""
     with open(path) as fh:
-        first = fh.readline().split(",")[0].strip()
+        for n, line in enumerate(fh):
+            if not line.startswith("#"):
+                break
+        else:
+            return 0, []
+    cells = [c.strip() for c in line.split(",")]
     try:
-        float(first)
-        return 0
+        float(cells[0])
+        return n, []
     except ValueError:
-        return 1
+        return n + 1, cells
+
+
+def start_displacement(spec) -> float:
+    """Where a csv record has the paddle at its start, relative to x0 (0 for every other kind):
+    the paddle and the water are laid there."""
+    if spec.kind != "csv":
+        return 0.0
+    try:
+        t, x = read_record(spec.csv, spec.column)
+    except (OSError, ValueError, IndexError):
+        return 0.0  # make_motion reports the bad record
+    return float(np.interp(t[0] if spec.start is None else spec.start, t, x))
 
 
 def solitary_motion(height: float, depth: float, duration: float, g: float = 9.81, samples: int = 20001) -> TabulatedMotion:
@@ -234,7 +273,7 @@ def motion_for(case) -> PistonMotion | None:
 
 def make_motion(spec, depth: float, g: float, end_time: float) -> PistonMotion | None:
     """The motion a case's [wavemaker] section asks for (None when there is no wave maker)."""
-    from .case import CaseError
+    from .schema import CaseError
 
     try:
         return _make_motion(spec, depth, g, end_time)
@@ -244,7 +283,7 @@ def make_motion(spec, depth: float, g: float, end_time: float) -> PistonMotion |
 
 
 def _make_motion(spec, depth: float, g: float, end_time: float) -> PistonMotion | None:
-    from .case import CaseError
+    from .schema import CaseError
 
     if spec.kind == "none":
         return None
@@ -262,6 +301,10 @@ def _make_motion(spec, depth: float, g: float, end_time: float) -> PistonMotion 
                             f"must be <= {0.78 * depth:.3g} m (H/d <= 0.78, the breaking limit)")
         return solitary_motion(spec.wave_height, depth, end_time, g)
     try:
-        return TabulatedMotion.from_csv(spec.csv)
+        motion = TabulatedMotion.from_csv(spec.csv, spec.column, spec.start)
     except (OSError, ValueError, IndexError) as err:
         raise CaseError(f"wavemaker.csv = {spec.csv!r}: not a 't, x' time series ({err})") from None
+    if motion.t[-1] <= 0.0:
+        raise CaseError(f"wavemaker.start = {spec.start:g}: must be before the record's last sample "
+                        f"({motion.t[-1] + spec.start:g} s)")
+    return motion

@@ -80,7 +80,7 @@ class Solver(ForcePass):
         # active absorption: the surface at the paddle's face, read after every step
         self.absorbing = self.use_piston and hasattr(motion, "absorb")
         if self.absorbing:
-            self.paddle_x0, self.still_level = case.wavemaker.x0, case.still_level
+            self.paddle_x0, self.still_level = case.paddle_face, case.still_level
             self.face_top = ti.field(float, ())
         self.integrator = integrator_for(case, self)
         # maxima for the time step: |a|^2 over fluid, |mu_ab| over pairs

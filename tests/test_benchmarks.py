@@ -1,0 +1,121 @@
+"""The laboratory benchmarks: the metrics on records with a known answer, the composite-beach
+comparison on the laboratory clock, the paddle record read as the case asks, and `tsph validate`
+end to end at --quick."""
+import json
+import math
+
+import numpy as np
+import pytest
+
+from tsph import benchmarks as bm
+from tsph.case import CaseError, load_case
+from tsph.geometry import build_particles
+from tsph.particles import FLUID, PISTON
+from tsph.wavemaker import motion_for
+
+
+def _solitary(t, t0, height, width=0.3):
+    return height / np.cosh((t - t0) / width) ** 2
+
+
+def test_a_shifted_and_scaled_copy_of_a_measurement_gives_back_the_shift_and_the_scale():
+    t, eta = bm.composite_gauges("B")["G7"]
+    step = t[1] - t[0]
+    shift, scale = 6 * step, 1.2  # whole samples: the copy's samples are the record's, moved
+    got = bm.compare_record(t + shift, scale * eta, t, eta)
+    assert got["arrival_error_s"] == pytest.approx(shift, abs=1e-9)
+    assert got["peak_error"] == pytest.approx(scale - 1.0, abs=1e-9)
+    assert got["nrmse"] > 0.05  # the copy differs from the record
+
+
+def test_first_peak_between_samples_and_before_a_higher_reflection():
+    t = np.arange(0.0, 10.0, 0.05)
+    eta = _solitary(t, 2.123, 0.05) + _solitary(t, 7.0, 0.08)  # the reflection comes back higher
+    when, height = bm.first_peak(t, eta)
+    assert when == pytest.approx(2.123, abs=0.005) and height == pytest.approx(0.05, rel=0.01)
+    assert math.isnan(bm.first_peak(t, -eta)[0])  # no positive excursion: no peak
+
+
+def test_normalised_rms_of_an_offset_is_the_offset_over_the_range():
+    t = np.arange(0.0, 10.0, 0.05)
+    eta = _solitary(t, 4.0, 0.1)
+    assert bm.normalised_rms(t, eta, t, eta) == pytest.approx(0.0, abs=1e-12)
+    span = eta.max() - eta.min()
+    assert bm.normalised_rms(t, eta + 0.01, t, eta) == pytest.approx(0.01 / span, rel=1e-9)
+    assert math.isnan(bm.normalised_rms(t + 100.0, eta, t, eta))  # no shared time
+
+
+def test_synolakis_law_and_the_measured_runup():
+    assert bm.synolakis_law(0.0185) == pytest.approx(0.0861, abs=5e-5)
+    assert 0.5 * bm.synolakis_law(0.0185) < bm.synolakis_measured(0.0185) < 1.5 * bm.synolakis_law(0.0185)
+
+
+def _fake_composite_run(folder, which, start, runup):
+    """A run folder whose gauges read exactly the measurements (on the run's own clock, t - start,
+    plus a still-water offset the comparison must take off) and whose wall run-up is `runup`."""
+    folder.mkdir()
+    (folder / "case.json").write_text(json.dumps({"name": f"composite_beach_{which}", "wavemaker": {"start": start},
+                                                  "numerics": {"dp": 0.01}, "end_time": 18.0}))
+    measured = bm.composite_gauges(which)
+    for name in bm.COMPOSITE_GAUGES:
+        t_lab, eta = measured[name]
+        t_run = np.concatenate([[0.0], t_lab - start])  # one sample at rest, before the paddle moves
+        eta_run = np.concatenate([[0.0], eta]) + 0.003
+        rows = "\n".join(f"{a:.6f},{b:.7f}" for a, b in zip(t_run, eta_run))
+        (folder / f"{name}.csv").write_text(f"# wave_gauge {name!r}\nt [s],eta [m]\n{rows}\n")
+    (folder / "runup.csv").write_text(f"# runup\nt [s],runup [m]\n0,0\n15,{runup}\n16,nan\n")
+    return folder
+
+
+def test_composite_beach_compares_on_the_laboratory_clock(tmp_path):
+    r = bm.composite_beach(_fake_composite_run(tmp_path / "run", "B", 260.0, 1.05 * bm.COMPOSITE_RUNUP["B"]), "B")
+    assert r["runup_error"] == pytest.approx(0.05, abs=1e-6) and r["runup_time_s"] == pytest.approx(275.0)
+    for name, g in r["gauges"].items():
+        assert g["zero_m"] == pytest.approx(0.003, abs=1e-9), name
+        assert g["arrival_error_s"] == pytest.approx(0.0, abs=1e-6) and g["nrmse"] < 1e-3, name
+    assert r["targets"]["all"]
+
+
+def test_the_composite_beach_paddle_starts_where_the_record_has_it():
+    case = load_case("composite_beach_C", ["numerics.dp=0.04"])
+    names, data = bm.read_table(bm.data_text("composite_beach_bp5", "paddle_abc.csv"))
+    t, x = data[:, 0], data[:, names.index("case_C")]
+    start = case.wavemaker.start
+    assert case.paddle_face == pytest.approx(np.interp(start, t, x))
+    motion = motion_for(case)
+    assert motion.position(0.0) == 0.0
+    assert motion.position(1.2) == pytest.approx(np.interp(start + 1.2, t, x) - np.interp(start, t, x))
+    p = build_particles(case, motion.stroke_range)
+    paddle, fluid = p.pos[p.kind == PISTON], p.pos[p.kind == FLUID]
+    assert paddle[:, 0].max() < case.paddle_face < fluid[:, 0].min() < case.paddle_face + case.numerics.dp
+    assert fluid[:, 0].max() < 23.23  # none behind the wall
+
+
+def test_a_paddle_record_column_that_is_not_there_is_one_line():
+    case = load_case("composite_beach_B", ["wavemaker.column=case_D"])
+    with pytest.raises(CaseError, match=r"wavemaker.csv = .*no column 'case_D' \(columns: t, case_A, case_B, case_C\)"):
+        motion_for(case)
+    with pytest.raises(CaseError, match=r"wavemaker.start = 300: must be before the record's last sample"):
+        motion_for(load_case("composite_beach_B", ["wavemaker.start=300"]))
+
+
+def test_validate_quick_writes_the_report_and_the_dam_break_front_is_near_the_data(tmp_path):
+    from tsph.studies.validate import run_validation
+
+    folder = run_validation(["dambreak"], quick=True, out=tmp_path / "v", workers=1, threads=1)
+    for name in ("report.md", "report.json", "report.csv"):
+        assert (folder / name).is_file()
+    result = json.loads((folder / "report.json").read_text())["results"][0]
+    assert result["front_points"] >= 5
+    assert result["front_rms_a"] < 0.3  # column widths, at a/20 over 0.4 s (the default a/60 reads ~0.07)
+    assert "surge front RMS" in (folder / "report.md").read_text()
+    again = run_validation([], reuse=[folder / "dambreak"], out=tmp_path / "again")  # compared, not run again
+    assert json.loads((again / "report.json").read_text())["results"][0]["front_rms_a"] == result["front_rms_a"]
+
+
+def test_validate_refuses_an_unknown_benchmark_before_writing(tmp_path):
+    from tsph.studies.validate import run_validation
+
+    with pytest.raises(CaseError, match="benchmark 'nope': no such benchmark"):
+        run_validation(["nope"], out=tmp_path / "v")
+    assert not (tmp_path / "v").exists()

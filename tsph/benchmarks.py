@@ -1,0 +1,217 @@
+"""Laboratory benchmarks: the measured records shipped in tsph/data, and the metrics that compare
+a finished run with them, named as the benchmark literature names them (Synolakis et al. 2007,
+NOAA Tech. Memo. OAR PMEL-135: the maximum run-up error, each gauge's first-peak height and
+arrival time, the normalised RMS over the record).
+
+* Composite beach A, B, C (Briggs, Synolakis, Kanoglu & Green 1996, in *Long-Wave Runup Models*,
+  Yeh, Liu & Synolakis eds., Benchmark Problem 3; NTHMP problem 5): the paddle follows the measured
+  trajectory on the laboratory clock (`[wavemaker] start` is that clock at t = 0), so the gauges
+  compare on the same clock, with no shift and no scale.  A simulated gauge is zeroed on its own
+  reading while the paddle is still at rest (as a laboratory zeroes its gauges in still water);
+  nothing else is done to it.
+* Synolakis (1987), non-breaking solitary wave on 1:19.85: the run-up against the measured R/d
+  and the analytical law R/d = 2.831 sqrt(cot beta) (H/d)^(5/4); the profiles' clock is matched
+  through Goring's paddle (`solitary_clock`).
+* The dam break against Martin & Moyce (1952): `tsph.validation.martin_moyce_front_error`.
+
+The module reads run folders (their CSVs and summary.json) and never runs anything itself: the
+runs are `tsph.studies.validate`'s.
+"""
+from __future__ import annotations
+
+import json
+import math
+from dataclasses import dataclass
+from importlib import resources
+from pathlib import Path
+
+import numpy as np
+
+SMOOTH_BED_F = 0.005  # f of the laboratory flumes' smooth beds (painted steel, glass), docs/validation.md:
+                      # tau = 1/2 rho f U^2 with f = 2 g n^2 / D^(1/3), Manning's n = 0.010 for glass and
+                      # smooth steel (Chow 1959, Table 5-6), at the flumes' depth D ~ 0.1 m: f = 0.0042;
+                      # at D = 0.02 m in the swash 0.0072
+FIRST_PEAK_FRACTION = 0.5  # a record's first peak: the top of its first excursion above this share of its maximum
+
+# Composite beach: the measured maximum run-up on the wall (Briggs et al. 1996, Table 1) [m]
+COMPOSITE_RUNUP = {"A": 0.0274, "B": 0.4572, "C": 0.2743}
+COMPOSITE_MEASURED_H_OVER_D = {"A": 0.039, "B": 0.264, "C": 0.696}
+COMPOSITE_DEPTH = 0.218  # still-water depth over the flat bed [m]
+COMPOSITE_GAUGES = ("G4", "G5", "G6", "G7", "G8", "G9", "G10")
+COMPOSITE_JUDGED = ("G5", "G6", "G7", "G8", "G9", "G10")  # the gauges the targets name (G4 is the incident one)
+PADDLE_AT_REST = 0.001  # [m] the paddle has left rest once its record moved this far (it steps by 0.3 mm at rest)
+TARGETS = {"runup": 0.10, "peak_height": 0.10, "arrival_s": 0.1}
+
+
+def data_text(*parts: str) -> str:
+    return resources.files("tsph").joinpath("data", *parts).read_text()
+
+
+def read_table(text: str) -> tuple[list[str], np.ndarray]:
+    """(column names without units, values) of a CSV with '#' comment lines and one header line."""
+    rows = [ln for ln in text.splitlines() if ln.strip() and not ln.startswith("#")]
+    names = [c.split("[")[0].strip() for c in rows[0].split(",")]
+    return names, np.array([[float(v) for v in ln.split(",")] for ln in rows[1:]], dtype=float)
+
+
+def composite_gauges(case: str) -> dict[str, tuple[np.ndarray, np.ndarray]]:
+    """Gauge name -> (t on the laboratory clock [s], eta [m]) measured in case A, B or C."""
+    names, data = read_table(data_text("composite_beach_bp5", f"gauges_{case}.csv"))
+    return {name: (data[:, 0], data[:, j]) for j, name in enumerate(names) if j > 0}
+
+
+# ----------------------------------------------------------------------------- metrics
+def first_peak(t: np.ndarray, eta: np.ndarray, fraction: float = FIRST_PEAK_FRACTION) -> tuple[float, float]:
+    """(time, height) of a record's first peak: the highest sample of its first excursion above
+    `fraction` of the record's maximum (so a later, higher reflection is not the first wave's,
+    nor a ripple before it).  NaNs are skipped; (nan, nan) for a record without a positive value."""
+    t, eta = np.asarray(t, float), np.asarray(eta, float)
+    ok = np.isfinite(eta)
+    t, eta = t[ok], eta[ok]
+    if len(eta) == 0 or np.max(eta) <= 0:
+        return math.nan, math.nan
+    above = eta >= fraction * np.max(eta)
+    start = int(np.argmax(above))
+    stop = start + (int(np.argmin(above[start:])) if not above[start:].all() else len(eta) - start)
+    k = start + int(np.argmax(eta[start:stop]))
+    if 0 < k < len(eta) - 1:  # the parabola through the three samples around the top
+        a, b, c = eta[k - 1], eta[k], eta[k + 1]
+        den = a - 2 * b + c
+        if den < 0:
+            s = 0.5 * (a - c) / den
+            return float(t[k] + s * (t[k + 1] - t[k - 1]) / 2), float(b - 0.25 * (a - c) * s)
+    return float(t[k]), float(eta[k])
+
+
+def normalised_rms(t_sim: np.ndarray, eta_sim: np.ndarray, t_ref: np.ndarray, eta_ref: np.ndarray) -> float:
+    """RMS of simulated minus measured over the measured samples the simulation covers, divided by
+    the measured record's range (max - min): the NRMSE of the benchmark literature.  NaN when they
+    share no time."""
+    ok = np.isfinite(eta_sim)
+    t_sim, eta_sim = np.asarray(t_sim, float)[ok], np.asarray(eta_sim, float)[ok]
+    if len(t_sim) < 2:
+        return math.nan
+    use = (t_ref >= t_sim[0]) & (t_ref <= t_sim[-1])
+    if use.sum() < 2:
+        return math.nan
+    ref = eta_ref[use]
+    diff = np.interp(t_ref[use], t_sim, eta_sim) - ref
+    span = float(ref.max() - ref.min())
+    return float(np.sqrt(np.mean(diff**2)) / span) if span > 0 else math.nan
+
+
+def compare_record(t_sim, eta_sim, t_ref, eta_ref) -> dict:
+    """One gauge: measured and simulated first peaks, the height error (relative), the arrival
+    error (simulated minus measured) and the NRMSE over the shared window."""
+    t_ref, eta_ref = np.asarray(t_ref, float), np.asarray(eta_ref, float)
+    t_sim, eta_sim = np.asarray(t_sim, float), np.asarray(eta_sim, float)
+    window = (t_ref >= t_sim[0]) & (t_ref <= t_sim[-1]) if len(t_sim) else np.zeros(len(t_ref), bool)
+    tm, hm = first_peak(t_ref[window], eta_ref[window])
+    ts, hs = first_peak(t_sim, eta_sim)
+    return {"measured_peak_m": hm, "measured_arrival_s": tm, "peak_m": hs, "arrival_s": ts,
+            "peak_error": hs / hm - 1.0 if hm and math.isfinite(hm) else math.nan,
+            "arrival_error_s": ts - tm, "nrmse": normalised_rms(t_sim, eta_sim, t_ref, eta_ref),
+            "window_s": [float(t_ref[window][0]), float(t_ref[window][-1])] if window.any() else None}
+
+
+# ----------------------------------------------------------------------------- run folders
+def read_probe(run_dir: Path, name: str) -> np.ndarray:
+    """A probe's CSV of a run folder (two header lines: its description and the column names)."""
+    path = Path(run_dir) / f"{name}.csv"
+    return np.loadtxt(path, delimiter=",", skiprows=2, ndmin=2)
+
+
+def _case_json(run_dir: Path) -> dict:
+    return json.loads((Path(run_dir) / "case.json").read_text())
+
+
+def composite_beach(run_dir: Path, which: str) -> dict:
+    """A composite-beach run against the measurements of case `which` (A, B or C): the wall
+    run-up, and G4-G10 on the laboratory clock (the run's t + wavemaker.start)."""
+    case = _case_json(run_dir)
+    start = case["wavemaker"].get("start")
+    start = 0.0 if start is None else float(start)
+    paddle_t, paddle_x = _paddle_record(which)
+    moves = paddle_t[np.nonzero(np.abs(paddle_x - paddle_x[0]) > PADDLE_AT_REST)[0][0]]
+    measured = composite_gauges(which)
+    gauges = {}
+    for name in COMPOSITE_GAUGES:
+        try:
+            rec = read_probe(run_dir, name)
+        except OSError:
+            continue
+        t = rec[:, 0] + start
+        rest = t < moves
+        zero = float(np.nanmean(rec[rest, 1])) if rest.any() else 0.0
+        eta = rec[:, 1] - zero
+        gauges[name] = {**compare_record(t, eta, *measured[name]), "zero_m": zero,
+                        "judged": name in COMPOSITE_JUDGED, "t": t, "eta": eta}
+    runup = read_probe(run_dir, "runup")
+    r = runup[:, 1]
+    k = int(np.nanargmax(r)) if np.any(np.isfinite(r)) else None
+    r_max = float(r[k]) if k is not None else math.nan
+    measured_r = COMPOSITE_RUNUP[which]
+    out = {"benchmark": f"composite_beach_{which}", "measured_runup_m": measured_r, "runup_m": r_max,
+           "runup_time_s": float(runup[k, 0] + start) if k is not None else math.nan,
+           "runup_error": r_max / measured_r - 1.0, "gauges": gauges, "clock_start_s": start,
+           "paddle_moves_s": float(moves), "runup_t": runup[:, 0] + start, "runup": r}
+    out["targets"] = composite_targets(out)
+    return out
+
+
+def composite_targets(result: dict) -> dict:
+    """Which of the issue's targets a composite-beach result meets: wall run-up within 10 %, the
+    first peak at G5-G10 within 10 % in height and 0.1 s in arrival."""
+    judged = [g for name, g in result["gauges"].items() if g["judged"]]
+    heights = [abs(g["peak_error"]) <= TARGETS["peak_height"] for g in judged]
+    arrivals = [abs(g["arrival_error_s"]) <= TARGETS["arrival_s"] for g in judged]
+    return {"runup": abs(result["runup_error"]) <= TARGETS["runup"],
+            "peak_heights": f"{sum(heights)}/{len(heights)}", "arrivals": f"{sum(arrivals)}/{len(arrivals)}",
+            "all": bool(abs(result["runup_error"]) <= TARGETS["runup"] and all(heights) and all(arrivals))}
+
+
+def _paddle_record(which: str) -> tuple[np.ndarray, np.ndarray]:
+    names, data = read_table(data_text("composite_beach_bp5", "paddle_abc.csv"))
+    return data[:, 0], data[:, names.index(f"case_{which}")]
+
+
+# ----------------------------------------------------------------------------- Synolakis (1987)
+SYNOLAKIS_COT_BETA = 19.85
+
+
+def synolakis_law(h_over_d: float, cot_beta: float = SYNOLAKIS_COT_BETA) -> float:
+    """Synolakis' (1987) run-up law of non-breaking solitary waves: R/d = 2.831 sqrt(cot beta) (H/d)^(5/4)."""
+    return 2.831 * math.sqrt(cot_beta) * h_over_d**1.25
+
+
+def synolakis_measured(h_over_d: float) -> float:
+    """The measured R/d nearest H/d among Synolakis' non-breaking runs (mean of those at that H/d)."""
+    _, data = read_table(data_text("synolakis_1987", "runup_nonbreaking.csv"))
+    near = np.abs(data[:, 0] - h_over_d) <= 0.0015
+    return float(np.mean(data[near, 1])) if near.any() else math.nan
+
+
+def solitary_clock(height: float, depth: float, crest_x: float, paddle_x: float, g: float = 9.81) -> float:
+    """Simulation time at which the crest of Goring's solitary wave (tsph.wavemaker.solitary_motion,
+    whose crest passes the paddle's mid-stroke at t = (S/2 + 3.8/K) / c) stands at `crest_x`,
+    travelling at c = sqrt(g (d + H)) over the flat bed: the profiles' t = 0."""
+    k = math.sqrt(3.0 * height / (4.0 * depth**3))
+    c = math.sqrt(g * (depth + height))
+    stroke = 2.0 * height / (k * depth)
+    return (0.5 * stroke + 3.8 / k + (crest_x - paddle_x - 0.5 * stroke)) / c
+
+
+def synolakis(run_dir: Path) -> dict:
+    """A Synolakis run: its maximum run-up against the measured R/d and the analytical law."""
+    case = _case_json(run_dir)
+    depth = case["wavemaker"]["depth"]
+    h_over_d = case["wavemaker"]["wave_height"] / depth
+    runup = read_probe(run_dir, "runup")
+    r = runup[:, 1]
+    r_max = float(np.nanmax(r)) if np.any(np.isfinite(r)) else math.nan
+    law, lab = synolakis_law(h_over_d), synolakis_measured(h_over_d)
+    return {"benchmark": "synolakis_solitary", "H_over_d": h_over_d, "runup_m": r_max, "runup_over_d": r_max / depth,
+            "measured_runup_over_d": lab, "law_runup_over_d": law, "runup_error": r_max / depth / lab - 1.0,
+            "law_error": r_max / depth / law - 1.0, "dp": case["numerics"]["dp"],
+            "H_over_dp": case["wavemaker"]["wave_height"] / case["numerics"]["dp"],
+            "runup_t": runup[:, 0], "runup": r}

@@ -1,0 +1,301 @@
+"""`tsph validate [NAME ...]`: run the laboratory benchmarks, compare each with its measurements
+(tsph.benchmarks) and write one report: report.md (tables and plots), report.json and
+report.csv (the same numbers), beside the runs' own folders.
+
+    tsph validate                          # the dam break and composite beach B and C
+    tsph validate composite_beach_C --quick
+    tsph validate --reuse renders/composite_beach_B/20261221-190000   # compare a finished run again
+
+Each benchmark is a bundled case run at its defaults (`--quick`: the coarse resolution below);
+the runs go through `tsph.studies.dispatch` as a sweep's do (`--scheduler` for Dask).
+"""
+from __future__ import annotations
+
+import csv
+import json
+import math
+import sys
+from contextlib import closing
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+
+from .. import benchmarks as bm
+from ..case import CaseError, load_case
+from ..folders import free_folder, new_folder
+from ..result import RunResult
+from .dispatch import ChildDied, run_jobs, scheduler_client
+
+
+@dataclass(frozen=True)
+class Benchmark:
+    name: str
+    case: str  # the bundled case
+    what: str
+    quick: tuple[str, ...]  # --quick overrides: a coarse resolution, in seconds to minutes
+
+
+BENCHMARKS = {b.name: b for b in (
+    Benchmark("dambreak", "dambreak", "Dam break (Koshizuka & Oka 1996) against Martin & Moyce's (1952) front",
+              ("numerics.dp=0.0073", "end_time=0.4")),  # a/20
+    *(Benchmark(f"composite_beach_{c}", f"composite_beach_{c}",
+                f"Composite beach {c}, H/d = {bm.COMPOSITE_MEASURED_H_OVER_D[c]} (Briggs et al. 1996)",
+                ("numerics.dp=0.0198182",))  # d/11
+      for c in "ABC"),
+    Benchmark("synolakis_solitary", "synolakis_solitary", "Synolakis (1987), H/d = 0.0185 on 1:19.85",
+              ("numerics.dp=0.015",)),  # d/20
+)}
+DEFAULT = ("dambreak", "composite_beach_B", "composite_beach_C")  # A and Synolakis need a GPU's resolution
+
+
+def benchmark_of(run_dir: Path) -> str | None:
+    """The benchmark a finished run folder belongs to (its case's name), None if none."""
+    try:
+        name = json.loads((Path(run_dir) / "case.json").read_text())["name"]
+    except (OSError, ValueError, KeyError):
+        return None
+    return name if name in BENCHMARKS else None
+
+
+def compare(name: str, run_dir: Path) -> dict:
+    """One finished run of benchmark `name` against its measurements."""
+    summary = RunResult.from_dict(json.loads((Path(run_dir) / "summary.json").read_text()))
+    case = json.loads((Path(run_dir) / "case.json").read_text())
+    run = {"run_dir": str(run_dir), "dp": case["numerics"]["dp"], "particles": summary.particles.total,
+           "steps": summary.steps, "wall_time_s": summary.wall_time_s, "status": summary.status,
+           "end_time_s": case["end_time"]}
+    if name == "dambreak":
+        front = summary.validation.front_error if summary.validation else None
+        shifted = getattr(front, "gate_shift", None)
+        return {"benchmark": name, **run, "front_rms_a": getattr(shifted, "rms_Z", math.nan),
+                "front_points": getattr(shifted, "points", 0),
+                "front_rms_no_shift_a": getattr(getattr(front, "no_shift", None), "rms_Z", math.nan)}
+    if name.startswith("composite_beach_"):
+        return {**bm.composite_beach(run_dir, name[-1]), **run}
+    return {**bm.synolakis(run_dir), **run}
+
+
+def run_validation(names: list[str], quick: bool = False, overrides: tuple[str, ...] = (), workers: int | None = None,
+                   threads: int | None = None, arch: str = "cpu", out: Path | None = None, reuse: list[Path] = (),
+                   scheduler: str | None = None) -> Path:
+    """Run the benchmarks `names` (those that `reuse` holds no run of), compare, write the report;
+    returns its folder."""
+    from .sweep import _run_one  # the sweep's worker: one run, staged and moved when ended
+
+    unknown = [n for n in names if n not in BENCHMARKS]
+    if unknown:
+        raise CaseError(f"benchmark {unknown[0]!r}: no such benchmark (benchmarks: {', '.join(BENCHMARKS)})")
+    done: dict[str, Path] = {}
+    for folder in reuse:
+        if not (Path(folder) / "summary.json").is_file() or benchmark_of(folder) is None:
+            raise CaseError(f"--reuse {folder}: not a finished run of a benchmark (needs summary.json and case.json "
+                            f"of one of: {', '.join(BENCHMARKS)})")
+        done[benchmark_of(folder)] = Path(folder)
+    names = list(dict.fromkeys(list(names) + [n for n in done if n not in names]))
+    todo = [n for n in names if n not in done]
+    for n in todo:  # every case and override checked before anything is written
+        load_case(BENCHMARKS[n].case, [*(BENCHMARKS[n].quick if quick else ()), *overrides])
+    with scheduler_client(scheduler) as client:
+        folder = free_folder(out, given=True) if out else new_folder(Path("renders") / "validate")
+        cores = _cores()
+        workers = workers or max(1, min(len(todo), cores))
+        threads = threads or max(1, cores // workers)
+        jobs = [{"case": BENCHMARKS[n].case, "param": "benchmark", "value": n,
+                 "overrides": [*(BENCHMARKS[n].quick if quick else ()), *overrides], "out_dir": str(folder / n),
+                 "run_dir": str(folder / n), "arch": arch, "threads": threads, "render": False} for n in todo]
+        if jobs:
+            print(f"tsph: validate: {len(jobs)} run(s) ({', '.join(todo)}){' at --quick' if quick else ''}, "
+                  f"{workers} at a time, {threads} thread(s) each -> {folder}", file=sys.stderr)
+        failed = {}
+        with closing(run_jobs("tsph.studies.sweep:_run_one", jobs, workers, names=todo, client=client)) as results:
+            for i, row in results:
+                n = todo[i]
+                if isinstance(row, ChildDied) or row.get("status") != "ok":
+                    failed[n] = str(row) if isinstance(row, ChildDied) else row.get("error") or row.get("status")
+                    print(f"tsph: validate: {n} failed: {failed[n]}", file=sys.stderr)
+                else:
+                    done[n] = folder / n
+                    print(f"tsph: validate: {n} done ({row['wall_time_s']:.0f} s)", file=sys.stderr)
+    results = [compare(n, done[n]) for n in names if n in done]
+    write_report(folder, results, failed, quick)
+    return folder
+
+
+def _cores() -> int:
+    import os
+
+    return len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else (os.cpu_count() or 1)
+
+
+# ----------------------------------------------------------------------------- the report
+def _pct(x: float) -> str:
+    return "n/a" if x is None or not math.isfinite(x) else f"{100 * x:+.1f} %"
+
+
+def _num(x: float, fmt: str = ".4f") -> str:
+    return "n/a" if x is None or not math.isfinite(x) else format(x, fmt)
+
+
+def report_rows(results: list[dict]) -> list[dict]:
+    """Every metric of every benchmark as one flat row (report.csv)."""
+    rows = []
+    for r in results:
+        base = {"benchmark": r["benchmark"], "dp_m": r["dp"], "particles": r["particles"], "wall_time_s": round(r["wall_time_s"], 1)}
+        if r["benchmark"] == "dambreak":
+            rows.append({**base, "metric": "surge front RMS, gate shift [a]", "where": "front",
+                         "measured": 0.0, "simulated": r["front_rms_a"], "error": r["front_rms_a"], "target": ""})
+        elif r["benchmark"].startswith("composite_beach_"):
+            rows.append({**base, "metric": "maximum run-up [m]", "where": "wall", "measured": r["measured_runup_m"],
+                         "simulated": r["runup_m"], "error": r["runup_error"], "target": bm.TARGETS["runup"]})
+            for g, m in r["gauges"].items():
+                target_h = bm.TARGETS["peak_height"] if m["judged"] else ""
+                target_t = bm.TARGETS["arrival_s"] if m["judged"] else ""
+                rows.append({**base, "metric": "first-peak height [m]", "where": g, "measured": m["measured_peak_m"],
+                             "simulated": m["peak_m"], "error": m["peak_error"], "target": target_h})
+                rows.append({**base, "metric": "first-peak arrival [s]", "where": g, "measured": m["measured_arrival_s"],
+                             "simulated": m["arrival_s"], "error": m["arrival_error_s"], "target": target_t})
+                rows.append({**base, "metric": "NRMSE over the record", "where": g, "measured": "", "simulated": "",
+                             "error": m["nrmse"], "target": ""})
+        else:
+            rows.append({**base, "metric": "maximum run-up R/d (measured)", "where": "beach",
+                         "measured": r["measured_runup_over_d"], "simulated": r["runup_over_d"],
+                         "error": r["runup_error"], "target": 0.05})
+            rows.append({**base, "metric": "maximum run-up R/d (Synolakis' law)", "where": "beach",
+                         "measured": r["law_runup_over_d"], "simulated": r["runup_over_d"],
+                         "error": r["law_error"], "target": 0.05})
+    return rows
+
+
+def _jsonable(obj):
+    if isinstance(obj, dict):
+        return {k: _jsonable(v) for k, v in obj.items() if not isinstance(v, np.ndarray)}
+    if isinstance(obj, (list, tuple)):
+        return [_jsonable(v) for v in obj]
+    if isinstance(obj, float) and not math.isfinite(obj):
+        return None
+    if isinstance(obj, (np.floating, np.integer, np.bool_)):
+        return _jsonable(obj.item())
+    return obj
+
+
+def write_report(folder: Path, results: list[dict], failed: dict | None = None, quick: bool = False) -> Path:
+    """report.md, report.json and report.csv in `folder`, with a plot per benchmark."""
+    folder = Path(folder)
+    rows = report_rows(results)
+    with open(folder / "report.csv", "w", newline="") as fh:
+        w = csv.DictWriter(fh, fieldnames=["benchmark", "metric", "where", "measured", "simulated", "error", "target",
+                                           "dp_m", "particles", "wall_time_s"])
+        w.writeheader()
+        for row in rows:
+            w.writerow({k: (f"{v:.5g}" if isinstance(v, float) else v) for k, v in row.items()})
+    (folder / "report.json").write_text(json.dumps(_jsonable({"quick": quick, "results": results,
+                                                              "failed": failed or {}}), indent=2) + "\n")
+    md = ["# tsph validate: laboratory benchmarks", "",
+          f"Resolution: {'--quick (coarse)' if quick else 'the bundled cases’ defaults'}. "
+          "Errors are simulated against measured; no measured record is shifted or scaled (tsph.benchmarks; the "
+          "dam break's customary gate shift is given beside its unshifted error).", ""]
+    for r in results:
+        plot = plot_benchmark(folder, r)
+        md += _section(r, plot)
+    for n, why in (failed or {}).items():
+        md += [f"## {n}: failed", "", why, ""]
+    (folder / "report.md").write_text("\n".join(md) + "\n")
+    return folder / "report.md"
+
+
+def _run_line(r: dict) -> str:
+    return (f"dp = {r['dp']:.5g} m, {r['particles']:,} particles, {r['steps']:,} steps to t = {r['end_time_s']:g} s, "
+            f"{r['wall_time_s']:.0f} s wall ({r['run_dir']})")
+
+
+def _section(r: dict, plot: str | None) -> list[str]:
+    name = r["benchmark"]
+    out = [f"## {BENCHMARKS[name].what}", "", _run_line(r), ""]
+    if name == "dambreak":
+        out += ["| metric | value |", "|---|---|",
+                f"| surge front RMS, with the gate shift [column widths a] | {_num(r['front_rms_a'], '.3f')} "
+                f"({r['front_points']} data points) |",
+                f"| surge front RMS, no shift [a] | {_num(r['front_rms_no_shift_a'], '.3f')} |", ""]
+    elif name.startswith("composite_beach_"):
+        t = r["targets"]
+        out += [f"Maximum run-up on the wall: **{_num(100 * r['runup_m'], '.2f')} cm** against "
+                f"{100 * r['measured_runup_m']:.2f} cm measured: **{_pct(r['runup_error'])}** "
+                f"(target ±{100 * bm.TARGETS['runup']:.0f} %: {'met' if t['runup'] else 'missed'}), "
+                f"at {r['runup_time_s']:.2f} s.", "",
+                f"Gauges on the laboratory clock (run t = 0 at {r['clock_start_s']:g} s); first peak within "
+                f"±{100 * bm.TARGETS['peak_height']:.0f} % in height at {t['peak_heights']} and within "
+                f"±{bm.TARGETS['arrival_s']:g} s in arrival at {t['arrivals']} of G5-G10.", "",
+                "| gauge | measured peak [cm] | simulated [cm] | height error | measured arrival [s] | "
+                "arrival error [s] | NRMSE |", "|---|---|---|---|---|---|---|"]
+        for g, m in r["gauges"].items():
+            out.append(f"| {g}{'' if m['judged'] else ' (incident)'} | {_num(100 * m['measured_peak_m'], '.2f')} | "
+                       f"{_num(100 * m['peak_m'], '.2f')} | {_pct(m['peak_error'])} | {_num(m['measured_arrival_s'], '.2f')} | "
+                       f"{_num(m['arrival_error_s'], '+.2f')} | {_num(m['nrmse'], '.3f')} |")
+        window = next((m["window_s"] for m in r["gauges"].values() if m["window_s"]), None)
+        if window:
+            out += ["", f"NRMSE: RMS of simulated minus measured over {window[0]:.2f}-{window[1]:.2f} s, over the "
+                    "measured record's range."]
+        out.append("")
+    else:
+        out += ["| | R/d | error |", "|---|---|---|",
+                f"| simulated | {_num(r['runup_over_d'], '.4f')} | |",
+                f"| measured (Synolakis 1987) | {_num(r['measured_runup_over_d'], '.4f')} | {_pct(r['runup_error'])} |",
+                f"| analytical law | {_num(r['law_runup_over_d'], '.4f')} | {_pct(r['law_error'])} |", "",
+                f"H/dp = {r['H_over_dp']:.2f}: the benchmark's 5 % needs H/dp of several (d/dp 150-270).", ""]
+    if plot:
+        out += [f"![{name}]({plot})", ""]
+    return out
+
+
+def plot_benchmark(folder: Path, r: dict) -> str | None:
+    """The benchmark's picture in `folder`: simulated against measured records."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    name = r["benchmark"]
+    if name == "dambreak":
+        src = Path(r["run_dir"]) / "front.png"
+        if not src.is_file():
+            return None
+        try:
+            return str(src.relative_to(folder))
+        except ValueError:
+            return str(src)
+    if name.startswith("composite_beach_"):
+        measured = bm.composite_gauges(name[-1])
+        gauges = list(r["gauges"].items())
+        fig, axes = plt.subplots(len(gauges) + 1, 1, figsize=(9, 1.6 * (len(gauges) + 1)), sharex=True)
+        for ax, (g, m) in zip(axes, gauges):
+            t_lab, eta_lab = measured[g]
+            ax.plot(t_lab, 100 * eta_lab, color="k", lw=1.0, label="measured")
+            ax.plot(m["t"], 100 * m["eta"], color="tab:red", lw=1.0, label="tsph")
+            ax.set_ylabel(f"{g}\nη [cm]")
+            ax.grid(alpha=0.3)
+        axes[0].legend(loc="upper left", fontsize=8)
+        ax = axes[-1]
+        ax.plot(r["runup_t"], 100 * r["runup"], color="tab:red", lw=1.0, label="tsph: run-up on the wall")
+        ax.axhline(100 * r["measured_runup_m"], color="k", ls="--", lw=1.0, label="measured maximum")
+        ax.set_ylabel("run-up\n[cm]")
+        ax.set_xlabel("t on the laboratory clock [s]")
+        ax.legend(loc="upper left", fontsize=8)
+        ax.grid(alpha=0.3)
+        ax.set_xlim(265, max(r["runup_t"][-1], 266))
+        fig.suptitle(f"{BENCHMARKS[name].what}: dp = {r['dp']:.4g} m", fontsize=10)
+    else:
+        depth = r["runup_over_d"] and r["runup_m"] / r["runup_over_d"]
+        fig, ax = plt.subplots(figsize=(8, 3))
+        ax.plot(r["runup_t"], r["runup"] / depth, color="tab:red", lw=1.0, label="tsph: run-up")
+        ax.axhline(r["measured_runup_over_d"], color="k", ls="--", lw=1.0, label="measured maximum")
+        ax.axhline(r["law_runup_over_d"], color="k", ls=":", lw=1.0, label="Synolakis' law")
+        ax.set_xlabel("t [s]")
+        ax.set_ylabel("R / d")
+        ax.grid(alpha=0.3)
+        ax.legend(fontsize=8)
+    fig.tight_layout()
+    path = folder / f"{name}.png"
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+    return path.name
