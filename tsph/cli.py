@@ -144,6 +144,9 @@ def _parser() -> argparse.ArgumentParser:
                      help="override a field of every benchmark's case (repeatable)")
     val.add_argument("--reuse", type=Path, action="append", default=[], metavar="RUN_DIR",
                      help="a finished run of a benchmark (tsph run composite_beach_B ...): compared, not run again")
+    val.add_argument("--paper-table", type=Path, default=None, metavar="CSV",
+                     help="also judge the seven paper cases' runs in this table against their reference bands "
+                          "(docs/results/seven_cases/table_long.csv)")
     val.add_argument("--workers", type=int, default=None, help="parallel runs on this machine (default: one per core)")
     val.add_argument("--threads", type=int, default=None, help="CPU threads per run (default: the cores shared out)")
     val.add_argument("--arch", default="cpu", choices=ARCHES, help="cpu (threads) or cuda for every run; default cpu")
@@ -356,10 +359,10 @@ def _cmd_validate(args) -> int:
     for flag, given in (("--workers", args.workers), ("--threads", args.threads)):
         if given is not None and given < 1:
             raise CaseError(f"{flag} {given}: must be >= 1")
-    names = args.names or ([] if args.reuse else list(DEFAULT))
+    names = args.names or ([] if args.reuse or args.paper_table else list(DEFAULT))
     folder = run_validation(names, quick=args.quick, overrides=tuple(args.overrides), workers=args.workers,
                             threads=args.threads, arch=args.arch, out=args.out, reuse=args.reuse,
-                            scheduler=args.scheduler)
+                            scheduler=args.scheduler, paper_table=args.paper_table)
     print((folder / "report.csv").read_text(), end="")
     print(f"tsph: validation report in {folder}/report.md (and report.json, report.csv)")
     return 0

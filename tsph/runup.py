@@ -62,6 +62,34 @@ def references(height: float, period: float, depth: float, slope: float, g: floa
     return {**out, "reference": valid, "R_reference": out["R_hunt" if valid == "hunt" else "R_nonbreaking"]}
 
 
+XI0_MARGIN = 0.1  # Hunt's limit is "about" 2.3: a wave within this fraction of it takes both branches' references
+
+
+def reference_band(height: float, period: float, depth: float, slope: float, g: float = 9.81) -> dict:
+    """Every defensible reference run-up of a wave of height H at depth d, and their range: Hunt
+    (1959) on H0 and on H where the wave breaks (xi0 below HUNT_XI0_MAX), Miche's non-breaking
+    limit on H and on H0 where it does not, both near the switch (within XI0_MARGIN of it), and
+    the SPM's (ACES) always.  The references disagree by as much as a +-10 % band, so a run-up is
+    judged against the band, not one of them."""
+    ref = references(height, period, depth, slope, g)
+    xi0, h0 = ref["xi0"], ref["H0"]
+    found = {"ACES (SPM 1984)": ref["R_spm"]}
+    if xi0 < HUNT_XI0_MAX * (1.0 + XI0_MARGIN):
+        found.update({"Hunt on H0": ref["R_hunt"], "Hunt on H": ref["R_hunt_on_H"]})
+    if xi0 > HUNT_XI0_MAX * (1.0 - XI0_MARGIN):
+        found.update({"Miche on H": nonbreaking_limit(height, slope), "Miche on H0": nonbreaking_limit(h0, slope)})
+    return {"xi0": xi0, "H0": h0, "candidates": found, "lo": min(found.values()), "hi": max(found.values())}
+
+
+def band_error(r: float, band: dict) -> float:
+    """How far run-up r lies outside a `reference_band`, relative to the edge it passed (0 inside)."""
+    if r < band["lo"]:
+        return r / band["lo"] - 1.0
+    if r > band["hi"]:
+        return r / band["hi"] - 1.0
+    return 0.0
+
+
 def spm(height: float, period: float, depth: float, slope: float, g: float = 9.81) -> float:
     xi = iribarren(height, period, slope, g)
     theta = math.atan(slope)

@@ -78,9 +78,9 @@ def compare(name: str, run_dir: Path) -> dict:
 
 def run_validation(names: list[str], quick: bool = False, overrides: tuple[str, ...] = (), workers: int | None = None,
                    threads: int | None = None, arch: str = "cpu", out: Path | None = None, reuse: list[Path] = (),
-                   scheduler: str | None = None) -> Path:
-    """Run the benchmarks `names` (those that `reuse` holds no run of), compare, write the report;
-    returns its folder."""
+                   scheduler: str | None = None, paper_table: Path | None = None) -> Path:
+    """Run the benchmarks `names` (those that `reuse` holds no run of), compare, write the report
+    (with the seven paper cases from `paper_table`, see `paper_cases`); returns its folder."""
     from .sweep import _run_one  # the sweep's worker: one run, staged and moved when ended
 
     unknown = [n for n in names if n not in BENCHMARKS]
@@ -94,6 +94,8 @@ def run_validation(names: list[str], quick: bool = False, overrides: tuple[str, 
         done[benchmark_of(folder)] = Path(folder)
     names = list(dict.fromkeys(list(names) + [n for n in done if n not in names]))
     todo = [n for n in names if n not in done]
+    if paper_table is not None and not Path(paper_table).is_file():
+        raise CaseError(f"--paper-table {paper_table}: no such file")
     for n in todo:  # every case and override checked before anything is written
         load_case(BENCHMARKS[n].case, [*(BENCHMARKS[n].quick if quick else ()), *overrides])
     with scheduler_client(scheduler) as client:
@@ -118,7 +120,7 @@ def run_validation(names: list[str], quick: bool = False, overrides: tuple[str, 
                     done[n] = folder / n
                     print(f"tsph: validate: {n} done ({row['wall_time_s']:.0f} s)", file=sys.stderr)
     results = [compare(n, done[n]) for n in names if n in done]
-    write_report(folder, results, failed, quick)
+    write_report(folder, results, failed, quick, paper_table)
     return folder
 
 
@@ -126,6 +128,60 @@ def _cores() -> int:
     import os
 
     return len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else (os.cpu_count() or 1)
+
+
+# ----------------------------------------------------------------------------- the seven paper cases
+PAPER_SETTINGS = (("column", 0.05), ("none", 0.0))  # the settings every case has developed waves at
+
+
+def paper_cases(table: Path, friction: str, f: float) -> list[dict]:
+    """The seven paper cases at one friction setting from a table of their runs (the columns of
+    docs/results/seven_cases/table_long.csv: case, friction, f, dp, waves, R the developed waves'
+    mean, ramp_R the first wave's): each run-up against its `reference_band` on the target height.
+    The run at the case file's own dp is taken, the table's last where it holds several."""
+    from ..runup import band_error, reference_band
+
+    try:
+        rows = list(csv.DictReader(open(table)))
+    except OSError as err:
+        raise CaseError(f"--paper-table {table}: cannot be read ({err.strerror or err})") from None
+    out = []
+    for k in range(1, 8):
+        case = load_case(f"runup_case{k}")
+        wm = case.wavemaker
+        slope = next((b[1] - a[1]) / (b[0] - a[0]) for w in case.geometry.walls
+                     for a, b in zip(w.points[:-1], w.points[1:]) if b[1] != a[1])
+        mine = [r for r in rows if r.get("case") == str(k) and r.get("friction") == friction
+                and math.isclose(float(r.get("f") or 0), f) and math.isclose(float(r["dp"]), case.numerics.dp)
+                and int(r.get("waves") or 0) > 0]
+        if not mine:
+            continue
+        row = mine[-1]
+        band = reference_band(wm.wave_height, wm.period, case.depth, slope, case.physics.gravity)
+        developed, first = float(row["R"]), float(row["ramp_R"])
+        out.append({"case": k, "slope": slope, "H": wm.wave_height, "T": wm.period, "d": case.depth, **band,
+                    "developed_m": developed, "first_m": first, "waves": int(row["waves"]),
+                    "developed_vs_band": band_error(developed, band), "first_vs_band": band_error(first, band),
+                    "run": row.get("run", "")})
+    return out
+
+
+def _paper_section(cases: list[dict], friction: str, f: float, table: Path) -> list[str]:
+    setting = "no bed friction" if friction == "none" else f"{friction} friction f = {f:g}"
+    inside = sum(1 for c in cases if c["developed_vs_band"] == 0.0)
+    out = [f"## The seven paper cases: {setting}", "",
+           f"From {table} (the runs at each case file's dp). Each run-up is judged against the band of every "
+           "defensible reference on the target height (Hunt on H0 and on H where xi0 < 2.3, Miche's non-breaking "
+           "limit on H and H0 where it is not, both within 10 % of the switch, ACES always); the developed waves "
+           "are what the formulas describe, the first wave (a dry beach) is beside them. "
+           f"Developed waves inside the band: {inside} of {len(cases)}.", "",
+           "| case | slope | xi0 | reference band [m] | developed waves [m] | outside the band by | first wave [m] | "
+           "outside by |", "|---|---|---|---|---|---|---|---|"]
+    for c in cases:
+        out.append(f"| {c['case']} | 1:{1 / c['slope']:.0f} | {c['xi0']:.2f} | {c['lo']:.3f}-{c['hi']:.3f} | "
+                   f"{c['developed_m']:.3f} | {_pct(c['developed_vs_band']) if c['developed_vs_band'] else 'inside'} | "
+                   f"{c['first_m']:.3f} | {_pct(c['first_vs_band']) if c['first_vs_band'] else 'inside'} |")
+    return out + [""]
 
 
 # ----------------------------------------------------------------------------- the report
@@ -179,9 +235,12 @@ def _jsonable(obj):
     return obj
 
 
-def write_report(folder: Path, results: list[dict], failed: dict | None = None, quick: bool = False) -> Path:
-    """report.md, report.json and report.csv in `folder`, with a plot per benchmark."""
+def write_report(folder: Path, results: list[dict], failed: dict | None = None, quick: bool = False,
+                 paper_table: Path | None = None) -> Path:
+    """report.md, report.json and report.csv in `folder`, with a plot per benchmark, and with a
+    `paper_table` the seven paper cases against their reference bands."""
     folder = Path(folder)
+    paper = {f"{m}_{f:g}": paper_cases(paper_table, m, f) for m, f in PAPER_SETTINGS} if paper_table else {}
     rows = report_rows(results)
     with open(folder / "report.csv", "w", newline="") as fh:
         w = csv.DictWriter(fh, fieldnames=["benchmark", "metric", "where", "measured", "simulated", "error", "target",
@@ -189,7 +248,7 @@ def write_report(folder: Path, results: list[dict], failed: dict | None = None, 
         w.writeheader()
         for row in rows:
             w.writerow({k: (f"{v:.5g}" if isinstance(v, float) else v) for k, v in row.items()})
-    (folder / "report.json").write_text(json.dumps(_jsonable({"quick": quick, "results": results,
+    (folder / "report.json").write_text(json.dumps(_jsonable({"quick": quick, "results": results, "paper_cases": paper,
                                                               "failed": failed or {}}), indent=2) + "\n")
     md = ["# tsph validate: laboratory benchmarks", "",
           f"Resolution: {'--quick (coarse)' if quick else 'the bundled cases’ defaults'}. "
@@ -200,6 +259,8 @@ def write_report(folder: Path, results: list[dict], failed: dict | None = None, 
         md += _section(r, plot)
     for n, why in (failed or {}).items():
         md += [f"## {n}: failed", "", why, ""]
+    for m, f in PAPER_SETTINGS if paper_table else ():
+        md += _paper_section(paper[f"{m}_{f:g}"], m, f, paper_table)
     (folder / "report.md").write_text("\n".join(md) + "\n")
     return folder / "report.md"
 
@@ -260,10 +321,8 @@ def plot_benchmark(folder: Path, r: dict) -> str | None:
         src = Path(r["run_dir"]) / "front.png"
         if not src.is_file():
             return None
-        try:
-            return str(src.relative_to(folder))
-        except ValueError:
-            return str(src)
+        (folder / "dambreak_front.png").write_bytes(src.read_bytes())  # the report's folder holds its pictures
+        return "dambreak_front.png"
     if name.startswith("composite_beach_"):
         measured = bm.composite_gauges(name[-1])
         gauges = list(r["gauges"].items())
