@@ -73,3 +73,13 @@ def test_offshore_boundary_makes_the_wave_and_lets_the_reflection_out():
     late, later = (times > 5 * period) & (times < 7 * period), times > 8 * period
     assert np.ptp(wall[late]) == pytest.approx(2 * height, rel=0.08)
     assert np.ptp(wall[later]) == pytest.approx(np.ptp(wall[late]), rel=0.01)
+
+
+def test_the_run_up_gauge_reads_the_still_level_in_still_water():
+    """As the SPH `edge` gauge: the bed where the water is wet_depth deep, plus wet_depth, so
+    still water reads 0 (the still level) to within a cell's rise, whatever wet_depth."""
+    slope, dx = 0.1, 0.02
+    _, z = plane_beach(2.0, slope, 1.0, 4.0, dx)
+    model = ShallowWater(z, dx)
+    for wet_depth in (0.01, 0.05, 0.2):
+        assert abs(model.shoreline(wet_depth)) <= slope * dx

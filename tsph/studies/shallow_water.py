@@ -89,9 +89,11 @@ class ShallowWater:
         return dt
 
     def shoreline(self, wet_depth: float) -> float:
-        """Elevation of the bed at the highest cell deeper than `wet_depth` (the run-up gauge)."""
+        """The run-up gauge as the SPH `edge` gauge reads it: the bed's elevation at the highest
+        cell deeper than `wet_depth`, plus `wet_depth` (where still water that deep would stand),
+        so still water reads the still level."""
         wet = np.nonzero(self.h > wet_depth)[0]
-        return float(self.z[wet[-1]]) if len(wet) else math.nan
+        return float(self.z[wet[-1]]) + wet_depth if len(wet) else math.nan
 
 
 def incident_left(depth: float, eta, g: float = G):
