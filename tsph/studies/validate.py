@@ -83,15 +83,16 @@ def run_validation(names: list[str], quick: bool = False, overrides: tuple[str, 
     (with the seven paper cases from `paper_table`, see `paper_cases`); returns its folder."""
     from .sweep import _run_one  # the sweep's worker: one run, staged and moved when ended
 
+    given = list(names)
     unknown = [n for n in names if n not in BENCHMARKS]
     if unknown:
         raise CaseError(f"benchmark {unknown[0]!r}: no such benchmark (benchmarks: {', '.join(BENCHMARKS)})")
-    done: dict[str, Path] = {}
+    done: dict[str, list[Path]] = {}  # a benchmark's runs, at one or more resolutions
     for folder in reuse:
         if not (Path(folder) / "summary.json").is_file() or benchmark_of(folder) is None:
             raise CaseError(f"--reuse {folder}: not a finished run of a benchmark (needs summary.json and case.json "
                             f"of one of: {', '.join(BENCHMARKS)})")
-        done[benchmark_of(folder)] = Path(folder)
+        done.setdefault(benchmark_of(folder), []).append(Path(folder))
     names = list(dict.fromkeys(list(names) + [n for n in done if n not in names]))
     todo = [n for n in names if n not in done]
     if paper_table is not None and not Path(paper_table).is_file():
@@ -117,10 +118,13 @@ def run_validation(names: list[str], quick: bool = False, overrides: tuple[str, 
                     failed[n] = str(row) if isinstance(row, ChildDied) else row.get("error") or row.get("status")
                     print(f"tsph: validate: {n} failed: {failed[n]}", file=sys.stderr)
                 else:
-                    done[n] = folder / n
+                    done[n] = [folder / n]
                     print(f"tsph: validate: {n} done ({row['wall_time_s']:.0f} s)", file=sys.stderr)
-    results = [compare(n, done[n]) for n in names if n in done]
-    write_report(folder, results, failed, quick, paper_table)
+    runs = {n: sorted((compare(n, d) for d in done[n]), key=lambda r: -r["dp"]) for n in names if n in done}
+    command = " ".join(["tsph validate", *given, *(["--quick"] if quick else []), *(f"--set {o}" for o in overrides),
+                        *(f"--reuse {d}" for d in reuse), *([f"--paper-table {paper_table}"] if paper_table else [])])
+    write_report(folder, [r[-1] for r in runs.values()], failed, quick, paper_table,
+                 resolutions={n: r for n, r in runs.items() if len(r) > 1}, command=command)
     return folder
 
 
@@ -236,9 +240,11 @@ def _jsonable(obj):
 
 
 def write_report(folder: Path, results: list[dict], failed: dict | None = None, quick: bool = False,
-                 paper_table: Path | None = None) -> Path:
-    """report.md, report.json and report.csv in `folder`, with a plot per benchmark, and with a
-    `paper_table` the seven paper cases against their reference bands."""
+                 paper_table: Path | None = None, resolutions: dict | None = None, command: str = "") -> Path:
+    """report.md, report.json and report.csv in `folder`, with a plot per benchmark (`results`:
+    each benchmark's finest run), the benchmarks run at several dp (`resolutions`: name -> runs,
+    coarsest first) and with a `paper_table` the seven paper cases against their reference bands."""
+    resolutions = resolutions or {}
     folder = Path(folder)
     paper = {f"{m}_{f:g}": paper_cases(paper_table, m, f) for m, f in PAPER_SETTINGS} if paper_table else {}
     rows = report_rows(results)
@@ -248,21 +254,49 @@ def write_report(folder: Path, results: list[dict], failed: dict | None = None, 
         w.writeheader()
         for row in rows:
             w.writerow({k: (f"{v:.5g}" if isinstance(v, float) else v) for k, v in row.items()})
-    (folder / "report.json").write_text(json.dumps(_jsonable({"quick": quick, "results": results, "paper_cases": paper,
+    (folder / "report.json").write_text(json.dumps(_jsonable({"command": command, "quick": quick, "results": results,
+                                                              "resolutions": resolutions, "paper_cases": paper,
                                                               "failed": failed or {}}), indent=2) + "\n")
-    md = ["# tsph validate: laboratory benchmarks", "",
-          f"Resolution: {'--quick (coarse)' if quick else 'the bundled cases’ defaults'}. "
+    md = ["# tsph validate: laboratory benchmarks", "", f"Made by `{command}`." if command else "", "",
+          f"Resolution: {'--quick (coarse)' if quick else 'the bundled cases’ defaults, unless a run says otherwise'}. "
+          f"Bed friction: the composite beach and Synolakis run on column friction f = {bm.SMOOTH_BED_F:g}, the "
+          "smooth bed's (tsph.benchmarks.SMOOTH_BED_F: Manning's n = 0.010 of glass and smooth steel at the flumes' "
+          "depth). "
           "Errors are simulated against measured; no measured record is shifted or scaled (tsph.benchmarks; the "
           "dam break's customary gate shift is given beside its unshifted error).", ""]
     for r in results:
         plot = plot_benchmark(folder, r)
         md += _section(r, plot)
+        if r["benchmark"] in resolutions:
+            md += _resolution_section(resolutions[r["benchmark"]])
     for n, why in (failed or {}).items():
         md += [f"## {n}: failed", "", why, ""]
     for m, f in PAPER_SETTINGS if paper_table else ():
         md += _paper_section(paper[f"{m}_{f:g}"], m, f, paper_table)
     (folder / "report.md").write_text("\n".join(md) + "\n")
     return folder / "report.md"
+
+
+RESOLUTION_TARGET = 0.05  # the two finest of three resolutions agree on the wall run-up within this
+
+
+def _resolution_section(runs: list[dict]) -> list[str]:
+    """The benchmark's runs from coarsest to finest: the run-up and first peaks at each dp, and
+    whether the two finest agree within RESOLUTION_TARGET."""
+    key = "runup_m" if "runup_m" in runs[0] else None
+    out = ["### The same benchmark at each resolution", "",
+           "| dp [m] | particles | wall time [s] | maximum run-up [m] | error | mean first-peak error G5-G10 |",
+           "|---|---|---|---|---|---|"]
+    for r in runs:
+        peaks = [g["peak_error"] for g in r.get("gauges", {}).values() if g["judged"]]
+        out.append(f"| {r['dp']:.5g} | {r['particles']:,} | {r['wall_time_s']:.0f} | {_num(r.get(key), '.4f')} | "
+                   f"{_pct(r.get('runup_error'))} | {_pct(float(np.mean(peaks))) if peaks else 'n/a'} |")
+    if key and len(runs) >= 2:
+        a, b = runs[-2][key], runs[-1][key]
+        change = b / a - 1.0
+        out += ["", f"The two finest differ by {_pct(change)} on the wall run-up "
+                f"(target within ±{100 * RESOLUTION_TARGET:.0f} %: {'met' if abs(change) <= RESOLUTION_TARGET else 'missed'})."]
+    return out + [""]
 
 
 def _run_line(r: dict) -> str:
