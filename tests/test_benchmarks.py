@@ -119,3 +119,28 @@ def test_validate_refuses_an_unknown_benchmark_before_writing(tmp_path):
     with pytest.raises(CaseError, match="benchmark 'nope': no such benchmark"):
         run_validation(["nope"], out=tmp_path / "v")
     assert not (tmp_path / "v").exists()
+
+
+def test_synolakis_profiles_are_read_on_the_profiles_clock(tmp_path):
+    """Gauges that read the measured profiles exactly at t0 + (t/T) T (and something else at
+    every other time) compare with an RMS of zero: the clock is the paddle's (solitary_clock)."""
+    depth, height, g = 0.30, 0.00555, 9.81
+    period, t0 = math.sqrt(depth / g), bm.solitary_clock(height, depth, bm.SYNOLAKIS_CREST, 0.0, g)
+    names, data = bm.read_table(bm.data_text("synolakis_1987", "profiles_Hd0.0185.csv"))
+    times = np.unique(data[:, 0])
+    for k in range(21):
+        t = np.sort(np.concatenate([t0 + times * period, t0 + times * period + 0.05]))
+        eta = []
+        for tt in t:
+            hit = np.isclose(tt, t0 + times * period)
+            if hit.any():
+                prof = data[data[:, 0] == times[hit][0]]
+                order = np.argsort(prof[:, 1])
+                eta.append(depth * np.interp(k, prof[order, 1], prof[order, 2]))
+            else:
+                eta.append(1.0)
+        rows = "\n".join(f"{a:.9f},{b:.9f}" for a, b in zip(t, eta))
+        (tmp_path / f"p{k:02d}.csv").write_text(f"# wave_gauge\nt [s],eta [m]\n{rows}\n")
+    profiles = bm.synolakis_profiles(tmp_path, depth, height, g)
+    assert [p["t_over_T"] for p in profiles] == list(times)
+    assert max(p["rms_over_H"] for p in profiles) < 1e-6

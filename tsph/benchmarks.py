@@ -201,8 +201,43 @@ def solitary_clock(height: float, depth: float, crest_x: float, paddle_x: float,
     return (0.5 * stroke + 3.8 / k + (crest_x - paddle_x - 0.5 * stroke)) / c
 
 
+SYNOLAKIS_SHORELINE = 12.103  # [m] the still shoreline of the bundled case (its profile gauges p00-p20 stand
+                              # at x/d = 0, 1, ... 20 offshore of it)
+SYNOLAKIS_CREST = 0.6  # [m] where the crest stands at the profiles' t = 0 (2 d from the paddle)
+
+
+def synolakis_profiles(run_dir: Path, depth: float, height: float, g: float = 9.81) -> list[dict]:
+    """The run's surface at the measured profiles' times (t/T = 30 ... 70, T = sqrt(d/g), t = 0 at
+    `solitary_clock`), read from its gauges p00-p20 at x/d = 0 ... 20, against the measured
+    profile there: the RMS of the difference in units of H."""
+    names, data = read_table(data_text("synolakis_1987", "profiles_Hd0.0185.csv"))
+    period = math.sqrt(depth / g)
+    t0 = solitary_clock(height, depth, SYNOLAKIS_CREST, 0.0, g)
+    gauges = []
+    for k in range(21):
+        try:
+            gauges.append((k, read_probe(run_dir, f"p{k:02d}")))
+        except OSError:
+            continue
+    out = []
+    for tt in np.unique(data[:, 0]):
+        at = t0 + tt * period
+        if not gauges or at > gauges[0][1][-1, 0]:
+            continue
+        x_d = np.array([k for k, _ in gauges], float)
+        sim = np.array([np.interp(at, rec[:, 0], np.nan_to_num(rec[:, 1], nan=0.0)) for _, rec in gauges]) / depth
+        meas = data[data[:, 0] == tt]
+        order = np.argsort(meas[:, 1])
+        ref = np.interp(x_d, meas[order, 1], meas[order, 2])
+        out.append({"t_over_T": float(tt), "t_s": at, "x_over_d": x_d.tolist(), "eta_over_d": sim.tolist(),
+                    "measured_x_over_d": meas[order, 1].tolist(), "measured_eta_over_d": meas[order, 2].tolist(),
+                    "rms_over_H": float(np.sqrt(np.mean((sim - ref) ** 2)) / (height / depth))})
+    return out
+
+
 def synolakis(run_dir: Path) -> dict:
-    """A Synolakis run: its maximum run-up against the measured R/d and the analytical law."""
+    """A Synolakis run: its maximum run-up against the measured R/d and the analytical law, and
+    its surface profiles against the measured ones (`synolakis_profiles`)."""
     case = _case_json(run_dir)
     depth = case["wavemaker"]["depth"]
     h_over_d = case["wavemaker"]["wave_height"] / depth
@@ -214,4 +249,5 @@ def synolakis(run_dir: Path) -> dict:
             "measured_runup_over_d": lab, "law_runup_over_d": law, "runup_error": r_max / depth / lab - 1.0,
             "law_error": r_max / depth / law - 1.0, "dp": case["numerics"]["dp"],
             "H_over_dp": case["wavemaker"]["wave_height"] / case["numerics"]["dp"],
-            "runup_t": runup[:, 0], "runup": r}
+            "runup_t": runup[:, 0], "runup": r,
+            "profiles": synolakis_profiles(run_dir, depth, case["wavemaker"]["wave_height"])}

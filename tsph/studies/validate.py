@@ -338,6 +338,9 @@ def _section(r: dict, plot: str | None) -> list[str]:
                 f"| measured (Synolakis 1987) | {_num(r['measured_runup_over_d'], '.4f')} | {_pct(r['runup_error'])} |",
                 f"| analytical law | {_num(r['law_runup_over_d'], '.4f')} | {_pct(r['law_error'])} |", "",
                 f"H/dp = {r['H_over_dp']:.2f}: the benchmark's 5 % needs H/dp of several (d/dp 150-270).", ""]
+        if r["profiles"]:
+            out += ["| t/T | surface RMS error over x/d = 0-20 [H] |", "|---|---|",
+                    *(f"| {p['t_over_T']:g} | {p['rms_over_H']:.3f} |" for p in r["profiles"]), ""]
     if plot:
         out += [f"![{name}]({plot})", ""]
     return out
@@ -379,7 +382,18 @@ def plot_benchmark(folder: Path, r: dict) -> str | None:
         fig.suptitle(f"{BENCHMARKS[name].what}: dp = {r['dp']:.4g} m", fontsize=10)
     else:
         depth = r["runup_over_d"] and r["runup_m"] / r["runup_over_d"]
-        fig, ax = plt.subplots(figsize=(8, 3))
+        profiles = r["profiles"]
+        fig, axes = plt.subplots(len(profiles) + 1, 1, figsize=(8, 2.0 * (len(profiles) + 1)))
+        for pax, p in zip(axes[:-1], profiles):
+            pax.plot(p["measured_x_over_d"], p["measured_eta_over_d"], "k.", ms=3, label="measured")
+            pax.plot(p["x_over_d"], p["eta_over_d"], color="tab:red", lw=1.0, label="tsph")
+            pax.set_ylabel(f"t/T = {p['t_over_T']:g}\nη/d")
+            pax.set_xlim(-2, 20)
+            pax.grid(alpha=0.3)
+        if profiles:
+            axes[0].legend(fontsize=8)
+            axes[-2].set_xlabel("x/d from the still shoreline (offshore positive)")
+        ax = axes[-1]
         ax.plot(r["runup_t"], r["runup"] / depth, color="tab:red", lw=1.0, label="tsph: run-up")
         ax.axhline(r["measured_runup_over_d"], color="k", ls="--", lw=1.0, label="measured maximum")
         ax.axhline(r["law_runup_over_d"], color="k", ls=":", lw=1.0, label="Synolakis' law")
