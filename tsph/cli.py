@@ -74,6 +74,9 @@ def _parser() -> argparse.ArgumentParser:
                      "refused if it holds files")
     run.add_argument("--overwrite", action="store_true", help="with --out: replace the run already in that folder")
     run.add_argument("--quiet", action="store_true", help="no progress bar")
+    run.add_argument("--progress-every", type=float, default=None, metavar="S",
+                     help="when the output is not a terminal: a progress line on stderr at least every S wall "
+                          "seconds (default 30) and every 5 %% of the run")
     run.add_argument("--checkpoint-every", type=float, default=None, metavar="S",
                      help="write checkpoint.npz every S simulated seconds (Ctrl-C / SIGTERM always write one)")
     run.add_argument("--resume", type=Path, default=None, metavar="DIR",
@@ -190,7 +193,10 @@ def _cmd_cases() -> int:
 
 def _cmd_run(args) -> int:
     from .plots import plot_run
-    from .simulation import Simulation
+    from .simulation import PROGRESS_EVERY_S, Simulation
+
+    if args.progress_every is not None and not args.progress_every > 0:
+        raise CaseError(f"--progress-every {args.progress_every:g}: must be > 0 (seconds)")
 
     render = _render_options(args)
     if args.resume is not None:
@@ -217,7 +223,7 @@ def _cmd_run(args) -> int:
     print(f"tsph: arch {sim.arch}" + (f", {sim.threads} CPU threads" if sim.threads else "")
           + f", {case.numerics.precision}, {case.numerics.integrator}"
           + (f" (fallback: --arch {args.arch} is not available here)" if fell_back else ""))
-    summary = sim.run(progress=not args.quiet)
+    summary = sim.run(progress=not args.quiet, progress_every=args.progress_every or PROGRESS_EVERY_S)
     plots, plot_errors = plot_run(sim.case, sim.probes, summary, sim.out_dir) if sim.out_dir else ([], [])
     _print_summary(summary, sim.out_dir, plots)
     for line in plot_errors:

@@ -11,6 +11,7 @@ import math
 import os
 import shutil
 import signal
+import sys
 import threading
 import time
 from pathlib import Path
@@ -30,6 +31,10 @@ from .result import AbsorberReport, Excluded, ParticleCounts, RunResult, Validat
 from .snapshots import SnapshotWriter
 from .validation import validate
 from .wavemaker import motion_for
+
+PROGRESS_EVERY_S = 30.0  # a log's progress line at least this often (wall seconds) ...
+PROGRESS_EVERY_FRACTION = 0.05  # ... or each time the run has gone this much further
+
 
 RENDERS = Path("renders")
 
@@ -266,11 +271,13 @@ class Simulation:
         finally:
             self.wall_time += time.perf_counter() - start
 
-    def run(self, end_time: float | None = None, progress: bool = False, verbose: bool = False) -> RunResult:
+    def run(self, end_time: float | None = None, progress: bool = False, verbose: bool = False,
+            progress_every: float = PROGRESS_EVERY_S) -> RunResult:
         """Run to `end_time` (default the case's), then write the outputs; returns the result
-        (its `out_dir` is the run's folder).  `verbose`: print how it ended and where."""
+        (its `out_dir` is the run's folder).  `progress`: a bar on a terminal, lines on stderr in a
+        log (`progress_for`).  `verbose`: print how it ended and where."""
         end = self.case.end_time if end_time is None else end_time
-        bar = _Progress(end, self.particles.n) if progress else None
+        bar = progress_for(end, self.particles.n, progress_every) if progress else None
         handlers = self._catch_signals()
         try:
             self.advance(end, bar, observe_end=True)
@@ -363,6 +370,47 @@ class Simulation:
             np.savez_compressed(self.out_dir / "last_good_state.npz", **self._last_good)
             summary.outputs.append("last_good_state.npz")
         (self.out_dir / "summary.json").write_text(json.dumps(summary.to_dict(), indent=2) + "\n")
+
+
+def progress_for(end: float, n: int, every_s: float = PROGRESS_EVERY_S):
+    """A live bar on a terminal; plain lines on stderr for a log (a file, nohup, a batch job's
+    output, a sweep's or a Dask worker's child), which a bar's carriage returns would leave empty
+    until the run ends."""
+    return _Progress(end, n) if sys.stdout.isatty() and sys.stderr.isatty() else _LogLines(end, n, every_s)
+
+
+class _LogLines:
+    """Progress as lines on stderr, every `every_s` wall seconds or PROGRESS_EVERY_FRACTION of the
+    run: simulated time, steps/s, particle-steps/s (over the last interval) and the ETA."""
+
+    def __init__(self, end: float, n: int, every_s: float = PROGRESS_EVERY_S):
+        self.end, self.n, self.every_s = end, n, every_s
+        self.last = (time.perf_counter(), 0.0, 0, 0.0)  # wall clock, t, steps, run wall time at the last line
+        self.next_fraction = PROGRESS_EVERY_FRACTION
+
+    def update(self, t: float, steps: int, wall: float) -> None:
+        now = time.perf_counter()
+        clock, t0, steps0, wall0 = self.last
+        if now - clock < self.every_s and t < self.next_fraction * self.end and t < self.end - 1e-12:
+            return
+        dwall = max(wall - wall0, 1e-9)
+        rate, sim_rate = (steps - steps0) / dwall, (t - t0) / dwall
+        eta = (self.end - t) / sim_rate if sim_rate > 0 else float("nan")
+        print(f"tsph: t = {t:.4g} / {self.end:.4g} s ({100 * t / self.end:.0f} %), {rate:,.0f} steps/s, "
+              f"{rate * self.n / 1e6:.2f} M particle-steps/s, ETA {_clock(eta)}", file=sys.stderr, flush=True)
+        self.last = (now, t, steps, wall)
+        while self.next_fraction * self.end <= t:
+            self.next_fraction += PROGRESS_EVERY_FRACTION
+
+    def close(self) -> None:
+        pass
+
+
+def _clock(seconds: float) -> str:
+    if not math.isfinite(seconds):
+        return "unknown"
+    s = int(round(seconds))
+    return f"{s // 3600}:{s % 3600 // 60:02d}:{s % 60:02d}"
 
 
 class _Progress:

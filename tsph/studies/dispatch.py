@@ -88,9 +88,11 @@ _STOPPED: set[str] = set()  # studies stopped in this process
 _LOCK = threading.Lock()
 
 
-def in_fresh_process(target: str, job: Any, token: str) -> Any:
+def in_fresh_process(target: str, job: Any, token: str, label: str = "") -> Any:
     """`target(job)` ("package.module:function") in a new Python process; its return value, or a
-    ChildDied (returned, not raised, so that Dask never retries a run that failed by itself)."""
+    ChildDied (returned, not raised, so that Dask never retries a run that failed by itself).
+    The child's own lines on stderr (`tsph: ...`: its progress) are passed on to this process's
+    stderr as they come, prefixed with `label` (on a Dask worker: the worker's log)."""
     with tempfile.TemporaryDirectory(prefix="tsph-job-") as tmp:
         given, result = Path(tmp) / "job.pickle", Path(tmp) / "result.pickle"
         given.write_bytes(pickle.dumps((target, job)))
@@ -101,8 +103,14 @@ def in_fresh_process(target: str, job: Any, token: str) -> Any:
                                     stdin=subprocess.DEVNULL, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE,
                                     start_new_session=True)  # a terminal's Ctrl-C reaches it once, from here
             _CHILDREN.setdefault(token, set()).add(proc)
+        lines = []
         try:
-            _, err = proc.communicate()
+            for raw in proc.stderr:
+                line = raw.decode(errors="replace").rstrip()
+                lines.append(line)
+                if line.startswith("tsph: "):
+                    print(f"tsph: [{label}] {line[6:]}" if label else line, file=sys.stderr, flush=True)
+            proc.wait()
         finally:
             with _LOCK:
                 _CHILDREN[token].discard(proc)
@@ -110,7 +118,7 @@ def in_fresh_process(target: str, job: Any, token: str) -> Any:
                     del _CHILDREN[token]
         if result.is_file():
             return pickle.loads(result.read_bytes())
-        lines = [ln for ln in err.decode(errors="replace").splitlines() if ln.strip()]
+        lines = [ln for ln in lines if ln.strip()]
         how = (f"killed by signal {-proc.returncode}" if proc.returncode < 0 else f"exit code {proc.returncode}")
         return ChildDied(f"its process ended without a result ({how})" + (f": {lines[-1]}" if lines else ""))
 
@@ -161,7 +169,8 @@ def run_jobs(target: str, jobs: list, workers: int = 1, names: list[str] | None 
         yield from _on_dask(target, jobs, client, token, names)
         return
     pool = ThreadPoolExecutor(max(1, workers), thread_name_prefix="tsph-job")
-    futures = {pool.submit(in_fresh_process, target, job, token): i for i, job in enumerate(jobs)}
+    futures = {pool.submit(in_fresh_process, target, job, token, names[i] if names else ""): i
+               for i, job in enumerate(jobs)}
     try:
         pending = set(futures)
         while pending:
@@ -182,7 +191,8 @@ def _on_dask(target: str, jobs: list, client, token: str, names) -> Iterator[tup
     try:
         for i, job in enumerate(jobs):
             key = f"tsph-{(names[i] if names else i)}-{token}"
-            futures.append(client.submit(in_fresh_process, target, job, token, key=key, pure=False))
+            futures.append(client.submit(in_fresh_process, target, job, token, names[i] if names else "", key=key,
+                                         pure=False))
         index = {fut.key: i for i, fut in enumerate(futures)}
         for fut in as_completed(futures, loop=client.loop):
             yield index[fut.key], fut.result()

@@ -57,7 +57,7 @@ def _run_one(job: dict) -> dict:
                 shutil.rmtree(stage, ignore_errors=True)
                 sim = Simulation(load_case(job["case"], job["overrides"]), arch=job["arch"], threads=job["threads"],
                                  out_dir=stage, render=job["render"], checkpoint_every=job.get("checkpoint_every"))
-            s = sim.run()
+            s = sim.run(progress=True)  # lines on stderr: the sweep prints them as they come
             _, plot_errors = plot_run(sim.case, sim.probes, s, sim.out_dir)  # a failing plot costs the row nothing
         except Exception as err:  # a bad value must not take the other runs down
             lines = [ln for ln in str(err).splitlines() if ln.strip()]
