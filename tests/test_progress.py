@@ -22,3 +22,30 @@ def test_progress_lines_reach_a_log_while_the_run_goes_on(tmp_path):
     lines = [ln for ln in text.splitlines() if ln.startswith("tsph: t = ")]
     assert len(lines) >= 2 and "M particle-steps/s, ETA" in lines[0] and "\r" not in text
     assert re.match(r"tsph: t = 0\.4\d* / 0\.4 s \(100 %\)", lines[-1])
+
+
+def _run(tmp_path, name, env):
+    out = subprocess.run([sys.executable, "-m", "tsph.cli", "run", "dambreak", "--set", "numerics.dp=0.0049",
+                          "--set", "end_time=0.4", "--no-render", "--threads", "1", "--out", str(tmp_path / name)],
+                         capture_output=True, text=True, env=env, timeout=600)
+    assert out.returncode == 0, out.stderr
+    est = re.search(r"estimate: ([\d,]+) particles .*~([\d,]+) steps, ~(.+?) at ([\d.]+) M particle-steps/s \((.+)\)",
+                    out.stdout)
+    done = re.search(r"ok: ([\d,]+) steps to t = .* in ([\d.]+) s", out.stdout)
+    return est, done
+
+
+def test_the_estimate_before_a_run_is_near_what_the_run_takes(tmp_path):
+    """Steps from the time step at rest; wall time from the rate the previous run measured on
+    this machine (a cache of its own here): within 2x of the second run's wall time."""
+    import os
+
+    env = {**os.environ, "TSPH_CACHE": str(tmp_path / "cache")}
+    est, done = _run(tmp_path, "first", env)
+    assert "no run measured here yet" in est.group(5)
+    steps, taken = int(done.group(1).replace(",", "")), float(done.group(2))
+    assert abs(int(est.group(2).replace(",", "")) / steps - 1) < 0.15
+    est, done = _run(tmp_path, "second", env)
+    assert "measured here" in est.group(5)
+    predicted = int(est.group(1).replace(",", "")) * int(est.group(2).replace(",", "")) / (float(est.group(4)) * 1e6)
+    assert 0.5 < predicted / float(done.group(2)) < 2.0

@@ -193,6 +193,7 @@ def _cmd_cases() -> int:
 
 def _cmd_run(args) -> int:
     from .plots import plot_run
+    from .estimate import estimate_run, record_rate
     from .simulation import PROGRESS_EVERY_S, Simulation
 
     if args.progress_every is not None and not args.progress_every > 0:
@@ -213,6 +214,7 @@ def _cmd_run(args) -> int:
             print(f"tsph: warning: {line}", file=sys.stderr)
         if args.overwrite and args.out is None:
             raise CaseError("--overwrite: replaces the run in the --out folder; give --out with it")
+        print(f"tsph: {estimate_run(case, args.arch, args.threads).line()}")
         sim = Simulation(case, arch=args.arch, threads=args.threads, allow_fallback=args.allow_fallback,
                          out_dir=args.out, render=render, checkpoint_every=args.checkpoint_every,
                          overwrite=args.overwrite)
@@ -224,6 +226,8 @@ def _cmd_run(args) -> int:
           + f", {case.numerics.precision}, {case.numerics.integrator}"
           + (f" (fallback: --arch {args.arch} is not available here)" if fell_back else ""))
     summary = sim.run(progress=not args.quiet, progress_every=args.progress_every or PROGRESS_EVERY_S)
+    if summary.status == "ok" and summary.steps >= 100:
+        record_rate(args.arch, args.threads, summary.particle_steps_per_s)  # the next estimate's rate
     plots, plot_errors = plot_run(sim.case, sim.probes, summary, sim.out_dir) if sim.out_dir else ([], [])
     _print_summary(summary, sim.out_dir, plots)
     for line in plot_errors:

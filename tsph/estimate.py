@@ -1,0 +1,93 @@
+"""Before a run: how big and how long.  Particles and memory from the case (tsph.geometry), steps
+from the time step at rest, wall time from the particle-steps/s this machine measured on its
+last runs (kept per arch and thread count in ~/.cache/tsph/rates.json; `TSPH_CACHE` moves it),
+else a cautious default.  The progress lines refine the ETA once the run goes.
+
+Steps: the CFL step of a flow at speed U is cfl h / (c0 + U) (tsph.sph.solver's viscous
+criterion, which governs these runs); U is taken as FLOW_SPEED c0 (sqrt(g d) at coefsound 10).
+"""
+from __future__ import annotations
+
+import json
+import os
+import platform
+from dataclasses import dataclass
+from pathlib import Path
+
+from .geometry import estimate_particles, memory_bytes
+
+FLOW_SPEED = 0.1  # U / c0 of the steps' estimate: sqrt(g d) / c0 at the default coefsound 10
+DEFAULT_RATE = 1.0e6  # particle-steps/s per CPU thread when this machine has measured none (2-vCPU VMs: 0.8-4)
+RATES_FILE = "rates.json"
+
+
+@dataclass(frozen=True)
+class Estimate:
+    particles: int
+    memory_bytes: int
+    steps: int
+    rate: float  # particle-steps/s
+    measured: bool  # the rate is this machine's, measured on an earlier run
+
+    @property
+    def wall_s(self) -> float:
+        return self.steps * self.particles / self.rate
+
+    def line(self) -> str:
+        source = "measured here on earlier runs" if self.measured else "a default: no run measured here yet"
+        return (f"estimate: {self.particles:,} particles (~{self.memory_bytes / 2**20:,.0f} MiB), ~{self.steps:,} steps, "
+                f"~{duration(self.wall_s)} at {self.rate / 1e6:.2f} M particle-steps/s ({source})")
+
+
+def duration(seconds: float) -> str:
+    s = int(round(seconds))
+    if s < 60:
+        return f"{s} s"
+    if s < 3600:
+        return f"{s // 60} min {s % 60:02d} s"
+    return f"{s // 3600} h {s % 3600 // 60:02d} min"
+
+
+def estimate_steps(case) -> int:
+    dt = case.numerics.cfl * case.h / (case.c0 * (1.0 + FLOW_SPEED))
+    return int(case.end_time / dt) + 1
+
+
+def _key(arch: str, threads: int | None) -> str:
+    return f"{platform.node()}|{arch}|{threads or os.cpu_count() or 1}"
+
+
+def _rates_path() -> Path:
+    return Path(os.environ.get("TSPH_CACHE") or Path.home() / ".cache" / "tsph") / RATES_FILE
+
+
+def measured_rate(arch: str, threads: int | None) -> float | None:
+    try:
+        return float(json.loads(_rates_path().read_text())[_key(arch, threads)])
+    except (OSError, ValueError, KeyError, TypeError):
+        return None
+
+
+def record_rate(arch: str, threads: int | None, rate: float) -> None:
+    """Keep a finished run's particle-steps/s for the next estimate (quietly nothing where the
+    cache cannot be written)."""
+    if not rate or rate <= 0:
+        return
+    path = _rates_path()
+    try:
+        rates = json.loads(path.read_text()) if path.is_file() else {}
+        rates[_key(arch, threads)] = rate
+        path.parent.mkdir(parents=True, exist_ok=True)
+        tmp = path.with_suffix(".tmp")
+        tmp.write_text(json.dumps(rates, indent=1))
+        os.replace(tmp, path)
+    except (OSError, ValueError):
+        pass
+
+
+def estimate_run(case, arch: str = "cpu", threads: int | None = None) -> Estimate:
+    rate = measured_rate(arch, threads)
+    measured = rate is not None
+    if rate is None:
+        rate = DEFAULT_RATE * (threads or os.cpu_count() or 1) if arch == "cpu" else 10 * DEFAULT_RATE
+    return Estimate(estimate_particles(case), memory_bytes(case), estimate_steps(case), rate, measured)
