@@ -114,3 +114,18 @@ def test_a_field_the_mode_does_not_read_is_named():
         "friction.f = 0.1 is not used with friction.method = 'none' (no bed friction)"]
     assert ignored_fields(load_case("dambreak", ["friction.method=column"])) == [
         "friction.method = 'column' with friction.f = 0 is no bed friction"]
+
+
+def test_a_folder_named_like_a_bundled_case_does_not_hide_it(tmp_path, monkeypatch):
+    monkeypatch.chdir(tmp_path)
+    (tmp_path / "dambreak").mkdir()
+    assert load_case("dambreak").name == "dambreak"
+
+
+def test_a_bad_line_of_a_paddle_record_is_named_by_its_line(tmp_path):
+    from tsph.wavemaker import read_record
+
+    path = tmp_path / "paddle.csv"
+    path.write_text("# a record\nt [s],x [m]\n0,0\n1,x\n")
+    with pytest.raises(ValueError, match=r"line 4: '1,x' is not a row of numbers"):
+        read_record(path)

@@ -157,3 +157,17 @@ def test_a_finished_run_extended_to_a_later_end_continues_bitwise(tmp_path, unin
     for k in ("pos", "vel", "drho", "time"):
         assert a[k].tobytes() == b[k].tobytes(), k
     assert json.loads((out / "case.json").read_text())["end_time"] == 0.4
+
+
+def test_a_run_resumed_keeps_its_render_setting_and_a_finished_folder_no_stale_state(tmp_path):
+    """Started with --no-render, resumed without a render flag: still no animation; a
+    last_good_state.npz left by an earlier failed try goes once the run has finished."""
+    out = tmp_path / "short"
+    proc = _run(out, "--set=end_time=0.2")
+    assert proc.returncode == 0, proc.stderr
+    (out / "last_good_state.npz").write_bytes(b"stale")
+    resumed = subprocess.run(_tsph("run", "--resume", str(out), "--quiet", "--threads", "2", "--set", "end_time=0.25"),
+                             cwd=ROOT, capture_output=True, text=True)
+    assert resumed.returncode == 0, resumed.stderr
+    assert not (out / "animation.mp4").exists() and "animation:" not in resumed.stdout
+    assert not (out / "last_good_state.npz").exists()

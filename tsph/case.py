@@ -276,7 +276,7 @@ def bundled_cases() -> dict[str, Path]:
 
 def resolve_case_path(name_or_path: str | Path) -> Path:
     p = Path(name_or_path)
-    if p.suffix == ".toml" or p.exists():
+    if p.suffix == ".toml" or p.is_file() or (p.exists() and str(name_or_path) not in bundled_cases()):
         if not p.exists():
             raise CaseError(f"case file {str(p)!r} does not exist")
         return p

@@ -201,6 +201,8 @@ def _cmd_run(args) -> int:
 
     render = _render_options(args)
     if args.resume is not None:
+        if render and not any(v for v in render.values()):
+            render = None  # no render option given: as the run was started
         if args.out or args.overwrite or args.case != DEFAULT_CASE:
             raise CaseError("--resume: continues the run in its own folder; give no case or --out with it "
                             "(--set only to extend it: end_time, output.snapshot_interval, output.vtu_interval)")
@@ -230,6 +232,10 @@ def _cmd_run(args) -> int:
         record_rate(args.arch, args.threads, summary.particle_steps_per_s)  # the next estimate's rate
     plots, plot_errors = plot_run(sim.case, sim.probes, summary, sim.out_dir) if sim.out_dir else ([], [])
     _print_summary(summary, sim.out_dir, plots)
+    for probe in sim.probes:
+        if probe.spec.kind == "velocity_profile" and not probe.rows:
+            print(f"tsph: warning: velocity_profile {probe.name!r} sampled nothing: the run ended at t = {sim.t:.4g} s, "
+                  f"before its time {probe.spec.time:g} s (or no water stood at x = {probe.spec.x:g} m)", file=sys.stderr)
     for line in plot_errors:
         print(f"tsph: warning: {line} (the run's records are complete)", file=sys.stderr)
     if summary.status == "ok":
@@ -276,8 +282,12 @@ def _print_validation(v: Validation) -> None:
     if isinstance(fe, FrontError):
         parts = [f"{label.replace('_', ' ')} {fit.rms_Z:.3f}" for label, fit in
                  (("no_shift", fe.no_shift), ("gate_shift", fe.gate_shift)) if fit.rms_Z is not None]
+        points = fe.gate_shift.points or 0
         print(f"tsph: surge front vs {fe.reference}: RMS error in Z (column widths): " + ", ".join(parts)
-              + f" (gate shift = {fe.gate_shift.shift_T:g} in T)")
+              + f" (gate shift = {fe.gate_shift.shift_T:g} in T; {points} of the data's points in the run)")
+        if points < 5:
+            print(f"tsph: warning: the front error rests on {points} data point(s): the run is too short to compare "
+                  "with more of Martin & Moyce's front", file=sys.stderr)
     for name, g in v.wave_height.items():
         measured = (f"{g.H_measured:.3f} m" if math.isfinite(g.H_measured)
                     else "n/a (no complete wave after the ramp-in)")

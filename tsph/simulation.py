@@ -153,6 +153,7 @@ class Simulation:
                      next_checkpoint=np.float64(self._next_checkpoint), wall_time=np.float64(self.wall_time),
                      checkpoint_every=np.float64(self.checkpoint_every or 0.0),
                      next_frame=np.float64(self.renderer.next_time if self.renderer else 0.0),
+                     rendering=np.bool_(self.renderer is not None),
                      **{f"stage_{k}": np.float64(v) for k, v in self.solver.stage_time.items()})
             fh.flush()
             os.fsync(fh.fileno())
@@ -175,13 +176,14 @@ class Simulation:
 
     @classmethod
     def resume(cls, folder: Path, arch: str | None = "cpu", threads: int | None = None,
-               allow_fallback: bool = False, render: bool | dict = True,
+               allow_fallback: bool = False, render: bool | dict | None = None,
                checkpoint_every: float | None = None, overrides: list[str] | tuple[str, ...] = ()) -> "Simulation":
         """The run in `folder` (its case.json and checkpoint.npz), ready to continue: stopped, or
         finished and extended with `overrides` such as "end_time=60" (only the EXTENDABLE fields,
         which do not change what was computed so far).  A run that finished writes its final
         checkpoint when it was started with `checkpoint_every`; the continued run keeps that
-        interval unless given another."""
+        interval unless given another.  `render` None: as the run was started (with or without
+        its animation)."""
         folder = Path(folder)
         for text in overrides:
             key = ".".join(str(k) for k in parse_override(text)[0])
@@ -203,6 +205,8 @@ class Simulation:
         if float(ck["time"]) >= case.end_time - 1e-12:
             raise CaseError(f"--resume {folder}: that run already reached its end time ({case.end_time:g} s); "
                             f"extend it with --set end_time=<later>")
+        if render is None:
+            render = bool(ck["rendering"]) if "rendering" in ck else True
         if checkpoint_every is None and float(ck.get("checkpoint_every", 0.0)) > 0:
             checkpoint_every = float(ck["checkpoint_every"])
         sim = cls(case, arch, threads, allow_fallback, folder, render, checkpoint_every, _checkpoint=ck)
@@ -366,9 +370,12 @@ class Simulation:
     def _write_outputs(self, summary: RunResult) -> None:
         if not self.out_dir:
             return
+        last_good = self.out_dir / "last_good_state.npz"
         if self.status != "ok" and self._last_good is not None:
-            np.savez_compressed(self.out_dir / "last_good_state.npz", **self._last_good)
-            summary.outputs.append("last_good_state.npz")
+            np.savez_compressed(last_good, **self._last_good)
+            summary.outputs.append(last_good.name)
+        elif self.status == "ok":
+            last_good.unlink(missing_ok=True)  # an earlier failed try's: this run got past it
         (self.out_dir / "summary.json").write_text(json.dumps(summary.to_dict(), indent=2) + "\n")
 
 

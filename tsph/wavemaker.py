@@ -202,7 +202,18 @@ def read_record(path: str | Path, column: str = "") -> tuple[np.ndarray, np.ndar
     """(t, x) of a paddle record: the first column and `column` by its header name (default:
     the second).  Lines starting with '#' are comments; a header line of names is optional."""
     skip, header = _header(path)
-    data = np.loadtxt(path, delimiter=",", comments="#", ndmin=2, skiprows=skip)
+    rows = []
+    with open(path) as fh:
+        for number, line in enumerate(fh, start=1):
+            if number <= skip or not line.strip() or line.startswith("#"):
+                continue
+            try:
+                rows.append([float(v) for v in line.split(",")])
+            except ValueError:
+                raise ValueError(f"line {number}: {line.strip()!r} is not a row of numbers") from None
+    if not rows or len({len(r) for r in rows}) != 1:
+        raise ValueError("needs rows of the same number of columns" if rows else "no data rows")
+    data = np.array(rows, dtype=float)
     if column:
         names = [h.split("[")[0].strip() for h in header]
         if column not in names and column not in header:
