@@ -182,12 +182,20 @@ def _parser() -> argparse.ArgumentParser:
 
 
 def _cmd_cases() -> int:
+    from .estimate import duration, estimate_run
+
+    print(f"{'case':20s} {'particles':>9s} {'simulated':>9s} {'wall time here':>15s}  what")
+    rated = None
     for name, path in bundled_cases().items():
         try:
             case = load_case(path)
-            print(f"{name:20s} {case.description}")
+            est = estimate_run(case)
+            rated = est.measured if rated is None else rated
+            print(f"{name:20s} {est.particles:>9,} {case.end_time:>8g}s {'~' + duration(est.wall_s):>15s}  {case.description}")
         except CaseError as err:
             print(f"{name:20s} (invalid: {err})")
+    print("wall time: tsph.estimate at all cores, " + ("the rate measured by this machine's last run" if rated else
+          "a default rate until a run here has measured one"))
     return 0
 
 
@@ -229,7 +237,7 @@ def _cmd_run(args) -> int:
           + (f" (fallback: --arch {args.arch} is not available here)" if fell_back else ""))
     summary = sim.run(progress=not args.quiet, progress_every=args.progress_every or PROGRESS_EVERY_S)
     if summary.status == "ok" and summary.steps >= 100:
-        record_rate(args.arch, args.threads, summary.particle_steps_per_s)  # the next estimate's rate
+        record_rate(args.arch, args.threads, summary.particles.total, summary.particle_steps_per_s)  # the next estimate's rate
     plots, plot_errors = plot_run(sim.case, sim.probes, summary, sim.out_dir) if sim.out_dir else ([], [])
     _print_summary(summary, sim.out_dir, plots)
     for probe in sim.probes:

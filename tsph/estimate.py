@@ -9,6 +9,7 @@ criterion, which governs these runs); U is taken as FLOW_SPEED c0 (sqrt(g d) at 
 from __future__ import annotations
 
 import json
+import math
 import os
 import platform
 from dataclasses import dataclass
@@ -61,22 +62,29 @@ def _rates_path() -> Path:
     return Path(os.environ.get("TSPH_CACHE") or Path.home() / ".cache" / "tsph") / RATES_FILE
 
 
-def measured_rate(arch: str, threads: int | None) -> float | None:
+KEPT_RATES = 12  # the last runs' rates kept per arch and thread count
+
+
+def measured_rate(arch: str, threads: int | None, particles: int) -> float | None:
+    """The rate of the earlier run here nearest in size (a small run pays more per particle for
+    its kernel launches), None when none was measured."""
     try:
-        return float(json.loads(_rates_path().read_text())[_key(arch, threads)])
-    except (OSError, ValueError, KeyError, TypeError):
+        runs = json.loads(_rates_path().read_text())[_key(arch, threads)]
+        return float(min(runs, key=lambda run: abs(math.log(run[0] / max(particles, 1))))[1])
+    except (OSError, ValueError, KeyError, TypeError, IndexError):
         return None
 
 
-def record_rate(arch: str, threads: int | None, rate: float) -> None:
-    """Keep a finished run's particle-steps/s for the next estimate (quietly nothing where the
+def record_rate(arch: str, threads: int | None, particles: int, rate: float) -> None:
+    """Keep a finished run's particle-steps/s for the next estimates (quietly nothing where the
     cache cannot be written)."""
     if not rate or rate <= 0:
         return
     path = _rates_path()
     try:
         rates = json.loads(path.read_text()) if path.is_file() else {}
-        rates[_key(arch, threads)] = rate
+        runs = [r for r in rates.get(_key(arch, threads), []) if isinstance(r, list)]
+        rates[_key(arch, threads)] = (runs + [[int(particles), float(rate)]])[-KEPT_RATES:]
         path.parent.mkdir(parents=True, exist_ok=True)
         tmp = path.with_suffix(".tmp")
         tmp.write_text(json.dumps(rates, indent=1))
@@ -86,8 +94,9 @@ def record_rate(arch: str, threads: int | None, rate: float) -> None:
 
 
 def estimate_run(case, arch: str = "cpu", threads: int | None = None) -> Estimate:
-    rate = measured_rate(arch, threads)
+    particles = estimate_particles(case)
+    rate = measured_rate(arch, threads, particles)
     measured = rate is not None
     if rate is None:
         rate = DEFAULT_RATE * (threads or os.cpu_count() or 1) if arch == "cpu" else 10 * DEFAULT_RATE
-    return Estimate(estimate_particles(case), memory_bytes(case), estimate_steps(case), rate, measured)
+    return Estimate(particles, memory_bytes(case), estimate_steps(case), rate, measured)
