@@ -73,6 +73,9 @@ def _parser() -> argparse.ArgumentParser:
     run.add_argument("--out", type=Path, default=None, help="output folder (default renders/<case>/<time>/); "
                      "refused if it holds files")
     run.add_argument("--overwrite", action="store_true", help="with --out: replace the run already in that folder")
+    run.add_argument("--preview", action="store_true",
+                     help="a first look in under two minutes: dp coarsened (and the run shortened if it must), "
+                          "each change printed; not a result to quote")
     run.add_argument("--quiet", action="store_true", help="no progress bar")
     run.add_argument("--progress-every", type=float, default=None, metavar="S",
                      help="when the output is not a terminal: a progress line on stderr at least every S wall "
@@ -181,6 +184,13 @@ def _parser() -> argparse.ArgumentParser:
     return ap
 
 
+def _field(case, dotted: str):
+    value = case
+    for part in dotted.split("."):
+        value = getattr(value, part)
+    return value
+
+
 def _cmd_cases() -> int:
     from .estimate import duration, estimate_run
 
@@ -211,7 +221,7 @@ def _cmd_run(args) -> int:
     if args.resume is not None:
         if render and not any(v for v in render.values()):
             render = None  # no render option given: as the run was started
-        if args.out or args.overwrite or args.case != DEFAULT_CASE:
+        if args.out or args.overwrite or args.preview or args.case != DEFAULT_CASE:
             raise CaseError("--resume: continues the run in its own folder; give no case or --out with it "
                             "(--set only to extend it: end_time, output.snapshot_interval, output.vtu_interval)")
         sim = Simulation.resume(args.resume, arch=args.arch, threads=args.threads, allow_fallback=args.allow_fallback,
@@ -220,6 +230,15 @@ def _cmd_run(args) -> int:
         print(f"tsph: resuming {args.resume} at step {sim.solver.steps:,}, t = {sim.t:.6g} s")
     else:
         case = load_case(args.case, args.overrides)
+        if args.preview:
+            from .estimate import preview_overrides
+
+            sets = preview_overrides(case, args.arch, args.threads)
+            before = {s.split("=")[0]: _field(case, s.split("=")[0]) for s in sets}
+            case = load_case(args.case, [*args.overrides, *sets])
+            print("tsph: preview: " + ("; ".join(f"{k} {before[k]:g} -> {_field(case, k):g}" for k in before)
+                                       if sets else "the case is quick already, nothing changed")
+                  + " (a first look, not a result)")
         for line in ignored_fields(case):
             print(f"tsph: warning: {line}", file=sys.stderr)
         if args.overwrite and args.out is None:

@@ -100,3 +100,32 @@ def estimate_run(case, arch: str = "cpu", threads: int | None = None) -> Estimat
     if rate is None:
         rate = DEFAULT_RATE * (threads or os.cpu_count() or 1) if arch == "cpu" else 10 * DEFAULT_RATE
     return Estimate(particles, memory_bytes(case), estimate_steps(case), rate, measured)
+
+
+PREVIEW_S = 90.0  # a preview's estimated wall time at most (a first look in under two minutes)
+PREVIEW_ROWS = 6  # ... coarsened no further than this many particle rows over the deepest water
+
+
+def preview_overrides(case, arch: str = "cpu", threads: int | None = None) -> list[str]:
+    """The `--set` overrides of a first look: dp coarsened (to no fewer than PREVIEW_ROWS rows
+    over the depth) until the run's estimate is PREVIEW_S, then, if it must, end_time shortened.
+    Empty when the case is that quick already."""
+    from .case import case_from_dict, case_to_dict
+
+    est = estimate_run(case, arch, threads)
+    if est.wall_s <= PREVIEW_S:
+        return []
+    coarsest = max(case.numerics.dp, case.depth / PREVIEW_ROWS)
+    dp, wall, sets = case.numerics.dp, est.wall_s, []
+    for _ in range(8):  # particles ~ dp^-2 (the walls' ~ dp^-1), steps ~ dp^-1
+        if wall <= PREVIEW_S or dp >= coarsest:
+            break
+        dp = min(dp * (wall / PREVIEW_S) ** (1.0 / 3.0), coarsest)
+        sets = [f"numerics.dp={dp:.6g}"]
+        wall = estimate_run(case_from_dict(case_to_dict(case), sets), arch, threads).wall_s
+    if wall > 1.05 * PREVIEW_S:
+        end = case.end_time * PREVIEW_S / wall
+        sets.append(f"end_time={end:.4g}")
+        if case.output.interval > end:
+            sets.append(f"output.interval={end / 10:.4g}")
+    return sets
