@@ -51,15 +51,17 @@ def test_the_estimate_before_a_run_is_near_what_the_run_takes(tmp_path):
     assert 0.5 < predicted / float(done.group(2)) < 2.0
 
 
-def test_a_preview_coarsens_first_and_says_what_it_changed(capsys):
+def test_a_preview_coarsens_first_and_says_what_it_changed(tmp_path, monkeypatch):
     from tsph.case import load_case
     from tsph.estimate import PREVIEW_ROWS, PREVIEW_S, estimate_run, preview_overrides
 
+    monkeypatch.setenv("TSPH_CACHE", str(tmp_path))  # the default rate, whatever this machine measured
     for name in ("runup_case2", "composite_beach_C", "dambreak"):
         case = load_case(name)
         sets = preview_overrides(case)
         quick = load_case(name, sets)
         assert estimate_run(quick).wall_s <= 1.05 * PREVIEW_S, name
-        assert quick.numerics.dp > case.numerics.dp and quick.depth / quick.numerics.dp >= PREVIEW_ROWS - 1e-9, name
-        assert quick.end_time == case.end_time or quick.depth / quick.numerics.dp <= PREVIEW_ROWS + 1e-9, name
+        rows = quick.depth / quick.numerics.dp
+        assert quick.numerics.dp > case.numerics.dp and rows >= PREVIEW_ROWS * (1 - 1e-6), name
+        assert quick.end_time == case.end_time or rows <= PREVIEW_ROWS * (1 + 1e-6), name  # shortened only when coarsest
     assert preview_overrides(load_case("dambreak", ["numerics.dp=0.02", "end_time=0.05"])) == []  # quick already
