@@ -285,12 +285,13 @@ def _resolution_section(runs: list[dict]) -> list[str]:
     whether the two finest agree within RESOLUTION_TARGET."""
     key = "runup_m" if "runup_m" in runs[0] else None
     out = ["### The same benchmark at each resolution", "",
-           "| dp [m] | particles | wall time [s] | maximum run-up [m] | error | mean first-peak error G5-G10 |",
+           "| dp [m] | particles | wall time [s] | maximum run-up [m] | error | mean absolute first-peak error G5-G10 |",
            "|---|---|---|---|---|---|"]
     for r in runs:
-        peaks = [g["peak_error"] for g in r.get("gauges", {}).values() if g["judged"]]
+        peaks = [abs(g["peak_error"]) for g in r.get("gauges", {}).values() if g["judged"]]
+        peak = f"{100 * float(np.mean(peaks)):.1f} %" if peaks else "n/a"
         out.append(f"| {r['dp']:.5g} | {r['particles']:,} | {r['wall_time_s']:.0f} | {_num(r.get(key), '.4f')} | "
-                   f"{_pct(r.get('runup_error'))} | {_pct(float(np.mean(peaks))) if peaks else 'n/a'} |")
+                   f"{_pct(r.get('runup_error'))} | {peak} |")
     if key and len(runs) >= 2:
         a, b = runs[-2][key], runs[-1][key]
         change = b / a - 1.0
