@@ -293,3 +293,33 @@ def test_run_up_is_also_given_above_the_mean_level_at_the_toe_gauge():
     assert all(v.wave_height[p.name].mean_level == pytest.approx(-0.12, abs=2e-3) for p in gauges)
     assert v.wave_height["on_slope"].mean_level == pytest.approx(0.3)
     assert v.reflection.conditioning > 3.5  # the array spans 0.25 L (Mansard & Funke: L/6 - L/3)
+
+
+def test_still_water_gauges_read_zero_whatever_the_depth_and_dp(tmp_path):
+    """0.3 m of water at dp = 0.04 m (7.5 rows): every gauge reads 0 at rest (zeroed on the water
+    as laid) and the wave gauges stay within 1 mm over the first 0.3 s; a wet depth below dp is
+    warned of.  (Later the water near this coarse beach moves: the edge creeps up the slope by
+    0.7 dp within 1 s, docs/limitations.md.)"""
+    from tsph.case import case_from_dict, ignored_fields
+    from tsph.simulation import Simulation
+
+    dp = 0.04
+    raw = {"name": "still", "end_time": 0.3, "numerics": {"dp": dp},
+           "physics": {"boundary": "mdbc", "wall_viscosity": False},
+           "geometry": {"walls": [{"name": "bed", "points": [[0.0, 0.9], [0.0, 0.0], [1.2, 0.0]]},
+                                  {"name": "beach", "points": [[1.2, 0.0], [4.2, 0.9]]}],
+                        "water": [{"box": [0.0, 0.0, 2.4, 0.3], "clip": True}]},
+           "output": {"interval": 0.05, "probes": [
+               {"kind": "wave_gauge", "name": "g1", "x": 0.5}, {"kind": "wave_gauge", "name": "g2", "x": 0.93},
+               {"kind": "runup", "name": "edge", "wall": "beach", "method": "edge", "wet_depth": 0.04},
+               {"kind": "runup", "name": "top", "wall": "beach"}]},
+           "render": {"enabled": False}}
+    sim = Simulation(case_from_dict(raw), out_dir=tmp_path / "run", render=False)
+    sim.run()
+    for probe in sim.probes:
+        reading = probe.table()[:, 1]
+        assert abs(reading[0]) < 1e-6, (probe.name, reading)
+        if probe.spec.kind == "wave_gauge":
+            assert np.nanmax(np.abs(reading)) <= 0.001, (probe.name, reading)
+    shallow = case_from_dict(raw, ["output.probes.2.wet_depth=0.0025"])
+    assert any("wet_depth = 0.0025 m is below dp" in line for line in ignored_fields(shallow))

@@ -307,6 +307,11 @@ def ignored_fields(case: Case) -> list[str]:
         lines.append(f"friction.f = {fr.f:g} is not used with friction.method = 'none' (no bed friction)")
     elif fr.method != "none" and fr.f == 0:
         lines.append(f"friction.method = {fr.method!r} with friction.f = 0 is no bed friction")
+    dp = case.numerics.dp
+    for i, probe in enumerate(case.output.probes):
+        if probe.kind == "runup" and probe.method == "edge" and probe.wet_depth is not None and probe.wet_depth < dp:
+            lines.append(f"output.probes[{i}].wet_depth = {probe.wet_depth:g} m is below dp = {dp:g} m: one particle "
+                         f"row is dp deep, so the edge cannot tell that depth; choose wet_depth >= {dp:g} m")
     return lines
 
 

@@ -81,6 +81,10 @@ class Probe:
     def measure(self, snap: dict) -> tuple[float, ...]:
         raise NotImplementedError
 
+    def calibrate(self, rest: dict) -> None:
+        """Take the zero from the water at rest (the particles at t = 0, `pos` and `kind`): a
+        gauge that reads a level; the others have none."""
+
     def restore(self, table: np.ndarray) -> None:
         """Continue from a checkpoint: these rows, and the CSV rewritten to hold exactly them
         (rows measured after the checkpoint by a run that was then killed are dropped)."""
@@ -157,10 +161,22 @@ class VelocityProfile(Probe):
 
 class WaveGauge(WaterHeight):
     """Free-surface elevation above the still level at station x: the water height measured
-    like `water_height`, minus the still water level."""
+    like `water_height`, minus the still level.  The still level is what this gauge reads in
+    the water at rest (`calibrate`: the top particle row + dp/2, which stands off the water
+    block's top by up to dp/2 where the depth is no whole number of rows), unless the probe
+    sets `still_level`: so still water reads 0 whatever depth and dp."""
     columns = ("t", "eta")
     units = ("s", "m")
     what = "water surface above the still level"
+
+    def where(self):
+        return f"at x = {self.spec.x:g} m, still level y = {self.still_level:.6g} m"
+
+    def calibrate(self, rest: dict) -> None:
+        if self.spec.still_level is None:
+            level = WaterHeight.measure(self, rest)[0]
+            if math.isfinite(level):
+                self.still_level = level
 
     def measure(self, snap):
         return (super().measure(snap)[0] - self.still_level,)
@@ -198,7 +214,7 @@ class RunupGauge(Probe):
 
     def where(self):
         depth = f", wet_depth = {self.wet_depth:g} m" if self.spec.method == "edge" else ""
-        return f"on wall {self.spec.wall!r} ({self.spec.method}{depth})"
+        return f"on wall {self.spec.wall!r} ({self.spec.method}{depth}; zero: {self.zero:+.4g} m read at rest)"
 
     def __init__(self, spec, case, out_dir):
         super().__init__(spec, case, None)  # the file opens once the gauge is set up (its first line names it)
@@ -209,6 +225,7 @@ class RunupGauge(Probe):
         self.points = walls[spec.wall].points
         self.radius = 2.0 * case.h
         self.wet_depth = spec.wet_depth
+        self.zero = 0.0  # the reading at rest (`calibrate`)
         if self.wet_depth is None and spec.method == "edge":
             if case.wavemaker.kind not in ("regular", "solitary"):
                 raise CaseError(f"output.probes: runup probe {self.name!r}: method = 'edge' needs wet_depth [m] "
@@ -217,9 +234,19 @@ class RunupGauge(Probe):
         if out_dir:
             self.open(out_dir)
 
+    def calibrate(self, rest: dict) -> None:
+        """The zero: what the gauge reads on the water at rest (by construction near the still
+        level; off it by the lattice's and the bins' discretisation, up to a few dp along a gentle
+        slope), unless the probe sets `still_level`."""
+        if self.spec.still_level is None:
+            zero = self._read(rest["pos"][rest["kind"] == FLUID])
+            self.zero = zero if math.isfinite(zero) else 0.0
+
+    def _read(self, pos: np.ndarray) -> float:
+        return self._edge(pos) if self.spec.method == "edge" else self._top_particle(pos)
+
     def measure(self, snap):
-        pos = snap["pos"][snap["kind"] == FLUID]
-        return (self._edge(pos) if self.spec.method == "edge" else self._top_particle(pos),)
+        return (self._read(snap["pos"][snap["kind"] == FLUID]) - self.zero,)
 
     def _edge(self, pos: np.ndarray) -> float:
         dist, side, beyond, arc = polyline_projection(self.points, pos)
@@ -260,10 +287,17 @@ PROBES = {"surge_front": SurgeFront, "water_height": WaterHeight, "velocity_prof
           "wave_gauge": WaveGauge, "runup": RunupGauge}
 
 
-def make_probes(case, out_dir: Path | None = None) -> list[Probe]:
-    """The case's probes, checked against it (a wall name, a method's settings): without
+def make_probes(case, out_dir: Path | None = None, rest: dict | None = None) -> list[Probe]:
+    """The case's probes, checked against it (a wall name, a method's settings), zeroed on the
+    water at `rest` (the initial particles' `pos` and `kind`, `Probe.calibrate`): without
     `out_dir` nothing is written, so a run builds them before its folder and Taichi exist."""
-    return [PROBES[spec.kind](spec, case, out_dir) for spec in case.output.probes]
+    probes = [PROBES[spec.kind](spec, case, None) for spec in case.output.probes]
+    for probe in probes:
+        if rest is not None:
+            probe.calibrate(rest)
+        if out_dir:
+            probe.open(out_dir)
+    return probes
 
 
 def zero_upcrossing_waves(eta: np.ndarray) -> list[tuple[int, int]]:

@@ -68,8 +68,10 @@ def reanalyse(folder: Path, overrides: list[str] = (), out_dir: Path | None = No
     """Run the probes of the run in `folder` (its case.json, with `overrides` applied) over its
     snapshots; returns the summary written to `out_dir` (default folder/reanalysis/, or
     reanalysis-2/, ... when an earlier reanalysis is there: none is overwritten)."""
+    from .geometry import build_particles
     from .probes import make_probes
     from .validation import validate
+    from .wavemaker import motion_for
 
     folder = Path(folder)
     try:
@@ -82,7 +84,9 @@ def reanalyse(folder: Path, overrides: list[str] = (), out_dir: Path | None = No
         raise CaseError(f"reanalyse {folder}: no snapshots (run with output.snapshot_interval > 0)")
     out_dir = free_folder(Path(out_dir), given=True) if out_dir else free_folder(folder / "reanalysis")
     (out_dir / "case.json").write_text(json.dumps(case_to_dict(case), indent=2) + "\n")  # as measured, overrides in
-    probes = make_probes(case, out_dir)
+    motion = motion_for(case)
+    laid = build_particles(case, motion.stroke_range if motion else (0.0, 0.0))  # the water at rest, as the run laid it
+    probes = make_probes(case, out_dir, rest={"pos": laid.pos, "kind": laid.kind})
     for path in files:
         t, snap = load_snapshot(path)
         for probe in probes:
