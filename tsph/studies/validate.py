@@ -23,6 +23,7 @@ import numpy as np
 
 from .. import benchmarks as bm
 from ..case import CaseError, load_case
+from ..estimate import estimate_run
 from ..folders import free_folder, new_folder
 from ..result import RunResult
 from .dispatch import ChildDied, run_jobs, scheduler_client
@@ -110,6 +111,9 @@ def run_validation(names: list[str], quick: bool = False, overrides: tuple[str, 
         if jobs:
             print(f"tsph: validate: {len(jobs)} run(s) ({', '.join(todo)}){' at --quick' if quick else ''}, "
                   f"{workers} at a time, {threads} thread(s) each -> {folder}", file=sys.stderr)
+            for n, job in zip(todo, jobs):
+                est = estimate_run(load_case(job["case"], job["overrides"]), arch, threads)
+                print(f"tsph: validate: {n}: {est.line()}", file=sys.stderr)
         failed = {}
         with closing(run_jobs("tsph.studies.sweep:_run_one", jobs, workers, names=todo, client=client)) as results:
             for i, row in results:
