@@ -7,14 +7,13 @@ from __future__ import annotations
 
 import argparse
 import json
-import math
 import os
 import sys
 from pathlib import Path
 
 from .arch import ARCHES, ArchError
 from .case import CaseError, Render, bundled_cases, ignored_fields, load_case
-from .result import FrontError, RunResult, Validation
+from .console import print_summary, print_validation
 from .version import __version__
 from .schema import check_option
 
@@ -258,7 +257,7 @@ def _cmd_run(args) -> int:
     if summary.status == "ok" and summary.steps >= 100:
         record_rate(args.arch, args.threads, summary.particles.total, summary.particle_steps_per_s)  # the next estimate's rate
     plots, plot_errors = plot_run(sim.case, sim.probes, summary, sim.out_dir) if sim.out_dir else ([], [])
-    _print_summary(summary, sim.out_dir, plots)
+    print_summary(summary, sim.out_dir, plots)
     for probe in sim.probes:
         if probe.spec.kind == "velocity_profile" and not probe.rows:
             print(f"tsph: warning: velocity_profile {probe.name!r} sampled nothing: the run ended at t = {sim.t:.4g} s, "
@@ -269,82 +268,6 @@ def _cmd_run(args) -> int:
         return 0
     print(f"tsph: error: {summary.error}", file=sys.stderr)
     return 130 if summary.status == "interrupted" else 1
-
-
-def _print_summary(s: RunResult, out_dir: Path | None, plots: list[str] = ()) -> None:
-    st = s.time_per_stage_s
-    total = sum(st.values()) or 1.0
-    rate = s.particle_steps_per_s or 0.0
-    print(f"tsph: {s.status}: {s.steps:,} steps to t = {s.simulated_time_s:.4g} s in {s.wall_time_s:.1f} s "
-          f"({rate / 1e6:.2f} M particle-steps/s)")
-    print("tsph: stages: " + ", ".join(f"{k} {v:.2f} s ({100 * v / total:.0f} %)" for k, v in st.items()))
-    if s.excluded.count:
-        first = s.excluded.first[0]
-        print(f"tsph: warning: {s.excluded.count} fluid particles left the domain or the density band and were taken out "
-              f"(first: particle {first['particle']} at t = {first['t']:.4g} s, ({first['x']:.4g}, {first['y']:.4g}))",
-              file=sys.stderr)
-    if s.absorber and s.absorber.time_at_limit_s > 0:
-        print(f"tsph: warning: the absorbing paddle's correction was held at its limit "
-              f"({s.absorber.correction_limit_m:.3g} m) for {s.absorber.time_at_limit_s:.3g} s: the waves reflected "
-              "back to it were not all absorbed, so later waves may be higher than the target", file=sys.stderr)
-    _print_validation(s.validation)
-    render = s.render
-    if render:
-        print(f"tsph: animation: {render['frames']} frames {render['size'][0]}x{render['size'][1]} at {render['fps']} fps, "
-              f"one per {render['interval_s']:.4g} s, colour scale 0-{render['speed_max_m_s']:.3g} m/s; "
-              f"drawing {render['capture_s']:.1f} s on the run's thread, encoding {render['encode_s']:.1f} s beside it"
-              if render["size"] else "tsph: animation: no frame drawn")
-        if render["error"]:
-            print(f"tsph: warning: {render['error']}", file=sys.stderr)
-    if out_dir:
-        files = list(s.outputs) + list(plots)
-        print(f"tsph: outputs in {out_dir}/: summary.json, " + ", ".join(files))
-        shown = [name for name in files if name.endswith((".mp4", ".png"))]
-        if shown:
-            print("tsph: look at: " + "  ".join(str(out_dir / name) for name in shown[:4]))
-
-
-def _print_validation(v: Validation) -> None:
-    fe = v.front_error
-    if isinstance(fe, FrontError):
-        parts = [f"{label.replace('_', ' ')} {fit.rms_Z:.3f}" for label, fit in
-                 (("no_shift", fe.no_shift), ("gate_shift", fe.gate_shift)) if fit.rms_Z is not None]
-        points = fe.gate_shift.points or 0
-        print(f"tsph: surge front vs {fe.reference}: RMS error in Z (column widths): " + ", ".join(parts)
-              + f" (gate shift = {fe.gate_shift.shift_T:g} in T; {points} of the data's points in the run)")
-        if points < 5:
-            print(f"tsph: warning: the front error rests on {points} data point(s): the run is too short to compare "
-                  "with more of Martin & Moyce's front", file=sys.stderr)
-    for name, g in v.wave_height.items():
-        measured = (f"{g.H_measured:.3f} m" if math.isfinite(g.H_measured)
-                    else "n/a (no complete wave after the ramp-in)")
-        target = f"target {g.H_target:g} m" if g.H_target is not None else "no target"
-        print(f"tsph: wave gauge {name}: H = {measured} ({target})")
-    sep = v.reflection
-    if sep:
-        where = ", ".join(f"{x:g}" for x in sep.gauges_x)
-        if sep.periods > 0:
-            print(f"tsph: incident / reflected waves at x = {where} m: H_I = {sep.H_incident:.3f} m "
-                  f"(target {sep.H_target:g} m), H_R = {sep.H_reflected:.3f} m, K_r = {sep.K_r:.2f} "
-                  f"({sep.periods} periods; Mansard & Funke)")
-        else:
-            print(f"tsph: incident / reflected waves at x = {where} m: n/a (no whole period after the ramp-in)")
-    for name, r in v.runup.items():
-        if r.R is None:
-            print(f"tsph: run-up {name}: no wave reached the gauge after the ramp-in")
-            continue
-        if r.reference is None:  # one wave: solitary or a time series
-            ratio = f", R/H = {r.R_over_H:.2f}" if r.R_over_H is not None else ""
-            print(f"tsph: run-up {name}: R = {r.R:.3f} m at t = {r.t_max:.2f} s{ratio}")
-            continue
-        valid = {"hunt": "Hunt on H0", "nonbreaking": "the non-breaking limit"}[r.reference]
-        print(f"tsph: run-up {name}: R = {r.R:.3f} m (R/H = {r.R_over_H:.2f}, {r.waves} wave{'s' if r.waves != 1 else ''}, "
-              f"xi0 = {r.xi0:.2f}); Hunt on H0 = {r.H0:.3f} m: {r.R_hunt:.3f} m ({100 * r.error_hunt:+.1f} %), "
-              f"non-breaking limit {r.R_nonbreaking:.3f} m, SPM {r.R_spm:.3f} m ({100 * r.error_spm:+.1f} %); "
-              f"valid here: {valid} ({100 * r.error_reference:+.1f} %)")
-        if r.R_above_mean_level is not None:
-            print(f"tsph: run-up {name} above the mean level at the toe gauge ({r.mean_level_toe:+.3f} m): "
-                  f"R = {r.R_above_mean_level:.3f} m ({100 * r.error_reference_above_mean_level:+.1f} % against {valid})")
 
 
 def _cmd_bench(args) -> int:
@@ -427,7 +350,7 @@ def _cmd_reanalyse(args) -> int:
         return 0
     summary = reanalyse(args.run_dir, tuple(args.overrides), args.out)
     print(f"tsph: {summary.snapshots} snapshots of {args.run_dir} measured again")
-    _print_validation(summary.validation)
+    print_validation(summary.validation)
     print(f"tsph: outputs in {summary.out_dir}/: case.json, summary.json, " + ", ".join(summary.outputs))
     return 0
 

@@ -82,8 +82,6 @@ def run_validation(names: list[str], quick: bool = False, overrides: tuple[str, 
                    scheduler: str | None = None, paper_table: Path | None = None) -> Path:
     """Run the benchmarks `names` (those that `reuse` holds no run of), compare, write the report
     (with the seven paper cases from `paper_table`, see `paper_cases`); returns its folder."""
-    from .sweep import _run_one  # the sweep's worker: one run, staged and moved when ended
-
     given = list(names)
     unknown = [n for n in names if n not in BENCHMARKS]
     if unknown:
@@ -115,6 +113,7 @@ def run_validation(names: list[str], quick: bool = False, overrides: tuple[str, 
                 est = estimate_run(load_case(job["case"], job["overrides"]), arch, threads)
                 print(f"tsph: validate: {n}: {est.line()}", file=sys.stderr)
         failed = {}
+        # each run by the sweep's worker (tsph.studies.sweep._run_one: staged, moved when it has ended)
         with closing(run_jobs("tsph.studies.sweep:_run_one", jobs, workers, names=todo, client=client)) as results:
             for i, row in results:
                 n = todo[i]
