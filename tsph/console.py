@@ -67,7 +67,8 @@ def print_validation(v: Validation) -> None:
                   f"({sep.periods} periods; Mansard & Funke)")
         else:
             print(f"tsph: incident / reflected waves at x = {where} m: n/a (no whole period after the ramp-in)")
-    for name, r in v.runup.items():
+    for k, (name, r) in enumerate(v.runup.items()):
+        name = name if k == 0 else f"{name} (a diagnostic beside the first gauge's answer)"
         if r.R is None:
             print(f"tsph: run-up {name}: no wave reached the gauge after the ramp-in")
             continue

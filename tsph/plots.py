@@ -127,19 +127,26 @@ def _gauges(case, summary, probes, folder) -> str:
 def _runup(case, summary, probes, folder) -> str:
     plt = _pyplot()
     fig, ax = plt.subplots(figsize=(8, 3.5))
+    from .runup import reference_band
+
     info_all = summary.validation.runup
-    for probe in probes:
-        tab = probe.table()
-        ax.plot(tab[:, 0], tab[:, 1], lw=1, label=probe.name)
+    band_drawn = False
+    for k, probe in enumerate(probes):  # the first run-up gauge is the run's answer, the others diagnostics
+        tab, colour = probe.table(), f"C{k}"
+        role = "" if k == 0 else " (diagnostic)"
+        ax.plot(tab[:, 0], tab[:, 1], lw=1, color=colour, label=probe.name + role, alpha=1.0 if k == 0 else 0.6)
         info = info_all.get(probe.name)
-        if info and info.reference:
-            ax.axhline(info.R_hunt, color="k", ls="--", lw=1, label=f"Hunt on H0 {info.R_hunt:.3f} m")
-            ax.axhline(info.R_spm, color="k", ls=":", lw=1, label=f"SPM {info.R_spm:.3f} m")
+        if info and info.reference and not band_drawn:  # the references once, as the band they span
+            band = reference_band(info.H, info.T, info.d, info.slope)
+            ax.axhspan(band["lo"], band["hi"], color="0.5", alpha=0.25, lw=0,
+                       label=f"references {band['lo']:.3f}-{band['hi']:.3f} m ({', '.join(band['candidates'])})")
+            band_drawn = True
         if info and info.reference and info.R is not None:
-            ax.plot(info.wave_times, info.per_wave, "o", ms=4, color="C1")  # the waves' maxima
-            ax.axhline(info.R, color="C1", lw=1, label=f"R = {info.R:.3f} m (mean of {info.waves} waves)")
+            ax.plot(info.wave_times, info.per_wave, "o", ms=4, color=colour)  # the waves' maxima
+            ax.axhline(info.R, color=colour, lw=1, ls="--",
+                       label=f"{probe.name}: R = {info.R:.3f} m (mean of {info.waves} waves)")
         elif info and info.R is not None:  # one wave
-            ax.plot([info.t_max], [info.R], "o", ms=4, color="C1", label=f"R = {info.R:.3f} m")
+            ax.plot([info.t_max], [info.R], "o", ms=4, color=colour, label=f"{probe.name}: R = {info.R:.3f} m")
     _label(ax, "t [s]", "run-up above still water [m]")
     return _save(fig, folder / "runup.png")
 
