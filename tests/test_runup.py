@@ -323,3 +323,18 @@ def test_still_water_gauges_read_zero_whatever_the_depth_and_dp(tmp_path):
             assert np.nanmax(np.abs(reading)) <= 0.001, (probe.name, reading)
     shallow = case_from_dict(raw, ["output.probes.2.wet_depth=0.0025"])
     assert any("wet_depth = 0.0025 m is below dp" in line for line in ignored_fields(shallow))
+
+
+def test_the_reference_band_takes_both_branches_near_the_breaking_switch():
+    from tsph.runup import HUNT_XI0_MAX, band_error, reference_band
+
+    breaking = reference_band(1.0, 8.0, 2.0, 0.1)  # case 2: xi0 = 1.11
+    assert set(breaking["candidates"]) == {"ACES (SPM 1984)", "Hunt on H0", "Hunt on H"}
+    near = reference_band(1.0, 8.0, 2.0, 0.2)  # case 3: xi0 = 2.21, 4 % below the switch
+    assert abs(near["xi0"] / HUNT_XI0_MAX - 1) < 0.1 and {"Hunt on H0", "Miche on H"} <= set(near["candidates"])
+    assert near["hi"] == pytest.approx(math.sqrt(math.pi / (2 * math.atan(0.2))) * 1.0)  # Miche on H, the top
+    steep = reference_band(1.0, 8.0, 2.0, 1 / 3)  # case 4: xi0 = 3.69
+    assert "Hunt on H0" not in steep["candidates"] and steep["lo"] < steep["hi"]
+    assert band_error(0.5 * (steep["lo"] + steep["hi"]), steep) == 0.0
+    assert band_error(0.9 * steep["lo"], steep) == pytest.approx(-0.1)
+    assert band_error(1.2 * steep["hi"], steep) == pytest.approx(0.2)
