@@ -138,3 +138,22 @@ def test_window_without_a_display_is_one_line(tmp_path, monkeypatch, capsys):
     assert main(["run", "--window", "--quiet", "--out", str(tmp_path / "run")] + [f"--set={s}" for s in SMALL]) == 2
     err = capsys.readouterr().err.strip()
     assert err.startswith("tsph: error: --window: no display here") and "\n" not in err
+
+
+def test_run_up_frames_zoom_into_the_swash_at_two_pixels_a_particle_or_more():
+    from tsph.case import load_case
+    from tsph.geometry import build_particles
+    from tsph.render import layout, scene_view, swash_view
+    from tsph.wavemaker import motion_for
+
+    case = load_case("runup_case2")
+    x0, y0, x1, y1 = swash_view(case)
+    shoreline = 14 + 10 * case.still_level  # the 1:10 beach from x = 14 m
+    assert x0 < shoreline - 10 * case.wavemaker.wave_height and x1 > shoreline + 20 * case.wavemaker.wave_height
+    assert y0 < case.still_level - case.wavemaker.wave_height and y1 > case.still_level + 2 * case.wavemaker.wave_height
+    views = [scene_view(case, build_particles(case, motion_for(case).stroke_range)), (x0, y0, x1, y1)]
+    scales, _ = layout(views, 1, case.render.width, case.render.height)
+    assert (case.render.width, case.render.height) == (1920, 1080)
+    assert scales[1] * case.numerics.dp >= 2.0 and scales[1] > scales[0]  # the zoom magnifies
+    assert swash_view(load_case("composite_beach_B")) == load_case("composite_beach_B").render.zoom
+    assert swash_view(load_case("dambreak")) is None

@@ -190,14 +190,15 @@ class Output:
 class Render:
     """The run's animation (tsph.render): fluid coloured by speed, walls and paddle grey."""
     enabled: bool = _opt(True, doc="write animation.mp4 and poster.png of the run")
-    width: int = _opt(1280, lo=64, hi=7680, doc="largest frame width [px] (rounded up to 16)")
-    height: int = _opt(720, lo=64, hi=4320, doc="largest frame height [px]; the views keep their aspect")
+    width: int = _opt(1920, lo=64, hi=7680, doc="largest frame width [px] (rounded up to 16): 1080p players' 1920")
+    height: int = _opt(1080, lo=64, hi=4320, doc="largest frame height [px]; the views keep their aspect")
     interval: float = _opt(0.0, lo=0.0, hi=1e4, doc="simulated seconds between frames; 0: end_time / 150")
     fps: int = _opt(25, lo=1, hi=240, doc="frames per second of the MP4")
     speed_max: float = _opt(0.0, lo=0.0, hi=1e4, doc="top of the colour scale [m/s]; 0: sqrt(g * depth)")
     colormap: str = _opt("viridis", choices=("viridis", "turbo"), doc="colours of the speed scale")
     view: Optional[tuple[float, float, float, float]] = _opt(None, doc="[x0, y0, x1, y1] shown; default: every particle")
-    zoom: Optional[tuple[float, float, float, float]] = _opt(None, doc="tsph compare: an extra zoomed window [x0, y0, x1, y1]")
+    zoom: Optional[tuple[float, float, float, float]] = _opt(None, doc="a zoomed window [x0, y0, x1, y1] drawn under the whole "
+                                                              "scene; default for run-up cases: the swash zone (tsph.render.swash_view)")
     png_frames: bool = _opt(False, doc="also write every frame as PNG under frames/")
 
 

@@ -37,8 +37,8 @@ def _add_scheduler_option(p: argparse.ArgumentParser) -> None:
 
 def _add_render_options(p: argparse.ArgumentParser, window: bool = True) -> None:
     p.add_argument("--no-render", action="store_true", help="no animation (probes, summary and plots only)")
-    p.add_argument("--width", type=int, default=None, help="largest frame width in pixels (default: the case's, 1280)")
-    p.add_argument("--height", type=int, default=None, help="largest frame height in pixels (default: the case's, 720)")
+    p.add_argument("--width", type=int, default=None, help="largest frame width in pixels (default: the case's, 1920)")
+    p.add_argument("--height", type=int, default=None, help="largest frame height in pixels (default: the case's, 1080)")
     p.add_argument("--frame-interval", type=float, default=None, metavar="S",
                    help="simulated seconds between frames (default: the case's, else end_time / 150)")
     p.add_argument("--png-frames", action="store_true", help="also write every frame as PNG")

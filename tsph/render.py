@@ -58,6 +58,34 @@ def scene_view(case, particles) -> tuple[float, float, float, float]:
     return float(lo[0] - pad), float(lo[1] - pad), float(hi[0] + pad), float(hi[1] + pad)
 
 
+SWASH_BELOW, SWASH_ABOVE = 1.5, 2.5  # the swash window: from this many wave heights below the still level
+                                    # (the rundown) to this many above (run-up of the steepest slopes here)
+
+
+def swash_view(case) -> tuple[float, float, float, float] | None:
+    """The window a run-up case's frames zoom into: [render] zoom, else (a regular or solitary
+    wave maker and a run-up gauge) the first run-up gauge's slope from SWASH_BELOW H under the
+    still level to SWASH_ABOVE H over it, where its swash tongue runs; None otherwise."""
+    if case.render.zoom:
+        return check_view("render.zoom", case.render.zoom)
+    probe = next((p for p in case.output.probes if p.kind == "runup"), None)
+    if probe is None or case.wavemaker.kind not in ("regular", "solitary"):
+        return None
+    wall = next(w for w in case.geometry.walls if w.name == probe.wall)
+    pts = np.asarray(wall.points, dtype=float)
+    height, level = case.wavemaker.wave_height, case.still_level
+    lo, hi = level - SWASH_BELOW * height, level + SWASH_ABOVE * height
+    xs = []
+    for (xa, ya), (xb, yb) in zip(pts[:-1], pts[1:]):  # where the slope crosses lo and hi
+        for y in (lo, hi):
+            if min(ya, yb) <= y <= max(ya, yb) and yb != ya:
+                xs.append(xa + (y - ya) * (xb - xa) / (yb - ya))
+    if len(xs) < 2:
+        return None
+    pad = 4.0 * case.numerics.dp
+    return float(min(xs) - pad), float(lo - pad), float(max(xs) + pad), float(hi + pad)
+
+
 def check_view(path: str, view) -> tuple[float, float, float, float]:
     x0, y0, x1, y1 = (float(v) for v in view)
     if not (x1 > x0 and y1 > y0):
@@ -344,6 +372,7 @@ class FrameRenderer:
         self.interval = interval if interval is not None else frame_interval(case)
         self.lut = colormap(rc.colormap)
         width, height = width or rc.width, height or rc.height
+        width, height = max(width // 16 * 16, 16), max(height // 16 * 16, 16)  # compose pads to 16: stay within
         self.strip_height = max(min(width, height) // 24, 28)
         scales, self.side_by_side = layout(views, len(sources), width, height - self.strip_height)
         self.sources = sources

@@ -126,12 +126,12 @@ class Simulation:
             self.vtu = VtuWriter(self.out_dir, case.output.vtu_interval, case, self.t)
         self.renderer = None
         if render and self.out_dir and case.render.enabled:
-            from .render import FrameRenderer, scene_view
+            from .render import FrameRenderer, scene_view, swash_view
 
             options = render if isinstance(render, dict) else {}
             part = len(list(self.out_dir.glob("animation*.mp4"))) if _checkpoint is not None else 0
             self.renderer = FrameRenderer(case, [(self.solver, "")], self.out_dir,
-                                          [scene_view(case, self.particles)],
+                                          [scene_view(case, self.particles), *filter(None, [swash_view(case)])],
                                           video=f"animation-{part + 1}.mp4" if part else "animation.mp4", **options)
             if _checkpoint is not None:
                 self.renderer.next_time = float(_checkpoint["next_frame"])

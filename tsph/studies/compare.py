@@ -21,7 +21,7 @@ def run_compare(case_name: str, param: str, values: list[str], overrides: tuple[
                 progress: bool = True, out: Path | None = None) -> tuple[Path, list[dict]]:
     """Run every variant to the end; returns the folder (comparison.mp4, poster.png, one
     sub-folder per variant with its own probes and summary) and the variants' summaries."""
-    from ..render import FrameRenderer, check_view, scene_view
+    from ..render import FrameRenderer, check_view, scene_view, swash_view
     from ..simulation import Simulation
 
     if len(values) < 2:
@@ -29,9 +29,7 @@ def run_compare(case_name: str, param: str, values: list[str], overrides: tuple[
     cases = [load_case(case_name, [*overrides, f"{param}={v}"]) for v in values]
     if len({c.numerics.precision for c in cases}) > 1:
         raise CaseError(f"--param {param}: variants must share numerics.precision (one Taichi runtime runs them all)")
-    zooms = []
-    if zoom is not None or cases[0].render.zoom is not None:
-        zooms.append(check_view("--zoom" if zoom is not None else "render.zoom", zoom or cases[0].render.zoom))
+    zooms = [check_view("--zoom", zoom)] if zoom is not None else list(filter(None, [swash_view(cases[0])]))
     init_taichi(arch, threads, cases[0].numerics.precision, allow_fallback)
     folder = free_folder(out, given=True) if out else new_folder(out_root / cases[0].name, "compare-")
     sims = [Simulation(c, arch=None, out_dir=folder / f"{param}={v}", render=False) for c, v in zip(cases, values)]
