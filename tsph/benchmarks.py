@@ -146,7 +146,7 @@ def composite_beach(run_dir: Path, which: str) -> dict:
         gauges[name] = {**compare_record(t, eta, *measured[name]), "zero_m": zero,
                         "judged": name in COMPOSITE_JUDGED, "t": t, "eta": eta}
     runup = read_probe(run_dir, "runup")
-    r = runup[:, 1]
+    r = zeroed_runup(runup[:, 1])
     k = int(np.nanargmax(r)) if np.any(np.isfinite(r)) else None
     r_max = float(r[k]) if k is not None else math.nan
     measured_r = COMPOSITE_RUNUP[which]
@@ -156,6 +156,13 @@ def composite_beach(run_dir: Path, which: str) -> dict:
            "paddle_moves_s": float(moves), "runup_t": runup[:, 0] + start, "runup": r}
     out["targets"] = composite_targets(out)
     return out
+
+
+def zeroed_runup(r: np.ndarray) -> np.ndarray:
+    """A run-up record less its first sample, the water at rest (tsph.probes zeroes a run-up
+    gauge so; a run recorded before that reads its offset at rest in the first sample)."""
+    r = np.asarray(r, float)
+    return r - r[0] if len(r) and math.isfinite(r[0]) else r
 
 
 def composite_targets(result: dict) -> dict:
@@ -241,7 +248,7 @@ def synolakis(run_dir: Path) -> dict:
     depth = case["wavemaker"]["depth"]
     h_over_d = case["wavemaker"]["wave_height"] / depth
     runup = read_probe(run_dir, "runup")
-    r = runup[:, 1]
+    r = zeroed_runup(runup[:, 1])
     r_max = float(np.nanmax(r)) if np.any(np.isfinite(r)) else math.nan
     law, lab = synolakis_law(h_over_d), synolakis_measured(h_over_d)
     return {"benchmark": "synolakis_solitary", "H_over_d": h_over_d, "runup_m": r_max, "runup_over_d": r_max / depth,
