@@ -26,10 +26,10 @@ from pathlib import Path
 
 import numpy as np
 
-SMOOTH_BED_F = 0.005  # f of the laboratory flumes' smooth beds (painted steel, glass), docs/validation.md:
-                      # tau = 1/2 rho f U^2 with f = 2 g n^2 / D^(1/3), Manning's n = 0.010 for glass and
-                      # smooth steel (Chow 1959, Table 5-6), at the flumes' depth D ~ 0.1 m: f = 0.0042;
-                      # at D = 0.02 m in the swash 0.0072
+SMOOTH_BED_F = 0.005  # f of the laboratory flumes' smooth beds (glass, painted steel), docs/validation.md:
+                      # tau = 1/2 rho f U^2 with f = 2 g n^2 / D^(1/3), Manning's n = 0.010 of glass and
+                      # 0.012 of coated steel (Chow 1959, Table 5-6), at the flumes' depth D ~ 0.1 m:
+                      # f = 0.0042-0.0061 (0.0072-0.010 in a 2 cm swash)
 FIRST_PEAK_FRACTION = 0.5  # a record's first peak: the top of its first excursion above this share of its maximum
 
 # Composite beach: the measured maximum run-up on the wall (Briggs et al. 1996, Table 1) [m]

@@ -263,7 +263,7 @@ def write_report(folder: Path, results: list[dict], failed: dict | None = None, 
     md = ["# tsph validate: laboratory benchmarks", "", f"Made by `{command}`." if command else "", "",
           f"Resolution: {'--quick (coarse)' if quick else 'the bundled cases’ defaults, unless a run says otherwise'}. "
           f"Bed friction: the composite beach and Synolakis run on column friction f = {bm.SMOOTH_BED_F:g}, the "
-          "smooth bed's (tsph.benchmarks.SMOOTH_BED_F: Manning's n = 0.010 of glass and smooth steel at the flumes' "
+          "smooth bed's (tsph.benchmarks.SMOOTH_BED_F: Manning's n of glass and coated steel at the flumes' "
           "depth). "
           "Errors are simulated against measured; no measured record is shifted or scaled (tsph.benchmarks; the "
           "dam break's customary gate shift is given beside its unshifted error).", ""]
