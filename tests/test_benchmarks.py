@@ -144,3 +144,10 @@ def test_synolakis_profiles_are_read_on_the_profiles_clock(tmp_path):
     profiles = bm.synolakis_profiles(tmp_path, depth, height, g)
     assert [p["t_over_T"] for p in profiles] == list(times)
     assert max(p["rms_over_H"] for p in profiles) < 1e-6
+
+
+def test_a_run_that_ends_before_the_wave_has_no_first_peak_to_compare():
+    t, eta = bm.composite_gauges("A")["G10"]  # the wave reaches G10 at about 280 s
+    early = t < 276.0
+    got = bm.compare_record(t[early], eta[early], t, eta)
+    assert math.isnan(got["measured_peak_m"]) and math.isnan(got["peak_error"])

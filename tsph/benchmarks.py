@@ -106,6 +106,8 @@ def compare_record(t_sim, eta_sim, t_ref, eta_ref) -> dict:
     t_sim, eta_sim = np.asarray(t_sim, float), np.asarray(eta_sim, float)
     window = (t_ref >= t_sim[0]) & (t_ref <= t_sim[-1]) if len(t_sim) else np.zeros(len(t_ref), bool)
     tm, hm = first_peak(t_ref[window], eta_ref[window])
+    if not window.any() or np.max(eta_ref[window]) < FIRST_PEAK_FRACTION * np.max(eta_ref):
+        tm, hm = math.nan, math.nan  # the run ends before the measured wave has come
     ts, hs = first_peak(t_sim, eta_sim)
     return {"measured_peak_m": hm, "measured_arrival_s": tm, "peak_m": hs, "arrival_s": ts,
             "peak_error": hs / hm - 1.0 if hm and math.isfinite(hm) else math.nan,
