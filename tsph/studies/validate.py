@@ -331,6 +331,13 @@ def _section(r: dict, plot: str | None) -> list[str]:
             out.append(f"| {g}{'' if m['judged'] else ' (incident)'} | {_num(100 * m['measured_peak_m'], '.2f')} | "
                        f"{_num(100 * m['peak_m'], '.2f')} | {_pct(m['peak_error'])} | {_num(m['measured_arrival_s'], '.2f')} | "
                        f"{_num(m['arrival_error_s'], '+.2f')} | {_num(m['nrmse'], '.3f')} |")
+        g4 = r["gauges"].get("G4")
+        if not t["all"] and g4 and math.isfinite(g4["peak_error"]) and abs(g4["peak_error"]) > bm.TARGETS["peak_height"]:
+            out += ["", f"Targets missed. The incident gauge G4, before the beach, already reads the first peak "
+                    f"{_pct(g4['peak_error'])} from the measured ({100 * g4['peak_m']:.2f} against "
+                    f"{100 * g4['measured_peak_m']:.2f} cm): the wave has lost that much over the flat bed, which "
+                    "is the resolution's (docs/validation.md, laboratory benchmarks), and breaking and run-up follow "
+                    "the smaller wave."]
         window = next((m["window_s"] for m in r["gauges"].values() if m["window_s"]), None)
         if window:
             out += ["", f"NRMSE: RMS of simulated minus measured over {window[0]:.2f}-{window[1]:.2f} s, over the "
