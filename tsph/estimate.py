@@ -102,7 +102,7 @@ def estimate_run(case, arch: str = "cpu", threads: int | None = None) -> Estimat
     return Estimate(particles, memory_bytes(case), estimate_steps(case), rate, measured)
 
 
-PREVIEW_S = 90.0  # a preview's estimated wall time at most (a first look in under two minutes)
+PREVIEW_S = 70.0  # a preview's estimated wall time at most: a first look in under two minutes with start-up and plots
 PREVIEW_ROWS = 6  # ... coarsened no further than this many particle rows over the deepest water
 
 
