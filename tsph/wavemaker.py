@@ -15,6 +15,7 @@ paddle (AbsorbingMotion) adds a correction that follows the measured surface.
 """
 from __future__ import annotations
 
+import functools
 import math
 from pathlib import Path
 
@@ -244,13 +245,16 @@ def _header(path) -> tuple[int, list[str]]:
 def start_displacement(spec) -> float:
     """Where a csv record has the paddle at its start, relative to x0 (0 for every other kind):
     the paddle and the water are laid there."""
-    if spec.kind != "csv":
-        return 0.0
+    return _record_at(spec.csv, spec.column, spec.start) if spec.kind == "csv" else 0.0
+
+
+@functools.lru_cache(maxsize=16)
+def _record_at(path: str, column: str, start: float | None) -> float:
     try:
-        t, x = read_record(spec.csv, spec.column)
+        t, x = read_record(path, column)
     except (OSError, ValueError, IndexError):
         return 0.0  # make_motion reports the bad record
-    return float(np.interp(t[0] if spec.start is None else spec.start, t, x))
+    return float(np.interp(t[0] if start is None else start, t, x))
 
 
 def solitary_motion(height: float, depth: float, duration: float, g: float = 9.81, samples: int = 20001) -> TabulatedMotion:
