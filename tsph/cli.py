@@ -242,13 +242,14 @@ def _cmd_run(args) -> int:
             print(f"tsph: warning: {line}", file=sys.stderr)
         if args.overwrite and args.out is None:
             raise CaseError("--overwrite: replaces the run in the --out folder; give --out with it")
-        print(f"tsph: {estimate_run(case, args.arch, args.threads).line()}")
         sim = Simulation(case, arch=args.arch, threads=args.threads, allow_fallback=args.allow_fallback,
                          out_dir=args.out, render=render, checkpoint_every=args.checkpoint_every,
                          overwrite=args.overwrite)
     p = sim.particles
     print(f"tsph: case {case.name!r}: {p.n:,} particles ({p.n_fluid:,} fluid, {p.n_boundary:,} boundary), "
           f"dp = {case.numerics.dp:g} m, h = {case.h:.4g} m, c0 = {case.c0:.3g} m/s, end {case.end_time:g} s")
+    if args.resume is None:
+        print(f"tsph: {estimate_run(case, args.arch, args.threads, particles=p.n).line()}")
     fell_back = args.arch != "cpu" and sim.threads is not None
     print(f"tsph: arch {sim.arch}" + (f", {sim.threads} CPU threads" if sim.threads else "")
           + f", {case.numerics.precision}, {case.numerics.integrator}"

@@ -93,8 +93,10 @@ def record_rate(arch: str, threads: int | None, particles: int, rate: float) -> 
         pass
 
 
-def estimate_run(case, arch: str = "cpu", threads: int | None = None) -> Estimate:
-    particles = estimate_particles(case)
+def estimate_run(case, arch: str = "cpu", threads: int | None = None, particles: int | None = None) -> Estimate:
+    """`particles`: the count laid, where the particles exist already (else the water blocks'
+    estimate, which counts the part under a beach too)."""
+    particles = estimate_particles(case) if particles is None else particles
     rate = measured_rate(arch, threads, particles)
     measured = rate is not None
     if rate is None:
