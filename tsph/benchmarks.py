@@ -168,7 +168,7 @@ def zeroed_runup(r: np.ndarray) -> np.ndarray:
 
 
 def composite_targets(result: dict) -> dict:
-    """Which of the issue's targets a composite-beach result meets: wall run-up within 10 %, the
+    """Which of the TARGETS a composite-beach result meets: wall run-up within 10 %, the
     first peak at G5-G10 within 10 % in height and 0.1 s in arrival."""
     judged = [g for name, g in result["gauges"].items() if g["judged"]]
     heights = [abs(g["peak_error"]) <= TARGETS["peak_height"] for g in judged]
