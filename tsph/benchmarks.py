@@ -21,10 +21,11 @@ from __future__ import annotations
 
 import json
 import math
-from importlib import resources
 from pathlib import Path
 
 import numpy as np
+
+from .validation import data_text, read_table
 
 SMOOTH_BED_F = 0.005  # f of the laboratory flumes' smooth beds (glass, painted steel), docs/validation.md:
                       # tau = 1/2 rho f U^2 with f = 2 g n^2 / D^(1/3), Manning's n = 0.010 of glass and
@@ -35,22 +36,10 @@ FIRST_PEAK_FRACTION = 0.5  # a record's first peak: the top of its first excursi
 # Composite beach: the measured maximum run-up on the wall (Briggs et al. 1996, Table 1) [m]
 COMPOSITE_RUNUP = {"A": 0.0274, "B": 0.4572, "C": 0.2743}
 COMPOSITE_MEASURED_H_OVER_D = {"A": 0.039, "B": 0.264, "C": 0.696}
-COMPOSITE_DEPTH = 0.218  # still-water depth over the flat bed [m]
 COMPOSITE_GAUGES = ("G4", "G5", "G6", "G7", "G8", "G9", "G10")
 COMPOSITE_JUDGED = ("G5", "G6", "G7", "G8", "G9", "G10")  # the gauges the targets name (G4 is the incident one)
 PADDLE_AT_REST = 0.001  # [m] the paddle has left rest once its record moved this far (it steps by 0.3 mm at rest)
 TARGETS = {"runup": 0.10, "peak_height": 0.10, "arrival_s": 0.1}
-
-
-def data_text(*parts: str) -> str:
-    return resources.files("tsph").joinpath("data", *parts).read_text()
-
-
-def read_table(text: str) -> tuple[list[str], np.ndarray]:
-    """(column names without units, values) of a CSV with '#' comment lines and one header line."""
-    rows = [ln for ln in text.splitlines() if ln.strip() and not ln.startswith("#")]
-    names = [c.split("[")[0].strip() for c in rows[0].split(",")]
-    return names, np.array([[float(v) for v in ln.split(",")] for ln in rows[1:]], dtype=float)
 
 
 def composite_gauges(case: str) -> dict[str, tuple[np.ndarray, np.ndarray]]:
@@ -209,8 +198,6 @@ def solitary_clock(height: float, depth: float, crest_x: float, paddle_x: float,
     return (0.5 * stroke + 3.8 / k + (crest_x - paddle_x - 0.5 * stroke)) / c
 
 
-SYNOLAKIS_SHORELINE = 12.103  # [m] the still shoreline of the bundled case (its profile gauges p00-p20 stand
-                              # at x/d = 0, 1, ... 20 offshore of it)
 SYNOLAKIS_CREST = 0.6  # [m] where the crest stands at the profiles' t = 0 (2 d from the paddle)
 
 

@@ -12,11 +12,28 @@ from .result import Validation
 from .runup import references, runup_summary, travel_time
 
 
-def load_reference(name: str) -> np.ndarray:
-    """A reference table from tsph/data/<name>.csv ('#' lines are its citation)."""
-    text = resources.files("tsph").joinpath("data", f"{name}.csv").read_text()
+def data_text(*parts: str) -> str:
+    """A file shipped in tsph/data (`parts`: its path below it)."""
+    return resources.files("tsph").joinpath("data", *parts).read_text()
+
+
+def read_table(text: str) -> tuple[list[str], np.ndarray]:
+    """(column names without units, values) of a CSV with '#' comment lines (its citation) and one
+    header line."""
     rows = [ln for ln in text.splitlines() if ln.strip() and not ln.startswith("#")]
-    return np.array([[float(v) for v in ln.split(",")] for ln in rows[1:]])
+    names = [c.split("[")[0].strip() for c in rows[0].split(",")]
+    return names, np.array([[float(v) for v in ln.split(",")] for ln in rows[1:]], dtype=float)
+
+
+def load_reference(name: str) -> np.ndarray:
+    """The values of the reference table tsph/data/<name>.csv."""
+    return read_table(data_text(f"{name}.csv"))[1]
+
+
+def wall_slope(points) -> float:
+    """tan(beta) of the wall a run-up gauge reads: its rise over its run between its ends."""
+    (x0, y0), (x1, y1) = points[0], points[-1]
+    return (y1 - y0) / (x1 - x0)
 
 
 def martin_moyce_front_error(t: np.ndarray, x_front: np.ndarray, a: float, g: float,
@@ -100,8 +117,7 @@ def _runup_validation(case, probes) -> dict:
                 "H_measured": wave_height(tab[:, 0], tab[:, 1], t_from), "H_target": wm.wave_height,
                 "from_t": t_from, "mean_level": _mean_level(tab[:, 0], tab[:, 1], t_from, wm.period)}
         if probe.spec.kind == "runup" and len(tab):
-            (x0, y0), (x1, y1) = probe.points[0], probe.points[-1]
-            slope = (y1 - y0) / (x1 - x0)
+            slope = wall_slope(probe.points)
             run = runup_summary(tab[:, 0], tab[:, 1], height, wm.period, depth, slope, math.ceil(wm.ramp_periods), g)
             if toe_level is not None and run["R"] is not None:
                 above = run["R"] - toe_level

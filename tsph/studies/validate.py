@@ -147,6 +147,7 @@ def paper_cases(table: Path, friction: str, f: float) -> list[dict]:
     mean, ramp_R the first wave's): each run-up against its `reference_band` on the target height.
     The run at the case file's own dp is taken, the table's last where it holds several."""
     from ..runup import band_error, reference_band
+    from ..validation import wall_slope
 
     try:
         rows = list(csv.DictReader(open(table)))
@@ -156,8 +157,8 @@ def paper_cases(table: Path, friction: str, f: float) -> list[dict]:
     for k in range(1, 8):
         case = load_case(f"runup_case{k}")
         wm = case.wavemaker
-        slope = next((b[1] - a[1]) / (b[0] - a[0]) for w in case.geometry.walls
-                     for a, b in zip(w.points[:-1], w.points[1:]) if b[1] != a[1])
+        gauge = next(p for p in case.output.probes if p.kind == "runup")
+        slope = wall_slope(next(w.points for w in case.geometry.walls if w.name == gauge.wall))
         mine = [r for r in rows if r.get("case") == str(k) and r.get("friction") == friction
                 and math.isclose(float(r.get("f") or 0), f) and math.isclose(float(r["dp"]), case.numerics.dp)
                 and int(r.get("waves") or 0) > 0]

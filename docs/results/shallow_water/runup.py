@@ -22,6 +22,7 @@ import numpy as np
 from tsph.case import load_case
 from tsph.runup import references, wave_maxima
 from tsph.studies.shallow_water import runup_record
+from tsph.validation import wall_slope
 
 HERE = Path(__file__).parent
 SPH = HERE.parent / "seven_cases" / "table_long.csv"
@@ -31,9 +32,8 @@ PERIODS, SETTLED_FROM, DX = 12, 6, 0.02
 def case_wave(c: int):
     case = load_case(f"runup_case{c}")
     beach = next(w for w in case.geometry.walls if w.name == "beach")
-    (x0, y0), (x1, y1) = beach.points[0], beach.points[-1]
     wm = case.wavemaker
-    return wm.wave_height, wm.period, case.paddle_depth, (y1 - y0) / (x1 - x0)
+    return wm.wave_height, wm.period, case.paddle_depth, wall_slope(beach.points)
 
 
 def sph_rows() -> dict:
