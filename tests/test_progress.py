@@ -65,3 +65,18 @@ def test_a_preview_coarsens_first_and_says_what_it_changed(tmp_path, monkeypatch
         assert quick.numerics.dp > case.numerics.dp and rows >= PREVIEW_ROWS * (1 - 1e-6), name
         assert quick.end_time == case.end_time or rows <= PREVIEW_ROWS * (1 + 1e-6), name  # shortened only when coarsest
     assert preview_overrides(load_case("dambreak", ["numerics.dp=0.02", "end_time=0.05"])) == []  # quick already
+
+
+def test_a_rates_cache_of_another_format_is_started_again(tmp_path, monkeypatch):
+    """An older tsph kept one number per key; a run's end must not fail on it, nor on a file
+    that is no JSON object."""
+    import json
+
+    from tsph.estimate import _key, _rates_path, measured_rate, record_rate
+
+    monkeypatch.setenv("TSPH_CACHE", str(tmp_path))
+    for old in ({_key("cpu", 1): 1.4e6}, [1, 2], "garbage"):
+        _rates_path().write_text(json.dumps(old))
+        assert measured_rate("cpu", 1, 1000) is None
+        record_rate("cpu", 1, 1000, 2.0e6)
+        assert measured_rate("cpu", 1, 1000) == 2.0e6

@@ -11,7 +11,8 @@ from tsph.arch import init_taichi
 from tsph.case import load_case
 from tsph.cli import main
 from tsph.particles import FLUID, PISTON, WALL
-from tsph.render import PADDLE_GREY, WALL_GREY, Raster, colormap, compose, layout, legend
+from tsph.drawing import compose, layout, legend
+from tsph.render import PADDLE_GREY, WALL_GREY, Raster, colormap
 from tsph.plots import plot_run
 from tsph.simulation import Simulation
 
@@ -143,7 +144,8 @@ def test_window_without_a_display_is_one_line(tmp_path, monkeypatch, capsys):
 def test_run_up_frames_zoom_into_the_swash_at_two_pixels_a_particle_or_more():
     from tsph.case import load_case
     from tsph.geometry import build_particles
-    from tsph.render import layout, scene_view, swash_view
+    from tsph.drawing import layout
+    from tsph.render import scene_view, swash_view
     from tsph.wavemaker import motion_for
 
     case = load_case("runup_case2")
@@ -157,3 +159,20 @@ def test_run_up_frames_zoom_into_the_swash_at_two_pixels_a_particle_or_more():
     assert scales[1] * case.numerics.dp >= 2.0 and scales[1] > scales[0]  # the zoom magnifies
     assert swash_view(load_case("composite_beach_B")) == load_case("composite_beach_B").render.zoom
     assert swash_view(load_case("dambreak")) is None
+
+
+def test_frames_carry_axes_in_metres_and_the_run_up_marks():
+    """A 10 m x 5 m view at 40 px/m: a tick every 2 m on the panel's edges (about six fit along
+    x, four up its 200 px); the still level and the highest run-up so far as lines at their
+    elevations, one outside the view left out."""
+    from tsph.drawing import RUNUP_RED, STILL_BLUE, axes, levels, round_step
+
+    assert [round_step(s) for s in (10.0, 5.0, 0.3, 45.0)] == [2.0, 1.0, 0.05, 10.0]
+    view, px = (10.0, 0.0, 20.0, 5.0), 40.0
+    panel = axes(np.full((200, 400, 3), 255, np.uint8), view, px)
+    ink = np.all(panel == 0, axis=2)
+    assert ink[199, 80] and ink[199, 160] and not ink[199, 120]  # x = 12 and 14 m ticked, 13 m not
+    assert ink[120, 0] and ink[40, 1] and not ink[160, 0]        # y = 2 and 4 m ticked, 1 m not
+    marked = levels(panel, view, px, [(2.0, STILL_BLUE, "still"), (2.5, RUNUP_RED, "R"), (9.0, RUNUP_RED, "off")])
+    rows = lambda colour: set(np.nonzero(np.all(marked == colour, axis=2).sum(axis=1) > 50)[0])  # noqa: E731
+    assert rows(STILL_BLUE) == {120} and rows(RUNUP_RED) == {100}

@@ -238,14 +238,16 @@ def test_references_on_the_deep_water_height(case):
 def test_run_up_is_read_per_wave_from_the_records_maxima():
     """A synthetic record, T = 8 s: a ramp wave (0.7 m at 17 s), four developed waves 2 s later
     each period than linear celerity would say (1.0, 1.1, 0.9, 1.0 m), each with a backwash
-    shoulder, and a rise cut by the record's end: the ramp wave is left out, each developed
-    wave's maximum counts once, the rise does not; R is their mean and the spread is reported."""
+    shoulder and a second surge in the trough after it, and a rise cut by the record's end: the
+    ramp wave is left out, each developed wave's maximum counts once, the surges and the rise do
+    not; R is their mean and the spread is reported."""
     t = np.arange(0.0, 58.0, 0.05)
     peaks = [(17.0, 0.7), (27.0, 1.0), (35.0, 1.1), (43.0, 0.9), (51.0, 1.0)]
     r = np.full_like(t, -0.2)
     for tp, height in peaks:
         r = np.maximum(r, height * np.exp(-((t - tp) / 1.2) ** 2))
         r = np.maximum(r, 0.4 * height * np.exp(-((t - tp - 2.5) / 0.6) ** 2))  # the backwash shoulder
+        r = np.maximum(r, 0.7 * height * np.exp(-((t - tp - 4.0) / 0.5) ** 2))  # a second surge, in the trough
     r = np.maximum(r, 1.3 * np.clip((t - 57.0) / 1.0, 0, None))  # still rising at the end
     r[(t > 30) & (t < 30.2)] = np.nan  # a gap in the record
     assert [(round(tp, 2), round(h, 3)) for tp, h in wave_maxima(t, r, 8.0)] == peaks
@@ -254,6 +256,17 @@ def test_run_up_is_read_per_wave_from_the_records_maxima():
     assert out["R"] == pytest.approx(1.0) and out["spread"] == pytest.approx(0.2)
     assert out["error_reference"] == pytest.approx(1.0 / out["R_hunt"] - 1.0) and out["reference"] == "hunt"
     assert runup_summary(t[:300], r[:300], 1.0, 8.0, 2.0, 0.1, ramp_waves=1)["R"] is None  # the ramp wave only
+
+
+def test_a_bump_on_the_backwash_sheet_is_no_wave():
+    """One crest (1 m at 10 s), then the sheet it leaves at 0.3 m with a 5 cm bump at 17 s (the
+    largest sample within 0.6 T of it) before the rundown: the bump rises 5 cm out of its dips,
+    not the half of its height above the floor that a wave's maximum does."""
+    t = np.arange(0.0, 30.0, 0.05)
+    r = np.where((t > 11.0) & (t < 22.0), 0.3, -0.2)
+    r = np.maximum(r, np.exp(-((t - 10.0) / 1.2) ** 2))
+    r = np.maximum(r, 0.35 - 2.0 * np.abs(t - 17.0) * ((t > 16.5) & (t < 17.5)) - 9 * ((t <= 16.5) | (t >= 17.5)))
+    assert [(round(tp, 2), round(h, 3)) for tp, h in wave_maxima(t, r, 8.0)] == [(10.0, 1.0)]
 
 
 def test_run_up_is_also_given_above_the_mean_level_at_the_toe_gauge():
@@ -296,15 +309,16 @@ def test_run_up_is_also_given_above_the_mean_level_at_the_toe_gauge():
 
 
 def test_still_water_gauges_read_zero_whatever_the_depth_and_dp(tmp_path):
-    """0.3 m of water at dp = 0.04 m (7.5 rows): every gauge reads 0 at rest (zeroed on the water
-    as laid) and the wave gauges stay within 1 mm over the first 0.3 s; a wet depth below dp is
-    warned of.  (Later the water near this coarse beach moves: the edge creeps up the slope by
-    0.7 dp within 1 s, docs/limitations.md.)"""
+    """0.3 m of water at dp = 0.04 m (7.5 rows, no whole number) against a 1:3.33 beach.  Zeroed
+    on the water as laid, every gauge reads 0 at t = 0, but the water next to the beach moves:
+    the edge has crept up the slope by over half a dp at 0.5 s.  Settled for 2 s first
+    (numerics.settle) and zeroed on the settled water, the wave gauges stay within 1 mm and both
+    run-up gauges within 0.1 dp over the 0.5 s after it.  A wet depth below dp is warned of."""
     from tsph.case import case_from_dict, ignored_fields
     from tsph.simulation import Simulation
 
     dp = 0.04
-    raw = {"name": "still", "end_time": 0.3, "numerics": {"dp": dp},
+    raw = {"name": "still", "end_time": 0.5, "numerics": {"dp": dp},
            "physics": {"boundary": "mdbc", "wall_viscosity": False},
            "geometry": {"walls": [{"name": "bed", "points": [[0.0, 0.9], [0.0, 0.0], [1.2, 0.0]]},
                                   {"name": "beach", "points": [[1.2, 0.0], [4.2, 0.9]]}],
@@ -314,15 +328,27 @@ def test_still_water_gauges_read_zero_whatever_the_depth_and_dp(tmp_path):
                {"kind": "runup", "name": "edge", "wall": "beach", "method": "edge", "wet_depth": 0.04},
                {"kind": "runup", "name": "top", "wall": "beach"}]},
            "render": {"enabled": False}}
-    sim = Simulation(case_from_dict(raw), out_dir=tmp_path / "run", render=False)
-    sim.run()
-    for probe in sim.probes:
-        reading = probe.table()[:, 1]
-        assert abs(reading[0]) < 1e-6, (probe.name, reading)
-        if probe.spec.kind == "wave_gauge":
-            assert np.nanmax(np.abs(reading)) <= 0.001, (probe.name, reading)
+    readings = {}
+    for settle in (0.0, 2.0):
+        sim = Simulation(case_from_dict(raw, [f"numerics.settle={settle}"]), out_dir=tmp_path / f"s{settle}", render=False)
+        result = sim.run()
+        readings[settle] = {p.name: p.table()[:, 1] for p in sim.probes}
+        assert all(abs(r[0]) < 1e-6 for r in readings[settle].values()), readings[settle]
+    assert result.settled["time_s"] == 2.0 and result.settled["steps"] > 1000 and result.simulated_time_s >= 0.5
+    assert np.nanmax(readings[0.0]["edge"]) > 0.5 * dp  # unsettled: the edge creeps up the slope
+    settled = readings[2.0]
+    assert max(np.nanmax(np.abs(settled[g])) for g in ("g1", "g2")) <= 0.001, settled
+    assert max(np.nanmax(np.abs(settled[g])) for g in ("edge", "top")) <= 0.1 * dp, settled
     shallow = case_from_dict(raw, ["output.probes.2.wet_depth=0.0025"])
     assert any("wet_depth = 0.0025 m is below dp" in line for line in ignored_fields(shallow))
+    # a settled run continued from its checkpoint keeps the settled zeros: the same records
+    short = tmp_path / "short"
+    Simulation(case_from_dict(raw, ["numerics.settle=2", "end_time=0.25"]), out_dir=short, render=False,
+               checkpoint_every=0.25).run()
+    continued = Simulation.resume(short, overrides=["end_time=0.5"], render=False)
+    continued.run()
+    assert all(np.array_equal(p.table()[:, 1], settled[p.name]) for p in continued.probes)
+    assert continued.settled is None  # settled once, before t = 0
 
 
 def test_the_reference_band_takes_both_branches_near_the_breaking_switch():

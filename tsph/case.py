@@ -63,6 +63,10 @@ class Numerics:
                                      "(0: rebuilt every step)")
     packing: bool = _opt(True, doc="relax the water next to sloped walls to an even arrangement before t = 0 "
                                    "(tsph.packing): the water at rest stays at rest")
+    settle: float = _opt(0.0, lo=0.0, hi=1e3,
+                         doc="let the water settle this many simulated seconds before t = 0, the paddle held "
+                             "and the velocities damped (tsph.sph.solver.Solver.settle); the gauges are zeroed "
+                             "on the settled water, so still water reads 0 whatever the lattice")
     cells_per_support: int = _opt(2, lo=1, hi=2,
                                   doc="neighbour-grid cells across the search radius 2h + skin: 1 (3 x 3 cells "
                                       "scanned) or 2 (5 x 5 half-size cells: fewer candidates per particle)")

@@ -211,7 +211,8 @@ def _cmd_cases() -> int:
 def _cmd_run(args) -> int:
     from .plots import plot_run
     from .estimate import estimate_run, record_rate
-    from .simulation import PROGRESS_EVERY_S, Simulation
+    from .progress import PROGRESS_EVERY_S
+    from .simulation import Simulation
 
     if args.progress_every is not None and not args.progress_every > 0:
         raise CaseError(f"--progress-every {args.progress_every:g}: must be > 0 (seconds)")
@@ -250,6 +251,9 @@ def _cmd_run(args) -> int:
           f"dp = {case.numerics.dp:g} m, h = {case.h:.4g} m, c0 = {case.c0:.3g} m/s, end {case.end_time:g} s")
     if args.resume is None:
         print(f"tsph: {estimate_run(case, args.arch, args.threads, particles=p.n).line()}")
+        if case.numerics.settle > 0:
+            print(f"tsph: the water settles {case.numerics.settle:g} s before t = 0 (paddle held, velocities damped); "
+                  "the gauges are zeroed on the settled water")
     fell_back = args.arch != "cpu" and sim.threads is not None
     print(f"tsph: arch {sim.arch}" + (f", {sim.threads} CPU threads" if sim.threads else "")
           + f", {case.numerics.precision}, {case.numerics.integrator}"

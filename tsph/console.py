@@ -14,7 +14,8 @@ def print_summary(s: RunResult, out_dir: Path | None, plots: list[str] = ()) -> 
     total = sum(st.values()) or 1.0
     rate = s.particle_steps_per_s or 0.0
     print(f"tsph: {s.status}: {s.steps:,} steps to t = {s.simulated_time_s:.4g} s in {s.wall_time_s:.1f} s "
-          f"({rate / 1e6:.2f} M particle-steps/s)")
+          f"({rate / 1e6:.2f} M particle-steps/s)" + (f"; settled {s.settled['time_s']:g} s before t = 0 first: "
+          f"{s.settled['steps']:,} steps in {s.settled['wall_time_s']:.1f} s" if s.settled else ""))
     print("tsph: stages: " + ", ".join(f"{k} {v:.2f} s ({100 * v / total:.0f} %)" for k, v in st.items()))
     if s.excluded.count:
         first = s.excluded.first[0]

@@ -51,7 +51,7 @@ def duration(seconds: float) -> str:
 
 def estimate_steps(case) -> int:
     dt = case.numerics.cfl * case.h / (case.c0 * (1.0 + FLOW_SPEED))
-    return int(case.end_time / dt) + 1
+    return int((case.numerics.settle + case.end_time) / dt) + 1  # settling steps alike
 
 
 def _key(arch: str, threads: int | None) -> str:
@@ -83,7 +83,9 @@ def record_rate(arch: str, threads: int | None, particles: int, rate: float) -> 
     path = _rates_path()
     try:
         rates = json.loads(path.read_text()) if path.is_file() else {}
-        runs = [r for r in rates.get(_key(arch, threads), []) if isinstance(r, list)]
+        rates = rates if isinstance(rates, dict) else {}  # a cache of another format starts again
+        runs = rates.get(_key(arch, threads))
+        runs = [r for r in runs if isinstance(r, list)] if isinstance(runs, list) else []
         rates[_key(arch, threads)] = (runs + [[int(particles), float(rate)]])[-KEPT_RATES:]
         path.parent.mkdir(parents=True, exist_ok=True)
         tmp = path.with_suffix(".tmp")

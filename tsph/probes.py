@@ -85,6 +85,13 @@ class Probe:
         """Take the zero from the water at rest (the particles at t = 0, `pos` and `kind`): a
         gauge that reads a level; the others have none."""
 
+    def zero_reading(self) -> float:
+        """What `calibrate` took as zero (NaN for a probe that reads no level): a checkpoint keeps it."""
+        return math.nan
+
+    def set_zero_reading(self, value: float) -> None:
+        pass
+
     def restore(self, table: np.ndarray) -> None:
         """Continue from a checkpoint: these rows, and the CSV rewritten to hold exactly them
         (rows measured after the checkpoint by a run that was then killed are dropped)."""
@@ -178,6 +185,12 @@ class WaveGauge(WaterHeight):
             if math.isfinite(level):
                 self.still_level = level
 
+    def zero_reading(self) -> float:
+        return self.still_level
+
+    def set_zero_reading(self, value: float) -> None:
+        self.still_level = value
+
     def measure(self, snap):
         return (super().measure(snap)[0] - self.still_level,)
 
@@ -242,6 +255,17 @@ class RunupGauge(Probe):
             zero = self._read(rest["pos"][rest["kind"] == FLUID])
             self.zero = zero if math.isfinite(zero) else 0.0
 
+    def zero_reading(self) -> float:
+        return self.zero
+
+    def set_zero_reading(self, value: float) -> None:
+        self.zero = value
+
+    def highest(self) -> float:
+        """The largest run-up read so far (NaN before any reading with water on the slope)."""
+        values = [r for _, r in self.rows if math.isfinite(r)]
+        return max(values) if values else float("nan")
+
     def _read(self, pos: np.ndarray) -> float:
         return self._edge(pos) if self.spec.method == "edge" else self._top_particle(pos)
 
@@ -285,6 +309,11 @@ class RunupGauge(Probe):
 
 PROBES = {"surge_front": SurgeFront, "water_height": WaterHeight, "velocity_profile": VelocityProfile,
           "wave_gauge": WaveGauge, "runup": RunupGauge}
+
+
+def primary_runup(probes: list[Probe]) -> RunupGauge | None:
+    """The run-up gauge whose reading is the run's answer: the case's first."""
+    return next((p for p in probes if isinstance(p, RunupGauge)), None)
 
 
 def make_probes(case, out_dir: Path | None = None, rest: dict | None = None) -> list[Probe]:

@@ -1,20 +1,18 @@
 """Off-screen renderer: particles coloured by speed, rasterised by a Taichi kernel on the
 solver's own arch, composed into labelled frames and encoded to H.264 MP4 beside the run.
 
-    frames = FrameRenderer(case, [(solver, "")], out_dir)   # one panel per (source, view)
+    frames = FrameRenderer(case, [(solver, "", gauge)], out_dir, views)  # a panel per (source, view)
     frames.capture(t)                                        # draw + queue one frame
     frames.close()                                           # MP4 + poster.png
 
 Only the finished panel images leave the device (one `to_numpy` of a u8 image per panel);
 the particle arrays never do.  Per pixel the fastest fluid particle wins (an atomic max on
 a colour code), so a frame does not depend on the order threads draw particles in.
-No Vulkan and no display are needed; `LiveWindow` shows frames in GGUI where both exist.
+No Vulkan and no display are needed (tsph.video encodes; its `LiveWindow` shows frames in GGUI
+where both exist); tsph.drawing draws the axes, marks and legend and composes the frame.
 """
 
 import math
-import os
-import queue
-import threading
 import time
 from pathlib import Path
 
@@ -22,9 +20,10 @@ import numpy as np
 import taichi as ti
 
 from .case import CaseError
+from .drawing import BACKGROUND, RUNUP_RED, STILL_BLUE, axes, compose, label, layout, legend, levels
 from .particles import EXCLUDED, FLUID, PISTON
+from .video import LiveWindow, VideoSink
 
-BACKGROUND = (255, 255, 255)
 WALL_GREY = (150, 150, 150)
 PADDLE_GREY = (90, 90, 90)
 _WALL_CODE, _PADDLE_CODE, _FLUID_CODE = 1, 2, 1000  # fluid: 1000 + colormap index
@@ -155,213 +154,11 @@ class Raster:
         return self.image.to_numpy()
 
 
-def _font(size: int):
-    from PIL import ImageFont
-
-    try:
-        return ImageFont.load_default(size=size)
-    except TypeError:  # Pillow < 10.1: fixed-size bitmap font
-        return ImageFont.load_default()
-
-
-def legend(width: int, height: int, lut: np.ndarray, speed_max: float, text: str) -> np.ndarray:
-    """The strip under the panels: `text` on the left, the colour bar with its m/s scale on
-    the right.  Returns (height, width, 3) uint8."""
-    from PIL import Image, ImageDraw
-
-    img = Image.new("RGB", (width, height), BACKGROUND)
-    draw = ImageDraw.Draw(img)
-    font = _font(max(height // 3, 10))
-    pad = max(height // 6, 2)
-    draw.text((pad, height // 2), text, fill=(0, 0, 0), font=font, anchor="lm")
-    bar_w, bar_h = max(width // 4, 64), max(height // 4, 4)
-    bar_x, bar_y = width - bar_w - 3 * pad - font.getlength("m/s"), pad
-    ramp = lut[np.linspace(0, 255, bar_w).round().astype(int)]
-    img.paste(Image.fromarray(np.repeat(ramp[None], bar_h, axis=0)), (int(bar_x), bar_y))
-    for frac in (0.0, 0.5, 1.0):
-        x = bar_x + frac * (bar_w - 1)
-        draw.line([(x, bar_y + bar_h), (x, bar_y + bar_h + pad)], fill=(0, 0, 0))
-        draw.text((x, bar_y + bar_h + pad), f"{frac * speed_max:.3g}", fill=(0, 0, 0), font=font, anchor="ma")
-    draw.text((bar_x + bar_w + pad, bar_y + bar_h // 2), "m/s", fill=(0, 0, 0), font=font, anchor="lm")
-    return np.asarray(img)
-
-
-def scale_bar(panel: np.ndarray, px_per_m: float) -> np.ndarray:
-    """A bar of a round length (1, 2 or 5 x 10^k m, about a sixth of the panel's width) with its
-    length written over it, in the panel's bottom-right corner: the frame in metres."""
-    from PIL import Image, ImageDraw
-
-    h, w = panel.shape[:2]
-    target = w / 6.0 / px_per_m
-    power = 10.0 ** math.floor(math.log10(target))
-    metres = max((m * power for m in (1, 2, 5, 10) if m * power <= target), default=power)
-    length = max(int(round(metres * px_per_m)), 2)
-    img = Image.fromarray(panel)
-    draw = ImageDraw.Draw(img)
-    size = int(np.clip(h // 14, 9, 16))
-    x1, y = w - 8, h - 8
-    draw.rectangle([x1 - length, y - 3, x1, y], fill=(0, 0, 0))
-    draw.text((x1 - length // 2, y - 5), f"{metres:g} m", fill=(0, 0, 0), font=_font(size), anchor="mb")
-    return np.asarray(img)
-
-
-def label(panel: np.ndarray, text: str) -> np.ndarray:
-    """`text` written in the panel's top-left corner."""
-    if not text:
-        return panel
-    from PIL import Image, ImageDraw
-
-    img = Image.fromarray(panel)
-    size = int(np.clip(min(panel.shape[0] // 5, panel.shape[1] // (0.6 * max(len(text), 1))), 9, 20))
-    ImageDraw.Draw(img).text((4, 3), text, fill=(0, 0, 0), font=_font(size))
-    return np.asarray(img)
-
-
-def _hstack(panels: list[np.ndarray]) -> np.ndarray:
-    height = max(p.shape[0] for p in panels)
-    parts = []
-    for k, p in enumerate(panels):
-        if k:
-            parts.append(np.full((height, 2, 3), 200, np.uint8))
-        parts.append(np.pad(p, ((0, height - p.shape[0]), (0, 0), (0, 0)), constant_values=255))
-    return np.concatenate(parts, axis=1)
-
-
-def compose(grid: list[list[np.ndarray]], strip: np.ndarray) -> np.ndarray:
-    """Rows of panels (side by side within a row, rows centred one under another, thin grey
-    separators), the legend strip under them, padded to multiples of 16 pixels (what H.264 /
-    yuv420p encoders want)."""
-    rows = [_hstack(r) for r in grid]
-    width = max([r.shape[1] for r in rows] + [strip.shape[1]])
-    parts = []
-    for k, r in enumerate(rows):
-        if k:
-            parts.append(np.full((2, width, 3), 200, np.uint8))
-        left = (width - r.shape[1]) // 2
-        parts.append(np.pad(r, ((0, 0), (left, width - r.shape[1] - left), (0, 0)), constant_values=255))
-    strip = np.pad(strip, ((0, 0), (0, width - strip.shape[1]), (0, 0)), constant_values=255)
-    frame = np.concatenate(parts + [strip], axis=0)
-    h, w = frame.shape[:2]
-    H, W = -(-h // 16) * 16, -(-w // 16) * 16
-    if (H, W) != (h, w):
-        frame = np.pad(frame, ((0, H - h), (0, W - w), (0, 0)), constant_values=255)
-    return frame
-
-
-def layout(views: list, n_sources: int, width: int, height: int) -> tuple[list[float], bool]:
-    """(pixels per metre of each view, side_by_side) for every source in every view within
-    width x height.  Each view fills the panel width (a zoomed window is magnified), all
-    shrunk together if the panels would be too tall.  Either all panels are stacked, or the
-    sources sit side by side in one row per view - whichever draws the scene larger (wide
-    flumes stack, tall tanks sit side by side)."""
-    best = None
-    for side in ((False, True) if n_sources > 1 else (False,)):
-        columns, rows = (n_sources, 1) if side else (1, n_sources)
-        panel_w = (width - 2 * (columns - 1)) / columns
-        scales = [panel_w / (v[2] - v[0]) for v in views]
-        tall = rows * sum((v[3] - v[1]) * k for v, k in zip(views, scales))
-        room = height - 2 * (rows * len(views) - 1)
-        if tall > room:
-            scales = [k * room / tall for k in scales]
-        if best is None or scales[0] > best[0][0]:
-            best = (scales, side)
-    return best
-
-
-class VideoSink:
-    """Encodes frames on a worker thread (ffmpeg itself runs as a subprocess of
-    imageio-ffmpeg), optionally writes each as PNG, and the last one as poster.png.  A failing
-    encoder is reported in `error`; it never stops the simulation."""
-
-    def __init__(self, out_dir: Path, fps: int, png_frames: bool, name: str = "animation.mp4"):
-        self.out_dir = Path(out_dir)
-        self.path = self.out_dir / name
-        self.fps, self.png_frames = fps, png_frames
-        self.frames, self.error = 0, None
-        self.last: np.ndarray | None = None
-        self.encode_s = 0.0
-        self._queue: queue.Queue = queue.Queue(maxsize=8)
-        self._thread = threading.Thread(target=self._work, name="tsph-encoder", daemon=True)
-        self._thread.start()
-
-    def put(self, frame: np.ndarray) -> None:
-        self.last = frame
-        if self.error is None:
-            self._queue.put(frame)
-
-    def _work(self) -> None:
-        """Consume the queue until its end marker, whatever fails (the producer must never
-        block on a dead consumer)."""
-        writer = None
-        while True:
-            frame = self._queue.get()
-            if frame is None:
-                break
-            if self.error is not None:
-                continue
-            start = time.perf_counter()
-            try:
-                import imageio.v2 as imageio
-
-                if writer is None:
-                    writer = imageio.get_writer(self.path, fps=self.fps, codec="libx264", pixelformat="yuv420p",
-                                                quality=7, macro_block_size=16, ffmpeg_log_level="error",
-                                                output_params=["-preset", "veryfast"])  # ~1/3 less CPU
-                writer.append_data(frame)
-                if self.png_frames:
-                    (self.out_dir / "frames").mkdir(exist_ok=True)
-                    imageio.imwrite(self.out_dir / "frames" / f"frame_{self.frames:05d}.png", frame)
-                self.frames += 1
-            except Exception as err:  # ffmpeg missing, disk full, ...: keep the run going
-                text = str(err).strip().splitlines()[0] if str(err).strip() else type(err).__name__
-                self.error = f"MP4 not written: {text}"
-            self.encode_s += time.perf_counter() - start
-        if writer is not None:
-            try:
-                writer.close()
-            except Exception as err:
-                self.error = self.error or f"MP4 not finalised: {err}"
-
-    def close(self) -> list[str]:
-        """Flush and finalise the MP4 and write the poster; returns the files written."""
-        import imageio.v2 as imageio
-
-        self._queue.put(None)
-        self._thread.join()
-        written = [self.path.name] if self.frames and self.error is None else []
-        if self.png_frames and self.frames:
-            written.append("frames/")
-        if self.last is not None:
-            imageio.imwrite(self.out_dir / "poster.png", self.last)
-            written.append("poster.png")
-        return written
-
-
-class LiveWindow:
-    """Frames shown as they are made in a Taichi GGUI window (needs Vulkan and a display)."""
-
-    def __init__(self, width: int, height: int, title: str):
-        from .arch import _missing_driver
-
-        if not (os.environ.get("DISPLAY") or os.environ.get("WAYLAND_DISPLAY")):
-            raise CaseError("--window: no display here (DISPLAY is not set); the MP4 is written without it")
-        if (missing := _missing_driver(ti.vulkan)) is not None:
-            raise CaseError(f"--window: GGUI needs Vulkan, which is missing here ({missing})")
-        self.window = ti.ui.Window(title, (width, height), show_window=True)
-        self.canvas = self.window.get_canvas()
-        self.buffer = ti.Vector.field(3, ti.f32, (width, height))
-
-    def show(self, frame: np.ndarray) -> None:
-        if not self.window.running:
-            return
-        self.buffer.from_numpy(np.ascontiguousarray(frame[::-1].transpose(1, 0, 2), dtype=np.float32) / 255.0)
-        self.canvas.set_image(self.buffer)
-        self.window.show()
-
-
 class FrameRenderer:
-    """Frames of one or more live solvers ("sources": (solver, label)) in one or more views:
-    the panels are every view of every source, stacked; one colour scale and one legend."""
+    """Frames of one or more live solvers ("sources": (solver, label, run-up gauge or None)) in
+    one or more views: the panels are every view of every source, stacked, each with axes in
+    metres and, where it has a run-up gauge, the still level and the highest run-up so far;
+    one colour scale and one legend."""
 
     def __init__(self, case, sources: list[tuple], out_dir: Path, views: list,
                  width: int | None = None, height: int | None = None, interval: float | None = None,
@@ -393,8 +190,17 @@ class FrameRenderer:
         return t >= self.next_time - 1e-12
 
     def frame(self, t: float) -> np.ndarray:
-        return self._compose([label(scale_bar(r.draw(solver), r.scale), name)
-                              for r in self.rasters for solver, name in self.sources], t)
+        return self._compose([label(levels(axes(r.draw(solver), r.view, r.scale), r.view, r.scale, self._marks(gauge)), name)
+                              for r in self.rasters for solver, name, gauge in self.sources], t)
+
+    def _marks(self, gauge) -> list[tuple[float, tuple, str]]:
+        """The still level and the highest run-up its gauge has read so far."""
+        if gauge is None:
+            return []
+        marks = [(gauge.still_level, STILL_BLUE, "still water level")]
+        if math.isfinite(highest := gauge.highest()):
+            marks.append((gauge.still_level + highest, RUNUP_RED, f"highest run-up so far R = {highest:.3g} m ({gauge.name})"))
+        return marks
 
     def _compose(self, panels: list[np.ndarray], t: float) -> np.ndarray:
         """Panels in (view, source) order -> the frame: a row per view with the sources side

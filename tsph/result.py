@@ -224,11 +224,12 @@ class RunResult(Record):
     out_dir: str | None = None  # the run's folder (None: it wrote nothing)
     outputs: list[str] = field(default_factory=list)
     absorber: AbsorberReport | None = None
+    settled: dict | None = None  # numerics.settle before t = 0: time_s, steps, wall_time_s (not in the above)
     render: dict | None = None  # tsph.render.FrameRenderer.close: files, frames, size, fps, ...
     units: dict[str, str] = field(default_factory=lambda: dict(UNITS))  # what the numbers above are in
     _nested: ClassVar[dict] = {"particles": ParticleCounts, "excluded": Excluded, "validation": Validation,
                                "absorber": AbsorberReport}
-    _omit_empty: ClassVar[tuple[str, ...]] = ("absorber", "render")
+    _omit_empty: ClassVar[tuple[str, ...]] = ("absorber", "settled", "render")
 
 
 @dataclass

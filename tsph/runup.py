@@ -125,23 +125,48 @@ def slope_travel_time(x_toe: float, x_shore: float, depth: float, g: float = 9.8
     return 2.0 * max(x_shore - x_toe, 0.0) / math.sqrt(g * depth)
 
 
+WAVE_SEPARATION = 0.6  # [T] one wave's maximum is the record's largest within +- this of it
+PROMINENCE = 0.5       # a wave's maximum rises this fraction of its height above the record's floor
+                       # out of the dips before and after it
+
+
 def wave_maxima(t: np.ndarray, r: np.ndarray, period: float) -> list[tuple[float, float]]:
     """(time, R) of each wave's run-up maximum, in time order: the samples that are the record's
-    largest within +-0.4 T and above a quarter of its largest value; a maximum within 0.5 s of
-    the record's end, perhaps still rising, is no wave's.  (Windows t0 + k T from the linear
-    celerity missed them: case 2's crest travels ~30 % faster, so its first window opened on
-    the ramp wave's backwash and closed before the developed wave's peak.)"""
-    t, r = np.asarray(t, float), np.where(np.isfinite(r), r, -np.inf)
-    if len(t) == 0 or not np.any(np.isfinite(r)):
+    largest within +-WAVE_SEPARATION T, above a quarter of its largest value, and prominent: the
+    lowest point between it and the nearest higher sample (within one period) on each side lies
+    at least PROMINENCE of its height above the record's floor below it.  A swash's second
+    surge in the trough between two crests fails the last test; a maximum within 0.5 s of the
+    record's end, perhaps still rising, is no wave's."""
+    t, r = np.asarray(t, float), np.asarray(r, float)
+    ok = np.isfinite(r)
+    if len(t) == 0 or not np.any(ok):
         return []
-    half, level = 0.4 * period, 0.25 * np.max(r)
+    t, r = t[ok], r[ok]  # a gap in the record is no dip
+    half, level, floor = WAVE_SEPARATION * period, 0.25 * np.max(r), float(np.min(r))
     peaks: list[tuple[float, float]] = []
     for i in np.argsort(-r, kind="stable"):  # highest first: a wave's maximum before its shoulders
         if r[i] < level or t[i] >= t[-1] - 0.5:
             continue
-        if not any(abs(t[i] - p) <= half for p, _ in peaks) and r[i] == np.max(r[np.abs(t - t[i]) <= half]):
+        if any(abs(t[i] - p) <= half for p, _ in peaks) or r[i] < np.max(r[np.abs(t - t[i]) <= half]):
+            continue
+        if _rise(t, r, i, period) >= PROMINENCE * (r[i] - floor):
             peaks.append((float(t[i]), float(r[i])))
     return sorted(peaks)
+
+
+def _rise(t: np.ndarray, r: np.ndarray, i: int, period: float) -> float:
+    """How far sample i stands above the higher of the two dips that part it from the nearest
+    higher sample (or one period away) on either side: its topographic prominence."""
+    dips = []
+    for side in (slice(None, i), slice(i + 1, None)):
+        near = np.nonzero(np.abs(t[side] - t[i]) <= period)[0]
+        values = r[side][near]
+        if side.start is None:
+            values = values[::-1]  # walk away from i
+        higher = np.nonzero(values > r[i])[0]
+        values = values[: higher[0]] if len(higher) else values
+        dips.append(float(np.min(values)) if len(values) else r[i])
+    return r[i] - max(dips)
 
 
 def runup_summary(t: np.ndarray, runup: np.ndarray, height: float, period: float, depth: float,

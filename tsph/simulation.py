@@ -11,7 +11,6 @@ import math
 import os
 import shutil
 import signal
-import sys
 import threading
 import time
 from pathlib import Path
@@ -26,14 +25,13 @@ from .geometry import build_particles
 from .particles import EXCLUDED
 from .folders import new_folder
 from .guard import BlowUp, check_state
-from .probes import make_probes
+from .probes import make_probes, primary_runup
+from .progress import PROGRESS_EVERY_S, progress_for
 from .result import AbsorberReport, Excluded, ParticleCounts, RunResult, Validation
 from .snapshots import SnapshotWriter
 from .validation import validate
 from .wavemaker import motion_for
 
-PROGRESS_EVERY_S = 30.0  # a log's progress line at least this often (wall seconds) ...
-PROGRESS_EVERY_FRACTION = 0.05  # ... or each time the run has gone this much further
 
 
 RENDERS = Path("renders")
@@ -94,6 +92,8 @@ class Simulation:
                                                                   overwrite, reuse=_checkpoint is not None)
         self.threads = cpu_threads() if self.arch in ("x64", "arm64") else None
         self.solver = Solver(case, self.particles, self.motion)
+        self.settled = None  # settling (numerics.settle) is the first `advance`'s work, not the constructor's
+        self._settle_due = _checkpoint is None and case.numerics.settle > 0
         for probe in self.probes if self.out_dir else ():
             probe.open(self.out_dir)
         self.wall_time = 0.0
@@ -130,11 +130,23 @@ class Simulation:
 
             options = render if isinstance(render, dict) else {}
             part = len(list(self.out_dir.glob("animation*.mp4"))) if _checkpoint is not None else 0
-            self.renderer = FrameRenderer(case, [(self.solver, "")], self.out_dir,
+            self.renderer = FrameRenderer(case, [(self.solver, "", primary_runup(self.probes))], self.out_dir,
                                           [scene_view(case, self.particles), *filter(None, [swash_view(case)])],
                                           video=f"animation-{part + 1}.mp4" if part else "animation.mp4", **options)
             if _checkpoint is not None:
                 self.renderer.next_time = float(_checkpoint["next_frame"])
+
+    def _settle(self, duration: float) -> None:
+        """The water settles before t = 0 (`Solver.settle`); the gauges are zeroed on it (their
+        files' first lines, which say the zero, written again)."""
+        start = time.perf_counter()
+        steps = self.solver.settle(duration)
+        self._settle_due = False
+        rest = self.solver.snapshot()
+        for probe in self.probes:
+            probe.calibrate(rest)
+            probe.restore(probe.table())
+        self.settled = {"time_s": duration, "steps": steps, "wall_time_s": time.perf_counter() - start}
 
     # ---------------------------------------------------------------- checkpoints
     CHECKPOINT = "checkpoint.npz"
@@ -147,6 +159,7 @@ class Simulation:
         path = self.out_dir / self.CHECKPOINT
         tmp = path.with_name(path.name + ".tmp")
         extra = {f"probe_{i}": p.table() for i, p in enumerate(self.probes)}
+        extra["probe_zeros"] = np.array([p.zero_reading() for p in self.probes], dtype=float)
         extra["excluded"] = self.excluded
         with open(tmp, "wb") as fh:
             np.savez(fh, **self.solver.state(), **extra, next_out=np.float64(self._next_out),
@@ -164,6 +177,7 @@ class Simulation:
         self.solver.load_state(ck)
         for i, probe in enumerate(self.probes):
             probe.restore(ck[f"probe_{i}"])
+            probe.set_zero_reading(float(ck["probe_zeros"][i]))  # where the run settled its water
         self._next_out = float(ck["next_out"])
         self.excluded = ck["excluded"].reshape(-1, 4)
         self.wall_time = float(ck["wall_time"])
@@ -250,6 +264,8 @@ class Simulation:
         `observe_end`) and rendering every frame interval.  Raises BlowUp (the guard) or
         KeyboardInterrupt; the wall time is counted either way."""
         interval = self.case.output.interval
+        if self._settle_due:
+            self._settle(self.case.numerics.settle)
         start = time.perf_counter()
         try:
             while True:
@@ -365,7 +381,8 @@ class Simulation:
             particle_steps_per_s=s.particle_steps / self.wall_time if self.wall_time > 0 else None,
             validation=self.validation(), out_dir=str(self.out_dir) if self.out_dir else None,
             outputs=[p.path.name for p in self.probes if p.path] + (["run.pvd"] if self.vtu else []),
-            absorber=AbsorberReport(**self.motion.report()) if hasattr(self.motion, "report") else None)
+            absorber=AbsorberReport(**self.motion.report()) if hasattr(self.motion, "report") else None,
+            settled=self.settled)
 
     def _write_outputs(self, summary: RunResult) -> None:
         if not self.out_dir:
@@ -377,65 +394,3 @@ class Simulation:
         elif self.status == "ok":
             last_good.unlink(missing_ok=True)  # an earlier failed try's: this run got past it
         (self.out_dir / "summary.json").write_text(json.dumps(summary.to_dict(), indent=2) + "\n")
-
-
-def progress_for(end: float, n: int, every_s: float = PROGRESS_EVERY_S):
-    """A live bar on a terminal; plain lines on stderr for a log (a file, nohup, a batch job's
-    output, a sweep's or a Dask worker's child), which a bar's carriage returns would leave empty
-    until the run ends."""
-    return _Progress(end, n) if sys.stdout.isatty() and sys.stderr.isatty() else _LogLines(end, n, every_s)
-
-
-class _LogLines:
-    """Progress as lines on stderr, every `every_s` wall seconds or PROGRESS_EVERY_FRACTION of the
-    run: simulated time, steps/s, particle-steps/s (over the last interval) and the ETA."""
-
-    def __init__(self, end: float, n: int, every_s: float = PROGRESS_EVERY_S):
-        self.end, self.n, self.every_s = end, n, every_s
-        self.last = (time.perf_counter(), 0.0, 0, 0.0)  # wall clock, t, steps, run wall time at the last line
-        self.next_fraction = PROGRESS_EVERY_FRACTION
-
-    def update(self, t: float, steps: int, wall: float) -> None:
-        now = time.perf_counter()
-        clock, t0, steps0, wall0 = self.last
-        if now - clock < self.every_s and t < self.next_fraction * self.end and t < self.end - 1e-12:
-            return
-        dwall = max(wall - wall0, 1e-9)
-        rate, sim_rate = (steps - steps0) / dwall, (t - t0) / dwall
-        eta = (self.end - t) / sim_rate if sim_rate > 0 else float("nan")
-        print(f"tsph: t = {t:.4g} / {self.end:.4g} s ({100 * t / self.end:.0f} %), {rate:,.0f} steps/s, "
-              f"{rate * self.n / 1e6:.2f} M particle-steps/s, ETA {_clock(eta)}", file=sys.stderr, flush=True)
-        self.last = (now, t, steps, wall)
-        while self.next_fraction * self.end <= t:
-            self.next_fraction += PROGRESS_EVERY_FRACTION
-
-    def close(self) -> None:
-        pass
-
-
-def _clock(seconds: float) -> str:
-    if not math.isfinite(seconds):
-        return "unknown"
-    s = int(round(seconds))
-    return f"{s // 3600}:{s % 3600 // 60:02d}:{s % 60:02d}"
-
-
-class _Progress:
-    """A rich progress bar over simulated time: t, steps/s and ETA."""
-
-    def __init__(self, end: float, n: int):
-        from rich.progress import BarColumn, Progress, TextColumn, TimeRemainingColumn
-
-        self.n = n
-        self.progress = Progress(
-            TextColumn("[bold]t = {task.completed:.3f} / {task.total:.3f} s"), BarColumn(),
-            TextColumn("{task.fields[rate]}"), TextColumn("ETA"), TimeRemainingColumn(), transient=False)
-        self.task = self.progress.add_task("run", total=end, rate="")
-        self.progress.start()
-
-    def update(self, t: float, steps: int, wall: float) -> None:
-        rate = f"{steps / wall:,.0f} steps/s, {steps * self.n / wall / 1e6:.2f} M particle-steps/s" if wall > 0 else ""
-        self.progress.update(self.task, completed=t, rate=rate)
-
-    def close(self) -> None:
-        self.progress.stop()

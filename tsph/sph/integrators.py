@@ -40,6 +40,11 @@ class Verlet:
         """An excluded particle comes to rest in both chains."""
         self.vel_prev[i] = ti.Vector([0.0, 0.0])
 
+    @ti.func
+    def damp(self, i, factor):
+        """Settling (`Solver.settle`) damps both velocity chains alike."""
+        self.vel_prev[i] *= factor
+
     def advance(self, dt: float, since: float) -> None:
         s = self.s
         self._update(dt, int(s.steps % self.euler_every == 0), *s._paddle(s.time + dt))
@@ -87,6 +92,10 @@ class Symplectic:
 
     @ti.func
     def stop(self, i):
+        pass
+
+    @ti.func
+    def damp(self, i, factor):
         pass
 
     def advance(self, dt: float, since: float) -> None:

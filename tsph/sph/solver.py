@@ -39,6 +39,7 @@ STAGES = ("neighbours", "forces", "update")
 # remainder (mispredicted exits: inferred, not counted); padded, the trip counts are regular
 ROW_PAD = 16
 REBUILD_AT = 0.45  # grid reuse: rebuild once a particle moved this fraction of the skin
+SETTLE_DAMPING = 0.25  # settling (`Solver.settle`) damps the fluid's velocities over this fraction of it
 
 
 @ti.data_oriented
@@ -287,6 +288,31 @@ class Solver(ForcePass):
         if self.absorbing:
             self.motion.absorb(self.time, self.paddle_eta())
         return dt
+
+    def settle(self, duration: float) -> int:
+        """Let the water laid at rest settle for `duration` simulated seconds before t = 0: the
+        paddle held where it was laid, no absorption, and every fluid velocity damped by
+        exp(-dt / tau) each step, tau = SETTLE_DAMPING duration, so what the lattice's imbalance
+        sets moving (a creep up a slope, a seiche) dies out instead of starting the run.  The
+        clock and the step count then start again from zero; returns the steps taken."""
+        motion, absorbing = self.motion, self.absorbing
+        self.motion, self.absorbing = None, False  # _paddle: the face at its rest position
+        tau, steps = SETTLE_DAMPING * duration, self.steps
+        try:
+            while self.time < duration - 1e-12:
+                dt = self.step()
+                self._damp(math.exp(-dt / tau))
+        finally:
+            self.motion, self.absorbing = motion, absorbing
+        taken, self.steps, self.time = self.steps - steps, steps, 0.0
+        return taken
+
+    @ti.kernel
+    def _damp(self, factor: float):
+        for i in range(self.n):
+            if self.kind[i] == FLUID:
+                self.vel[i] *= factor
+                self.integrator.damp(i, factor)
 
     def paddle_eta(self) -> float:
         """Surface elevation above the still level in front of the paddle (tsph.wavemaker's

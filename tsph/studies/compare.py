@@ -12,6 +12,7 @@ from pathlib import Path
 from ..arch import init_taichi
 from ..case import CaseError, load_case
 from ..guard import BlowUp
+from ..probes import primary_runup
 from ..folders import free_folder, new_folder
 
 
@@ -34,7 +35,7 @@ def run_compare(case_name: str, param: str, values: list[str], overrides: tuple[
     folder = free_folder(out, given=True) if out else new_folder(out_root / cases[0].name, "compare-")
     sims = [Simulation(c, arch=None, out_dir=folder / f"{param}={v}", render=False) for c, v in zip(cases, values)]
     views = [scene_view(cases[0], sims[0].particles), *zooms]
-    frames = FrameRenderer(cases[0], [(s.solver, f"{param} = {v}") for s, v in zip(sims, values)], folder, views,
+    frames = FrameRenderer(cases[0], [(s.solver, f"{param} = {v}", primary_runup(s.probes)) for s, v in zip(sims, values)], folder, views,
                            title=f"{cases[0].name}: {param}", video="comparison.mp4", **(render or {}))
     end = max(c.end_time for c in cases)
     running = list(sims)
