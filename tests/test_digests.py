@@ -1,14 +1,23 @@
 """Refactoring guard: short runs of the dam break with each boundary model and friction variant,
-and of a run-up case (paddle, absorption, packing, mDBC, friction), must give bitwise the same
-state and probe records as when the digests were recorded.  Floating-point bits depend on the
-machine's instruction set and the Taichi version, so the digests are compared only on the
-platform that recorded them; elsewhere the test is skipped and says why.
+and of a run-up case (paddle, absorption, packing, mDBC, friction), must give the same results
+as when they were recorded, checked two ways:
 
-Record again (only for a change that is meant to change results, said so in its commit):
-    python tests/test_digests.py          # writes tests/data/digests.json
+* bitwise: a digest of the final state and the probe records.  Floating-point bits depend on the
+  instruction set and the Taichi version, so digests are kept per platform key (Taichi version,
+  OS, CPU model and SIMD flags) and compared where this machine's key is recorded; elsewhere
+  that test skips and names the key to record.
+* everywhere: a few observables of each run (the fluid's centre of mass and kinetic energy, each
+  probe record's mean) against the recorded values within GOLDEN_RTOL, which the last bits of
+  another instruction set or thread count cannot reach and a changed result does.
+
+Record this machine (only on a commit whose results are trusted; a change meant to change
+results records every key again and says so in its commit):
+    python tests/test_digests.py                 # adds or replaces this key in tests/data/digests.json
+    python tests/test_digests.py --observables   # ... and the observables too (a meant change of results)
 """
 import hashlib
 import json
+import math
 import platform
 import sys
 from pathlib import Path
@@ -17,6 +26,7 @@ import numpy as np
 import pytest
 
 from conftest import cpu_info
+from tsph.particles import FLUID
 
 DIGESTS = Path(__file__).parent / "data" / "digests.json"
 
@@ -43,13 +53,18 @@ def platform_key() -> str:
     return f"taichi {ti.__version__} {platform.system()} {platform.machine()} {info.get('model name', '')} [{simd}]"
 
 
-def run_digest(name: str) -> str:
+def measure(name: str) -> tuple[str, dict[str, float]]:
+    """The run's digest and observables, read before the next run re-initialises Taichi."""
     from tsph.case import load_case
     from tsph.simulation import Simulation
 
     case_name, sets = RUNS[name]
     sim = Simulation(load_case(case_name, sets), threads=2, out_dir=False)
     sim.run()
+    return digest(sim), observables(sim)
+
+
+def digest(sim) -> str:
     h = hashlib.sha256()
     for key, value in sorted(sim.solver.state().items()):
         h.update(key.encode())
@@ -60,19 +75,67 @@ def run_digest(name: str) -> str:
     return h.hexdigest()
 
 
+def observables(sim) -> dict[str, float]:
+    """What a changed result moves and the last bits do not: the fluid's centre of mass and
+    kinetic energy per unit mass, the time reached, and each probe column's mean."""
+    snap = sim.solver.snapshot()
+    fluid = snap["kind"] == FLUID
+    pos, vel = snap["pos"][fluid].astype(float), snap["vel"][fluid].astype(float)
+    out = {"t": sim.t, "x_mean": pos[:, 0].mean(), "y_mean": pos[:, 1].mean(),
+           "ke_per_mass": 0.5 * float((vel**2).sum(axis=1).mean())}
+    for probe in sim.probes:
+        table = probe.table()
+        for k, column in enumerate(probe.columns[1:], start=1):
+            out[f"{probe.name}.{column}"] = float(np.nanmean(table[:, k])) if len(table) else float("nan")
+    return {k: float(v) for k, v in out.items()}
+
+
+GOLDEN_RTOL = 2e-3   # relative, of each observable's scale ...
+GOLDEN_FLOOR = 1e-4  # ... where it is near zero, this absolute [the observable's unit]
+
+
 def _recorded() -> dict:
     return json.loads(DIGESTS.read_text())
 
 
+@pytest.fixture(scope="module")
+def runs():
+    """Each run once for both checks: name -> (digest, observables)."""
+    cache = {}
+
+    def get(name):
+        if name not in cache:
+            cache[name] = measure(name)
+        return cache[name]
+    return get
+
+
+@pytest.mark.slow
 @pytest.mark.parametrize("name", sorted(RUNS))
-def test_short_runs_are_bitwise_as_recorded(name):
-    recorded = _recorded()
-    if recorded["platform"] != platform_key():
-        pytest.skip(f"digests recorded on '{recorded['platform']}', this is '{platform_key()}'")
-    assert run_digest(name) == recorded["runs"][name]
+def test_short_runs_are_bitwise_as_recorded(name, runs):
+    platforms = _recorded()["platforms"]
+    if platform_key() not in platforms:
+        pytest.skip(f"no digests for '{platform_key()}' (recorded: {'; '.join(platforms)}); "
+                    "python tests/test_digests.py records them")
+    assert runs(name)[0] == platforms[platform_key()][name]
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("name", sorted(RUNS))
+def test_short_runs_observe_as_recorded_on_any_machine(name, runs):
+    golden = _recorded()["observables"][name]
+    got = runs(name)[1]
+    assert set(got) == set(golden)
+    off = {k: (got[k], v) for k, v in golden.items()
+           if not (math.isnan(v) and math.isnan(got[k])) and not abs(got[k] - v) <= max(GOLDEN_RTOL * abs(v), GOLDEN_FLOOR)}
+    assert not off, off
 
 
 if __name__ == "__main__":
     sys.path.insert(0, str(Path(__file__).resolve().parent.parent))
-    record = {"platform": platform_key(), "runs": {n: run_digest(n) for n in sorted(RUNS)}}
+    record = _recorded() if DIGESTS.is_file() else {}
+    measured = {n: measure(n) for n in sorted(RUNS)}
+    record.setdefault("platforms", {})[platform_key()] = {n: d for n, (d, _) in measured.items()}
+    if "--observables" in sys.argv or "observables" not in record:
+        record["observables"] = {n: obs for n, (_, obs) in measured.items()}
     DIGESTS.write_text(json.dumps(record, indent=2) + "\n")

@@ -1,13 +1,12 @@
 """The house's rules, checked on the source: imports run one way (no circle; the core never
-imports the studies), no module grows past ~450 lines, and nothing cites a file the repository
-does not have."""
+imports the studies), no module imports another's private names, no function is longer than
+one reads at once, and nothing cites a file the repository does not have."""
 import ast
 import re
 from pathlib import Path
 
 ROOT = Path(__file__).resolve().parent.parent
 PACKAGE = ROOT / "tsph"
-MAX_LINES = 450
 
 
 def _module(path: Path) -> str:
@@ -54,8 +53,26 @@ def test_no_import_circle_and_the_core_never_imports_the_studies():
     assert not [(m, d) for m in core for d in graph[m] if d.startswith("tsph.studies")]
 
 
-def test_no_module_over_450_lines():
-    long = {str(p.relative_to(ROOT)): n for p in PACKAGE.rglob("*.py") if (n := len(p.read_text().splitlines())) > MAX_LINES}
+def test_no_private_name_is_imported_from_another_module():
+    """A leading underscore means "this module's own": another module that needs it needs a
+    public name."""
+    found = []
+    for path in PACKAGE.rglob("*.py"):
+        for node in ast.walk(ast.parse(path.read_text())):
+            if isinstance(node, ast.ImportFrom) and node.level:
+                found += [f"{path.relative_to(ROOT)}: {a.name}" for a in node.names
+                          if a.name.startswith("_") and not a.name.startswith("__")]
+    assert not found
+
+
+MAX_FUNCTION_LINES = 90  # a function one can read at once; responsibility, not a count, splits modules
+
+
+def test_functions_are_of_a_length_one_reads_at_once():
+    long = [f"{path.relative_to(ROOT)}:{node.lineno} {node.name} ({node.end_lineno - node.lineno + 1} lines)"
+            for path in PACKAGE.rglob("*.py") for node in ast.walk(ast.parse(path.read_text()))
+            if isinstance(node, (ast.FunctionDef, ast.AsyncFunctionDef))
+            and node.end_lineno - node.lineno + 1 > MAX_FUNCTION_LINES]
     assert not long
 
 

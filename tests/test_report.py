@@ -18,7 +18,8 @@ def test_report_runs_every_section_and_writes_its_files(tmp_path):
     assert all(float(r["msteps_per_s"]) > 0 for r in arch)
     pct = sum(float(arch[0][f"{k}_pct"]) for k in ("neighbours", "forces", "update", "other"))
     assert abs(pct - 100.0) < 1e-3
-    assert [int(r["particles"]) for r in report["scaling"]][:2] == [r["particles"] for r in report["scaling"]][:2]
+    sizes = [r["particles"] for r in report["scaling"]]  # the lattice lays about the count asked for
+    assert len(sizes) == 2 and all(abs(n / want - 1) < 0.25 for n, want in zip(sizes, (1000, 2000))), sizes
     assert len(report["features"]) == len(FEATURES) and all(r["msteps_per_s"] > 0 for r in report["features"])
     assert report["render"]["frames"] > 0 and len(report["render"]["wall_with_render_s"]) == 1
     assert [r["status"] for r in report["accuracy"]] == ["ok", "ok"]

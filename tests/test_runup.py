@@ -17,9 +17,9 @@ PAPER_CASES = [(1, 4, 10, 0.5, 2), (2, 8, 10, 1.0, 2), (3, 8, 5, 1.0, 2), (4, 8,
 
 
 def test_hunt_and_spm_formulas():
-    # case 2: L0 = 9.81 * 64 / 2 pi = 99.92 m, xi = 0.1 / sqrt(1 / 99.92) = 0.9996
-    assert iribarren(1.0, 8.0, 0.1) == pytest.approx(0.1 / math.sqrt(1.0 / (9.81 * 64 / (2 * math.pi))))
-    assert hunt(1.0, 8.0, 0.1) == pytest.approx(iribarren(1.0, 8.0, 0.1))
+    # case 2: L0 = 9.81 * 64 / 2 pi = 99.92 m, xi = 0.1 / sqrt(1 / 99.92) = 0.9996, R = xi H
+    assert iribarren(1.0, 8.0, 0.1) == pytest.approx(0.9996, abs=1e-4)
+    assert hunt(0.5, 8.0, 0.1) == pytest.approx(0.5 * 0.1 / math.sqrt(0.5 / 99.92), rel=1e-4)  # 0.7068 m
     assert spm(1.0, 8.0, 2.0, 0.1) == pytest.approx(1.002 * iribarren(1.0, 8.0, 0.1))  # plunging branch
     # the blend is continuous at xi = 2 and xi = 3.5 (vary H on a 1:3 slope)
     for xi_edge in (2.0, 3.5):
@@ -259,13 +259,13 @@ def test_run_up_is_read_per_wave_from_the_records_maxima():
 
 
 def test_a_bump_on_the_backwash_sheet_is_no_wave():
-    """One crest (1 m at 10 s), then the sheet it leaves at 0.3 m with a 5 cm bump at 17 s (the
-    largest sample within 0.6 T of it) before the rundown: the bump rises 5 cm out of its dips,
-    not the half of its height above the floor that a wave's maximum does."""
+    """One crest (1 m at 10 s), then the sheet it leaves at 0.3 m with a 3 cm bump at 17 s (the
+    largest sample within 0.4 T of it, 0.9 T after the crest) before the rundown: the bump rises
+    3 cm out of its dips, not the tenth of its height above the floor that a wave's maximum does."""
     t = np.arange(0.0, 30.0, 0.05)
     r = np.where((t > 11.0) & (t < 22.0), 0.3, -0.2)
     r = np.maximum(r, np.exp(-((t - 10.0) / 1.2) ** 2))
-    r = np.maximum(r, 0.35 - 2.0 * np.abs(t - 17.0) * ((t > 16.5) & (t < 17.5)) - 9 * ((t <= 16.5) | (t >= 17.5)))
+    r = np.maximum(r, 0.33 - 2.0 * np.abs(t - 17.0) * ((t > 16.5) & (t < 17.5)) - 9 * ((t <= 16.5) | (t >= 17.5)))
     assert [(round(tp, 2), round(h, 3)) for tp, h in wave_maxima(t, r, 8.0)] == [(10.0, 1.0)]
 
 

@@ -34,7 +34,7 @@ def init_taichi(arch: str = "cpu", threads: int | None = None, precision: str = 
         kwargs["cpu_max_num_threads"] = int(threads)
     if want == ti.cpu:
         _quiet_init(arch=ti.cpu, **kwargs)
-    elif (missing := _missing_driver(want)) is not None:  # ask before Taichi warns, or crashes
+    elif (missing := missing_driver(want)) is not None:  # ask before Taichi warns, or crashes
         if not allow_fallback:
             raise ArchError(f"--arch {arch}: no {_NAMES[want]} device available ({missing}); "
                             "use --arch cpu or --allow-fallback")
@@ -66,7 +66,7 @@ def _loads(*names: str) -> bool:
     return False
 
 
-def _missing_driver(want) -> str | None:
+def missing_driver(want) -> str | None:
     """Why the GPU backend cannot work here, or None if its driver is present.  Probing
     Vulkan with a loader but no driver segfaults inside Taichi, so check for an ICD first."""
     if want == ti.cuda:

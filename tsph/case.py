@@ -19,7 +19,7 @@ if sys.version_info >= (3, 11):
 else:  # pragma: no cover
     import tomli as tomllib
 
-from .schema import CaseError, Point, _deepcopy, _opt, apply_override, build, parse_override
+from .schema import CaseError, Point, copy_tables, option, apply_override, build, parse_override
 from .schema import case_to_dict  # noqa: F401  (part of this module's interface: a case as tables)
 
 
@@ -27,57 +27,57 @@ from .schema import case_to_dict  # noqa: F401  (part of this module's interface
 # ----------------------------------------------------------------------------- sections
 @dataclass(frozen=True)
 class Physics:
-    rho0: float = _opt(1000.0, lo=1.0, hi=1e5, doc="reference density [kg/m^3]")
-    gravity: float = _opt(9.81, lo=0.0, lo_open=True, hi=100.0, doc="gravitational acceleration [m/s^2], acts along -y")
-    coefsound: float = _opt(10.0, lo=1.0, hi=200.0,
+    rho0: float = option(1000.0, lo=1.0, hi=1e5, doc="reference density [kg/m^3]")
+    gravity: float = option(9.81, lo=0.0, lo_open=True, hi=100.0, doc="gravitational acceleration [m/s^2], acts along -y")
+    coefsound: float = option(10.0, lo=1.0, hi=200.0,
                             doc="c0 = coefsound * sqrt(g * depth), depth = deepest water (Monaghan 1994)")
-    c0: Optional[float] = _opt(None, lo=0.0, lo_open=True, hi=1e4,
+    c0: Optional[float] = option(None, lo=0.0, lo_open=True, hi=1e4,
                                doc="speed of sound [m/s]; overrides coefsound when given")
-    gamma: float = _opt(7.0, lo=1.0, hi=10.0, doc="Tait exponent")
-    alpha: float = _opt(0.01, lo=0.0, hi=2.0, doc="Monaghan artificial viscosity coefficient")
-    wall_viscosity: bool = _opt(True, doc="artificial viscosity also between fluid and walls (as DualSPHysics); "
+    gamma: float = option(7.0, lo=1.0, hi=10.0, doc="Tait exponent")
+    alpha: float = option(0.01, lo=0.0, hi=2.0, doc="Monaghan artificial viscosity coefficient")
+    wall_viscosity: bool = option(True, doc="artificial viscosity also between fluid and walls (as DualSPHysics); "
                                           "false: walls drag only through the bed friction model")
-    boundary: str = _opt("dbc", choices=("dbc", "adami", "mdbc"),
+    boundary: str = option("dbc", choices=("dbc", "adami", "mdbc"),
                          doc="wall particles' pressure: 'dbc' by the continuity equation (Crespo et al. 2007), "
                              "'adami' from the fluid around them each step (Adami et al. 2012), 'mdbc' "
                              "extrapolated from the fluid at a ghost node mirrored across the wall (English et al. 2022)")
-    wall_relaxation: float = _opt(0.0, lo=0.0, hi=1e6,
+    wall_relaxation: float = option(0.0, lo=0.0, hi=1e6,
                                   doc="dbc: time scale, in units of h/c0, over which a wall particle's density "
                                       "relaxes toward the pressure of the fluid around it (Adami's value), so a "
                                       "slope the water has left loses its pressure; 0: pure DBC")
-    density_diffusion: bool = _opt(True, doc="delta-SPH density diffusion (Fourtakas et al. 2019)")
-    delta: float = _opt(0.1, lo=0.0, hi=1.0, doc="density diffusion coefficient")
+    density_diffusion: bool = option(True, doc="delta-SPH density diffusion (Fourtakas et al. 2019)")
+    delta: float = option(0.1, lo=0.0, hi=1.0, doc="density diffusion coefficient")
 
 
 @dataclass(frozen=True)
 class Numerics:
-    dp: float = _opt(lo=1e-5, hi=10.0, doc="initial particle spacing [m]")
-    h_over_dp: float = _opt(1.4142, lo=0.8, hi=2.5,
+    dp: float = option(lo=1e-5, hi=10.0, doc="initial particle spacing [m]")
+    h_over_dp: float = option(1.4142, lo=0.8, hi=2.5,
                             doc="smoothing length h / dp; sqrt 2 as DualSPHysics (docs/design.md: 1.2 biases pressure)")
-    cfl: float = _opt(0.2, lo=0.0, lo_open=True, hi=1.0, doc="CFL number of the variable time step")
-    integrator: str = _opt("verlet", choices=("verlet", "symplectic"), doc="time integration: Verlet (the paper's) or symplectic")
-    verlet_euler_every: int = _opt(40, lo=1, hi=10000, doc="Verlet: one Euler step every N steps")
-    neighbour_skin: float = _opt(0.2, lo=0.0, hi=1.0,
+    cfl: float = option(0.2, lo=0.0, lo_open=True, hi=1.0, doc="CFL number of the variable time step")
+    integrator: str = option("verlet", choices=("verlet", "symplectic"), doc="time integration: Verlet (the paper's) or symplectic")
+    verlet_euler_every: int = option(40, lo=1, hi=10000, doc="Verlet: one Euler step every N steps")
+    neighbour_skin: float = option(0.2, lo=0.0, hi=1.0,
                                  doc="cell margin for reusing the neighbour grid, in units of h: the grid is "
                                      "rebuilt only when a particle has moved 0.45 skin h since the last build "
                                      "(0: rebuilt every step)")
-    packing: bool = _opt(True, doc="relax the water next to sloped walls to an even arrangement before t = 0 "
+    packing: bool = option(True, doc="relax the water next to sloped walls to an even arrangement before t = 0 "
                                    "(tsph.packing): the water at rest stays at rest")
-    settle: float = _opt(0.0, lo=0.0, hi=1e3,
+    settle: float = option(0.0, lo=0.0, hi=1e3,
                          doc="let the water settle this many simulated seconds before t = 0, the paddle held "
                              "and the velocities damped (tsph.sph.solver.Solver.settle); the gauges are zeroed "
                              "on the settled water, so still water reads 0 whatever the lattice")
-    cells_per_support: int = _opt(2, lo=1, hi=2,
+    cells_per_support: int = option(2, lo=1, hi=2,
                                   doc="neighbour-grid cells across the search radius 2h + skin: 1 (3 x 3 cells "
                                       "scanned) or 2 (5 x 5 half-size cells: fewer candidates per particle)")
-    neighbour_list: bool = _opt(True, doc="the force pass reads each particle's neighbours within 2h + skin from a "
+    neighbour_list: bool = option(True, doc="the force pass reads each particle's neighbours within 2h + skin from a "
                                           "list built with the grid (false: every candidate of the cells around it, "
                                           "padded row ranges; docs/results/neighbour_list)")
-    precision: str = _opt("f32", choices=("f32", "f64"), doc="floating-point precision of the particle fields")
-    density_band: float = _opt(0.3, lo=0.0, lo_open=True, hi=10.0,
+    precision: str = option("f32", choices=("f32", "f64"), doc="floating-point precision of the particle fields")
+    density_band: float = option(0.3, lo=0.0, lo_open=True, hi=10.0,
                                doc="|rho/rho0 - 1| above this takes a fluid particle out (counted) and stops the "
                                    "run for a wall particle (0.3: DualSPHysics' valid range 700-1300 kg/m^3)")
-    max_excluded: float = _opt(0.01, lo=0.0, hi=1.0,
+    max_excluded: float = option(0.01, lo=0.0, hi=1.0,
                                doc="fraction of the fluid particles that may leave the domain or the density "
                                    "band (they are taken out and counted); more stops the run (DualSPHysics PartsOutMax)")
 
@@ -88,147 +88,147 @@ FRICTION_METHODS = ("none", "stepped", "smoothed", "column")
 @dataclass(frozen=True)
 class Friction:
     """Case-wide bed friction default (Kobayashi & Wurjanto 1992, docs/method.md): tau = 1/2 rho f |u_t| u_t."""
-    method: str = _opt("none", choices=FRICTION_METHODS,
+    method: str = option("none", choices=FRICTION_METHODS,
                        doc="stepped / smoothed: the paper's, tau from the near-bed particles' velocity; "
                            "column: tau from the column's mean velocity, shared over its depth (tsph.sph.friction)")
-    f: float = _opt(0.0, lo=0.0, hi=10.0, doc="bed friction coefficient")
+    f: float = option(0.0, lo=0.0, hi=10.0, doc="bed friction coefficient")
 
 
 @dataclass(frozen=True)
 class WallFriction:
     """Per-wall friction; a field left out takes the case-wide [friction] value."""
-    method: Optional[str] = _opt(None, choices=FRICTION_METHODS, doc="this wall's method; default: [friction] method")
-    f: Optional[float] = _opt(None, lo=0.0, hi=10.0, doc="this wall's coefficient; default: [friction] f")
+    method: Optional[str] = option(None, choices=FRICTION_METHODS, doc="this wall's method; default: [friction] method")
+    f: Optional[float] = option(None, lo=0.0, hi=10.0, doc="this wall's coefficient; default: [friction] f")
 
 
 @dataclass(frozen=True)
 class Wall:
     """A solid boundary along a polyline; the fluid lies to the LEFT of the travel direction.
     Open ends are capped square, so polylines meeting at a vertex close the corner."""
-    points: tuple[Point, ...] = _opt(doc="polyline vertices [[x, y], ...], at least two")
-    name: str = _opt("wall", doc="what probes call it (a runup probe's `wall`)")
-    layers: int = _opt(3, lo=1, hi=10, doc="boundary particle layers behind the line")
-    friction: WallFriction = _opt(factory=WallFriction, doc="this wall's bed friction")
+    points: tuple[Point, ...] = option(doc="polyline vertices [[x, y], ...], at least two")
+    name: str = option("wall", doc="what probes call it (a runup probe's `wall`)")
+    layers: int = option(3, lo=1, hi=10, doc="boundary particle layers behind the line")
+    friction: WallFriction = option(factory=WallFriction, doc="this wall's bed friction")
 
 
 @dataclass(frozen=True)
 class Water:
     """A rectangular block of still water, filled on the dp lattice, hydrostatic at rest."""
-    box: tuple[float, float, float, float] = _opt(doc="[x0, y0, x1, y1]")
-    clip: bool = _opt(False, doc="drop the part of the box behind walls (e.g. under a beach) instead of failing")
+    box: tuple[float, float, float, float] = option(doc="[x0, y0, x1, y1]")
+    clip: bool = option(False, doc="drop the part of the box behind walls (e.g. under a beach) instead of failing")
 
 
 @dataclass(frozen=True)
 class Wavemaker:
     """A vertical piston paddle at x0 whose face follows x0 + x_p(t) (tsph.wavemaker)."""
-    kind: str = _opt("none", choices=("none", "regular", "solitary", "csv"),
+    kind: str = option("none", choices=("none", "regular", "solitary", "csv"),
                     doc="regular waves (Biesel), a solitary wave (Goring), a tabulated path, or no paddle")
-    x0: float = _opt(0.0, doc="rest position of the paddle face [m]")
-    bed_y: float = _opt(0.0, doc="elevation of the paddle's foot (the bed) [m]")
-    height: float = _opt(1.0, lo=0.0, lo_open=True, hi=1e3, doc="paddle height above bed_y [m]")
-    layers: int = _opt(3, lo=1, hi=10, doc="paddle particle layers behind its face")
-    wave_height: float = _opt(0.1, lo=0.0, lo_open=True, hi=100.0, doc="H [m] (regular, solitary)")
-    period: float = _opt(1.0, lo=0.0, lo_open=True, hi=1e3, doc="T [s] (regular)")
-    ramp_periods: float = _opt(2.0, lo=0.0, hi=100.0, doc="periods over which the motion ramps in")
-    absorption: bool = _opt(True, doc="regular: active wave absorption at the paddle (Schaffer & Klopman 2000): "
+    x0: float = option(0.0, doc="rest position of the paddle face [m]")
+    bed_y: float = option(0.0, doc="elevation of the paddle's foot (the bed) [m]")
+    height: float = option(1.0, lo=0.0, lo_open=True, hi=1e3, doc="paddle height above bed_y [m]")
+    layers: int = option(3, lo=1, hi=10, doc="paddle particle layers behind its face")
+    wave_height: float = option(0.1, lo=0.0, lo_open=True, hi=100.0, doc="H [m] (regular, solitary)")
+    period: float = option(1.0, lo=0.0, lo_open=True, hi=1e3, doc="T [s] (regular)")
+    ramp_periods: float = option(2.0, lo=0.0, hi=100.0, doc="periods over which the motion ramps in")
+    absorption: bool = option(True, doc="regular: active wave absorption at the paddle (Schaffer & Klopman 2000): "
                                       "a wave coming back leaves the flume instead of reflecting; the paddle may "
                                       "then travel up to 2.25 times its half stroke each way")
-    depth: Optional[float] = _opt(None, lo=0.0, lo_open=True, doc="still depth for the transfer function [m]; default: the case depth")
-    csv: str = _opt("", doc="csv: path of a 't, x' time series (relative to the case file): the face's "
+    depth: Optional[float] = option(None, lo=0.0, lo_open=True, doc="still depth for the transfer function [m]; default: the case depth")
+    csv: str = option("", doc="csv: path of a 't, x' time series (relative to the case file): the face's "
                             "displacement from x0 [m], positive down the flume")
-    column: str = _opt("", doc="csv: the column the paddle follows, by its header name (a record of several "
+    column: str = option("", doc="csv: the column the paddle follows, by its header name (a record of several "
                                "paddle runs); default: the second column")
-    start: Optional[float] = _opt(None, doc="csv: the record's time at simulation t = 0 [s] (a laboratory clock); "
+    start: Optional[float] = option(None, doc="csv: the record's time at simulation t = 0 [s] (a laboratory clock); "
                                             "default: its first sample.  The paddle starts where the record "
                                             "has it then, the water at its face")
 
 
 @dataclass(frozen=True)
 class Geometry:
-    walls: tuple[Wall, ...] = _opt(factory=tuple, doc="the solid boundaries: [[geometry.walls]]")
-    water: tuple[Water, ...] = _opt(factory=tuple, doc="the water at t = 0: [[geometry.water]]")
+    walls: tuple[Wall, ...] = option(factory=tuple, doc="the solid boundaries: [[geometry.walls]]")
+    water: tuple[Water, ...] = option(factory=tuple, doc="the water at t = 0: [[geometry.water]]")
 
 
 @dataclass(frozen=True)
 class Domain:
     """Where particles may be; leaving it is a failure.  Default: the walls' bounding box
     grown by `margin` on every side and by `headroom` (x its height) above."""
-    min: Optional[Point] = _opt(None, doc="lower left corner [x, y] [m]; default: from the walls")
-    max: Optional[Point] = _opt(None, doc="upper right corner [x, y] [m]; default: from the walls")
-    margin: float = _opt(0.05, lo=0.0, hi=10.0, doc="fraction of the box size added on each side")
-    headroom: float = _opt(0.5, lo=0.0, hi=10.0, doc="fraction of the box height added on top")
+    min: Optional[Point] = option(None, doc="lower left corner [x, y] [m]; default: from the walls")
+    max: Optional[Point] = option(None, doc="upper right corner [x, y] [m]; default: from the walls")
+    margin: float = option(0.05, lo=0.0, hi=10.0, doc="fraction of the box size added on each side")
+    headroom: float = option(0.5, lo=0.0, hi=10.0, doc="fraction of the box height added on top")
 
 
 @dataclass(frozen=True)
 class Probe:
-    kind: str = _opt(choices=("surge_front", "water_height", "velocity_profile", "wave_gauge", "runup"),
+    kind: str = option(choices=("surge_front", "water_height", "velocity_profile", "wave_gauge", "runup"),
                     doc="what it measures; each writes <name>.csv (docs/usage.md)")
-    name: str = _opt("", doc="its file name; default: its kind")
-    x: float = _opt(0.0, doc="water_height, velocity_profile: station x [m]")
-    bed_y: float = _opt(0.0, doc="surge_front, velocity_profile: bed elevation [m]")
-    time: float = _opt(0.0, lo=0.0, doc="velocity_profile: when to sample [s] (first output at or after)")
-    layer: float = _opt(3.0, lo=0.5, hi=50.0, doc="thickness of the sampled layer [dp]")
-    still_level: Optional[float] = _opt(None, doc="wave_gauge, runup: still water level [m]; default: the top of the water")
-    wall: str = _opt("", doc="runup: name of the wall (the slope) the water runs up")
-    method: str = _opt("top_particle", choices=("top_particle", "edge"),
+    name: str = option("", doc="its file name; default: its kind")
+    x: float = option(0.0, doc="water_height, velocity_profile: station x [m]")
+    bed_y: float = option(0.0, doc="surge_front, velocity_profile: bed elevation [m]")
+    time: float = option(0.0, lo=0.0, doc="velocity_profile: when to sample [s] (first output at or after)")
+    layer: float = option(3.0, lo=0.5, hi=50.0, doc="thickness of the sampled layer [dp]")
+    still_level: Optional[float] = option(None, doc="wave_gauge, runup: still water level [m]; default: the top of the water")
+    wall: str = option("", doc="runup: name of the wall (the slope) the water runs up")
+    method: str = option("top_particle", choices=("top_particle", "edge"),
                        doc="runup: 'top_particle' the highest attached particle near the slope; "
                            "'edge' the up-slope end of the water at least wet_depth deep")
-    wet_depth: Optional[float] = _opt(None, lo=0.0, lo_open=True, hi=1e3,
+    wet_depth: Optional[float] = option(None, lo=0.0, lo_open=True, hi=1e3,
                                       doc="runup edge: water shallower than this [m], normal to the slope, is "
                                           "not counted (a run-up wire's height above the bed); default: 5 % of "
                                           "the wave maker's wave height")
-    min_neighbours: int = _opt(3, lo=0, hi=100, doc="runup top_particle: fluid neighbours within 2h a particle needs")
+    min_neighbours: int = option(3, lo=0, hi=100, doc="runup top_particle: fluid neighbours within 2h a particle needs")
 
 
 @dataclass(frozen=True)
 class Output:
-    interval: float = _opt(0.01, lo=0.0, lo_open=True, hi=1e4, doc="probe/guard interval [s]")
-    snapshot_interval: float = _opt(0.0, lo=0.0, hi=1e4, doc="save the particles every this many simulated "
+    interval: float = option(0.01, lo=0.0, lo_open=True, hi=1e4, doc="probe/guard interval [s]")
+    snapshot_interval: float = option(0.0, lo=0.0, hi=1e4, doc="save the particles every this many simulated "
                                     "seconds (snapshots/, for tsph reanalyse); 0: never")
-    vtu_interval: float = _opt(0.0, lo=0.0, hi=1e4, doc="write the particles for ParaView every this many "
+    vtu_interval: float = option(0.0, lo=0.0, hi=1e4, doc="write the particles for ParaView every this many "
                                "simulated seconds (vtu/*.vtu and run.pvd, tsph.paraview); 0: never")
-    probes: tuple[Probe, ...] = _opt(factory=tuple, doc="the gauges: [[output.probes]]")
+    probes: tuple[Probe, ...] = option(factory=tuple, doc="the gauges: [[output.probes]]")
 
 
 @dataclass(frozen=True)
 class Render:
     """The run's animation (tsph.render): fluid coloured by speed, walls and paddle grey."""
-    enabled: bool = _opt(True, doc="write animation.mp4 and poster.png of the run")
-    width: int = _opt(1920, lo=64, hi=7680, doc="largest frame width [px] (rounded up to 16): 1080p players' 1920")
-    height: int = _opt(1080, lo=64, hi=4320, doc="largest frame height [px]; the views keep their aspect")
-    interval: float = _opt(0.0, lo=0.0, hi=1e4, doc="simulated seconds between frames; 0: end_time / 150")
-    fps: int = _opt(25, lo=1, hi=240, doc="frames per second of the MP4")
-    speed_max: float = _opt(0.0, lo=0.0, hi=1e4, doc="top of the colour scale [m/s]; 0: sqrt(g * depth)")
-    colormap: str = _opt("viridis", choices=("viridis", "turbo"), doc="colours of the speed scale")
-    view: Optional[tuple[float, float, float, float]] = _opt(None, doc="[x0, y0, x1, y1] shown; default: every particle")
-    zoom: Optional[tuple[float, float, float, float]] = _opt(None, doc="a zoomed window [x0, y0, x1, y1] drawn under the whole "
+    enabled: bool = option(True, doc="write animation.mp4 and poster.png of the run")
+    width: int = option(1920, lo=64, hi=7680, doc="largest frame width [px] (rounded up to 16): 1080p players' 1920")
+    height: int = option(1080, lo=64, hi=4320, doc="largest frame height [px]; the views keep their aspect")
+    interval: float = option(0.0, lo=0.0, hi=1e4, doc="simulated seconds between frames; 0: end_time / 150")
+    fps: int = option(25, lo=1, hi=240, doc="frames per second of the MP4")
+    speed_max: float = option(0.0, lo=0.0, hi=1e4, doc="top of the colour scale [m/s]; 0: sqrt(g * depth)")
+    colormap: str = option("viridis", choices=("viridis", "turbo"), doc="colours of the speed scale")
+    view: Optional[tuple[float, float, float, float]] = option(None, doc="[x0, y0, x1, y1] shown; default: every particle")
+    zoom: Optional[tuple[float, float, float, float]] = option(None, doc="a zoomed window [x0, y0, x1, y1] drawn under the whole "
                                                               "scene; default for run-up cases: the swash zone (tsph.render.swash_view)")
-    png_frames: bool = _opt(False, doc="also write every frame as PNG under frames/")
+    png_frames: bool = option(False, doc="also write every frame as PNG under frames/")
 
 
 @dataclass(frozen=True)
 class Validation:
-    reference: str = _opt("none", choices=("none", "martin_moyce_1952", "composite_beach_bp5_A", "composite_beach_bp5_B",
+    reference: str = option("none", choices=("none", "martin_moyce_1952", "composite_beach_bp5_A", "composite_beach_bp5_B",
                                            "composite_beach_bp5_C", "synolakis_1987"),
                          doc="laboratory data the run is compared with (the dam break's surge front)")
-    column_width: float = _opt(0.146, lo=0.0, lo_open=True, doc="dam-break column width a [m]")
-    gate_shift: float = _opt(0.175, lo=0.0, hi=2.0, doc="customary time shift of the data, in T")
+    column_width: float = option(0.146, lo=0.0, lo_open=True, doc="dam-break column width a [m]")
+    gate_shift: float = option(0.175, lo=0.0, hi=2.0, doc="customary time shift of the data, in T")
 
 
 @dataclass(frozen=True)
 class Case:
-    name: str = _opt(doc="the case's name: renders/<name>/ and the plots' titles")
-    end_time: float = _opt(lo=0.0, lo_open=True, hi=1e5, doc="simulated time [s]")
-    numerics: Numerics = _opt(doc="[numerics]")
-    geometry: Geometry = _opt(doc="[geometry]: walls and water")
-    description: str = _opt("", doc="free text, shown by `tsph cases`")
-    physics: Physics = _opt(factory=Physics, doc="[physics]")
-    friction: Friction = _opt(factory=Friction, doc="[friction]")
-    wavemaker: Wavemaker = _opt(factory=Wavemaker, doc="[wavemaker]")
-    domain: Domain = _opt(factory=Domain, doc="[domain]")
-    output: Output = _opt(factory=Output, doc="[output]")
-    render: Render = _opt(factory=Render, doc="[render]")
-    validation: Validation = _opt(factory=Validation, doc="[validation]")
+    name: str = option(doc="the case's name: renders/<name>/ and the plots' titles")
+    end_time: float = option(lo=0.0, lo_open=True, hi=1e5, doc="simulated time [s]")
+    numerics: Numerics = option(doc="[numerics]")
+    geometry: Geometry = option(doc="[geometry]: walls and water")
+    description: str = option("", doc="free text, shown by `tsph cases`")
+    physics: Physics = option(factory=Physics, doc="[physics]")
+    friction: Friction = option(factory=Friction, doc="[friction]")
+    wavemaker: Wavemaker = option(factory=Wavemaker, doc="[wavemaker]")
+    domain: Domain = option(factory=Domain, doc="[domain]")
+    output: Output = option(factory=Output, doc="[output]")
+    render: Render = option(factory=Render, doc="[render]")
+    validation: Validation = option(factory=Validation, doc="[validation]")
 
     # Derived quantities used by every later stage.
     @property
@@ -350,7 +350,7 @@ def _upgrade(raw: dict) -> None:
 
 
 def case_from_dict(raw: dict, overrides: list[str] | tuple[str, ...] = (), default_name: str = "case") -> Case:
-    raw = _deepcopy(raw)
+    raw = copy_tables(raw)
     raw.setdefault("name", default_name)
     for text in overrides:
         apply_override(raw, *parse_override(text))

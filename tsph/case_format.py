@@ -11,7 +11,7 @@ import dataclasses
 import typing
 
 from .case import Case
-from .schema import _describe_range
+from .schema import describe_range
 
 HEADER = """# Case files: every field
 
@@ -95,7 +95,7 @@ def _allowed(meta: dict) -> str:
         return ", ".join(f"`{c}`" for c in meta["choices"])
     if meta.get("lo") is None and meta.get("hi") is None:
         return ""
-    return _describe_range(meta).removeprefix("must be ")
+    return describe_range(meta).removeprefix("must be ")
 
 
 def _sections(cls, path: str = "", array: bool = False):

@@ -60,11 +60,7 @@ def _render_options(args) -> dict | bool:
     return options
 
 
-def _parser() -> argparse.ArgumentParser:
-    ap = argparse.ArgumentParser(prog="tsph", description="WCSPH for coastal wave run-up with bed friction")
-    ap.add_argument("--version", action="version", version=f"tsph {__version__}")
-    sub = ap.add_subparsers(dest="command", required=True)
-
+def _run_command(sub) -> None:
     run = sub.add_parser("run", help="run a case (default: the bundled dam break)")
     run.add_argument("case", nargs="?", default=DEFAULT_CASE, help="bundled case name or path to a .toml file")
     run.add_argument("--set", dest="overrides", action="append", default=[], metavar="KEY=VALUE",
@@ -86,6 +82,7 @@ def _parser() -> argparse.ArgumentParser:
     _add_arch_options(run)
     _add_render_options(run)
 
+def _compare_command(sub) -> None:
     compare = sub.add_parser("compare", help="variants of a case side by side in one animation")
     compare.add_argument("case", help="bundled case name or .toml path")
     compare.add_argument("--param", default="friction.method", help="the field that differs (default friction.method)")
@@ -99,8 +96,7 @@ def _parser() -> argparse.ArgumentParser:
     _add_arch_options(compare)
     _add_render_options(compare, window=False)
 
-    sub.add_parser("cases", help="list the bundled cases")
-
+def _reanalyse_command(sub) -> None:
     re = sub.add_parser("reanalyse", help="measure a finished run's probes again on its saved snapshots")
     re.add_argument("run_dir", type=Path, help="a run folder with snapshots/ (output.snapshot_interval > 0), "
                                                "or a sweep folder (all its runs, and its tables)")
@@ -109,12 +105,14 @@ def _parser() -> argparse.ArgumentParser:
     re.add_argument("--out", type=Path, default=None,
                     help="output folder, empty or new (default RUN_DIR/reanalysis/, then reanalysis-2/, ...)")
 
+def _export_command(sub) -> None:
     ex = sub.add_parser("export", help="a finished run's snapshots as files other tools open (ParaView)")
     ex.add_argument("run_dir", type=Path, help="a run folder with snapshots/ (output.snapshot_interval > 0)")
     ex.add_argument("--format", choices=("vtu",), default="vtu",
                     help="vtu: one VTK XML file per snapshot and a run.pvd time series (File > Open in ParaView)")
     ex.add_argument("--out", type=Path, default=None, help="output folder (default RUN_DIR: vtu/ and run.pvd)")
 
+def _stress_command(sub) -> None:
     stress = sub.add_parser("stress", help="the stability matrix: hard runs judged PASS/FAIL -> renders/stress/")
     stress.add_argument("--quick", action="store_true", help="a short subset (seconds, as the test suite runs)")
     stress.add_argument("--only", default=None, metavar="TEXT", help="only the runs whose name contains TEXT")
@@ -122,6 +120,7 @@ def _parser() -> argparse.ArgumentParser:
     stress.add_argument("--out", type=Path, default=None, metavar="DIR", help="the folder to write into, new or empty (default: a stamped one under renders/)")
     _add_scheduler_option(stress)
 
+def _sweep_command(sub) -> None:
     sweep = sub.add_parser("sweep", help="one case field over several values, runs in parallel processes")
     sweep.add_argument("cases", nargs="+", help="bundled case names or .toml paths")
     sweep.add_argument("--param", required=True, help="the field to vary, e.g. friction.f")
@@ -140,6 +139,7 @@ def _parser() -> argparse.ArgumentParser:
     sweep.add_argument("--reuse", type=Path, action="append", default=[], metavar="DIR",
                        help="take runs an earlier sweep folder already made identically instead of rerunning them")
 
+def _validate_command(sub) -> None:
     val = sub.add_parser("validate", help="the laboratory benchmarks against their measurements: one report")
     val.add_argument("names", nargs="*", metavar="NAME",
                      help="benchmarks (default: dambreak composite_beach_B composite_beach_C; also composite_beach_A, "
@@ -159,6 +159,7 @@ def _parser() -> argparse.ArgumentParser:
                      help="the folder to write into, new or empty (default: a stamped one under renders/validate/)")
     _add_scheduler_option(val)
 
+def _bench_command(sub) -> None:
     bench = sub.add_parser("bench", help="solver speed: particle-steps/s and stage split")
     bench.add_argument("--particles", type=int, default=21000, help="approximate particle count (default 21000)")
     bench.add_argument("--steps", type=int, default=300, help="steps per repeat (default 300)")
@@ -180,6 +181,21 @@ def _parser() -> argparse.ArgumentParser:
     _add_scheduler_option(bench)
     bench.add_argument("--max-particles", type=int, default=1_000_000, help="--report: largest CPU scaling size")
     _add_arch_options(bench)
+
+def _parser() -> argparse.ArgumentParser:
+    ap = argparse.ArgumentParser(prog="tsph", description="WCSPH for coastal wave run-up with bed friction")
+    ap.add_argument("--version", action="version", version=f"tsph {__version__}")
+    sub = ap.add_subparsers(dest="command", required=True)
+
+    _run_command(sub)
+    _compare_command(sub)
+    sub.add_parser("cases", help="list the bundled cases")
+    _reanalyse_command(sub)
+    _export_command(sub)
+    _stress_command(sub)
+    _sweep_command(sub)
+    _validate_command(sub)
+    _bench_command(sub)
     return ap
 
 

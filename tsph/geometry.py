@@ -17,7 +17,7 @@ from .case import Case, CaseError
 from .eos import density_deviation, tait_b
 from .packing import BAND, pack
 from .particles import BYTES_PER_PARTICLE, FLUID, PISTON, WALL, Particles, lattice, list_capacity
-from .walls import _along, _Segment, _within, ghost_offsets, polyline_distance, wall_layout
+from .walls import segment_spacing, Segment, near_any, ghost_offsets, polyline_distance, wall_layout
 
 # ----------------------------------------------------------------------------- the particle set
 def estimate_particles(case: Case) -> int:
@@ -121,7 +121,7 @@ SLOPE_CLEARANCE = 1.0  # [dp] lattice water this close to a slope gives way to t
 ROW_CLEARANCE = 0.5  # [dp] ... and this close to a particle of that row
 
 
-def _slope_rows(slopes: list[_Segment], box, dp: float) -> np.ndarray:
+def _slope_rows(slopes: list[Segment], box, dp: float) -> np.ndarray:
     """Water particles in one row along each sloped segment, 1/2 dp off its line on the fluid
     side and at the wall rows' spacing (`_strip`), inside the water box: so the water next to a
     slope stands 1 dp from the first wall row, as on a flat bed, and not on a staircase of
@@ -129,18 +129,18 @@ def _slope_rows(slopes: list[_Segment], box, dp: float) -> np.ndarray:
     x0, y0, x1, y1 = box
     rows = []
     for seg in slopes:
-        xy = seg.a + _along(seg, dp)[:, None] * seg.t - 0.5 * dp * seg.n
+        xy = seg.a + segment_spacing(seg, dp)[:, None] * seg.t - 0.5 * dp * seg.n
         rows.append(xy[(xy[:, 0] > x0) & (xy[:, 0] < x1) & (xy[:, 1] > y0) & (xy[:, 1] < y1 - 0.25 * dp)])
     return np.concatenate(rows)
 
 
-def _clear_of(xy: np.ndarray, slopes: list[_Segment], row: np.ndarray, dp: float) -> np.ndarray:
+def _clear_of(xy: np.ndarray, slopes: list[Segment], row: np.ndarray, dp: float) -> np.ndarray:
     """Lattice nodes further than SLOPE_CLEARANCE dp from every sloped segment and ROW_CLEARANCE dp
     from every particle of the rows along them."""
-    return ~_near_slopes(xy, slopes, SLOPE_CLEARANCE * dp) & ~_within(xy, row, ROW_CLEARANCE * dp)
+    return ~_near_slopes(xy, slopes, SLOPE_CLEARANCE * dp) & ~near_any(xy, row, ROW_CLEARANCE * dp)
 
 
-def _near_slopes(xy: np.ndarray, slopes: list[_Segment], reach: float, past_ends: float = 0.0) -> np.ndarray:
+def _near_slopes(xy: np.ndarray, slopes: list[Segment], reach: float, past_ends: float = 0.0) -> np.ndarray:
     """Which points lie closer than `reach` to the line of a sloped segment, between its ends
     (or up to `past_ends` beyond them)."""
     near = np.zeros(len(xy), dtype=bool)
@@ -177,10 +177,10 @@ def build_particles(case: Case, stroke: tuple[float, float] = (0.0, 0.0)) -> Par
     wall_xy = wall_layout(walls, dp) if walls else np.zeros((0, 2))
     piston_xy = piston_particles(case)
     if len(piston_xy) and len(wall_xy):  # the paddle replaces wall particles it covers
-        wall_xy = wall_xy[~_within(wall_xy, piston_xy, 0.5 * dp)]
+        wall_xy = wall_xy[~near_any(wall_xy, piston_xy, 0.5 * dp)]
 
     fluid_blocks, surfaces = [], []
-    slopes = [_Segment(np.asarray(a, float), np.asarray(b, float)) for wall in case.geometry.walls
+    slopes = [Segment(np.asarray(a, float), np.asarray(b, float)) for wall in case.geometry.walls
               for a, b in zip(wall.points[:-1], wall.points[1:])]
     slopes = [s for s in slopes if not s.axis_aligned]
     for i, w in enumerate(case.geometry.water):

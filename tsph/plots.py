@@ -15,7 +15,7 @@ import numpy as np
 from .result import FrontError, RunResult
 
 
-def _pyplot():
+def pyplot():
     import matplotlib
 
     matplotlib.use("Agg", force=True)
@@ -24,7 +24,7 @@ def _pyplot():
     return plt
 
 
-def _label(ax, xlabel: str, ylabel: str, legend: bool = True) -> None:
+def label_axes(ax, xlabel: str, ylabel: str, legend: bool = True) -> None:
     ax.set_xlabel(xlabel)
     ax.set_ylabel(ylabel)
     ax.grid(alpha=0.3)
@@ -32,10 +32,10 @@ def _label(ax, xlabel: str, ylabel: str, legend: bool = True) -> None:
         ax.legend(fontsize=8)
 
 
-def _save(fig, path: Path) -> str:
+def save_figure(fig, path: Path) -> str:
     fig.tight_layout()
     fig.savefig(path, dpi=120)
-    _pyplot().close(fig)
+    pyplot().close(fig)
     return path.name
 
 
@@ -59,7 +59,7 @@ def plot_run(case, probes, summary: RunResult, folder: Path) -> tuple[list[str],
 
 
 def _front(case, summary, probes, folder) -> str:
-    plt = _pyplot()
+    plt = pyplot()
     fig, ax = plt.subplots(figsize=(6, 4))
     v = case.validation
     for probe in probes:
@@ -83,24 +83,24 @@ def _front(case, summary, probes, folder) -> str:
         if isinstance(err, FrontError) and err.no_shift.rms_Z is not None:
             ax.set_title(f"surge front: RMS {err.no_shift.rms_Z:.3f} a (no shift), "
                          f"{err.gate_shift.rms_Z:.3f} a (shifted)", fontsize=9)
-        _label(ax, "T = t sqrt(2g/a)", "Z = x_front / a")
+        label_axes(ax, "T = t sqrt(2g/a)", "Z = x_front / a")
     else:
-        _label(ax, "t [s]", "x_front [m]")
-    return _save(fig, folder / "front.png")
+        label_axes(ax, "t [s]", "x_front [m]")
+    return save_figure(fig, folder / "front.png")
 
 
 def _heights(case, summary, probes, folder) -> str:
-    plt = _pyplot()
+    plt = pyplot()
     fig, ax = plt.subplots(figsize=(6, 4))
     for probe in probes:
         tab = probe.table()
         ax.plot(tab[:, 0], tab[:, 1], label=f"{probe.name} (x = {probe.spec.x:g} m)")
-    _label(ax, "t [s]", "water height [m]")
-    return _save(fig, folder / "water_height.png")
+    label_axes(ax, "t [s]", "water height [m]")
+    return save_figure(fig, folder / "water_height.png")
 
 
 def _gauges(case, summary, probes, folder) -> str:
-    plt = _pyplot()
+    plt = pyplot()
     fig, axes = plt.subplots(len(probes), 1, figsize=(8, 2.2 * len(probes) + 0.6), sharex=True, squeeze=False)
     heights = summary.validation.wave_height
     for ax, probe in zip(axes[:, 0], probes):
@@ -121,11 +121,11 @@ def _gauges(case, summary, probes, folder) -> str:
         ax.set_ylabel("eta [m]")
         ax.grid(alpha=0.3)
     axes[-1, 0].set_xlabel("t [s]")
-    return _save(fig, folder / "wave_gauges.png")
+    return save_figure(fig, folder / "wave_gauges.png")
 
 
 def _runup(case, summary, probes, folder) -> str:
-    plt = _pyplot()
+    plt = pyplot()
     fig, ax = plt.subplots(figsize=(8, 3.5))
     from .runup import reference_band
 
@@ -147,8 +147,8 @@ def _runup(case, summary, probes, folder) -> str:
                        label=f"{probe.name}: R = {info.R:.3f} m (mean of {info.waves} waves)")
         elif info and info.R is not None:  # one wave
             ax.plot([info.t_max], [info.R], "o", ms=4, color=colour, label=f"{probe.name}: R = {info.R:.3f} m")
-    _label(ax, "t [s]", "run-up above still water [m]")
-    return _save(fig, folder / "runup.png")
+    label_axes(ax, "t [s]", "run-up above still water [m]")
+    return save_figure(fig, folder / "runup.png")
 
 
 def _profiles(case, summary, probes, folder) -> str:
@@ -159,7 +159,7 @@ def _profiles(case, summary, probes, folder) -> str:
 
 def plot_velocity_profiles(tables: dict[str, np.ndarray], path: Path, title: str = "") -> str:
     """Horizontal velocity over height, one line per table (t, height, u, n) - the paper's Fig. 4."""
-    plt = _pyplot()
+    plt = pyplot()
     fig, ax = plt.subplots(figsize=(4.5, 5))
     for name, tab in tables.items():
         if len(tab):
@@ -171,4 +171,4 @@ def plot_velocity_profiles(tables: dict[str, np.ndarray], path: Path, title: str
     ax.set_title(title, fontsize=9)
     ax.grid(alpha=0.3)
     ax.legend(fontsize=8)
-    return _save(fig, path)
+    return save_figure(fig, path)

@@ -125,29 +125,32 @@ def slope_travel_time(x_toe: float, x_shore: float, depth: float, g: float = 9.8
     return 2.0 * max(x_shore - x_toe, 0.0) / math.sqrt(g * depth)
 
 
-WAVE_SEPARATION = 0.6  # [T] one wave's maximum is the record's largest within +- this of it
-PROMINENCE = 0.5       # a wave's maximum rises this fraction of its height above the record's floor
-                       # out of the dips before and after it
+WAVE_WINDOW = 0.4      # [T] a wave's maximum is the record's largest within +- this of it ...
+WAVE_SEPARATION = 0.6  # [T] ... and no higher one is this close: a second surge of one wave is no wave's
+PROMINENCE = 0.1       # ... and it rises this fraction of its height above the record's floor out of
+                       # the dips on both sides: a bump on the sheet a backwash leaves is no wave's
 
 
 def wave_maxima(t: np.ndarray, r: np.ndarray, period: float) -> list[tuple[float, float]]:
-    """(time, R) of each wave's run-up maximum, in time order: the samples that are the record's
-    largest within +-WAVE_SEPARATION T, above a quarter of its largest value, and prominent: the
-    lowest point between it and the nearest higher sample (within one period) on each side lies
-    at least PROMINENCE of its height above the record's floor below it.  A swash's second
-    surge in the trough between two crests fails the last test; a maximum within 0.5 s of the
-    record's end, perhaps still rising, is no wave's."""
+    """(time, R) of each wave's run-up maximum, in time order: from the highest down, a sample
+    that is the record's largest within +-WAVE_WINDOW T and above a quarter of its largest value,
+    no closer than WAVE_SEPARATION T to a maximum taken before it, and prominent: the lowest point
+    between it and the nearest higher sample (within one period) on each side lies at least
+    PROMINENCE of its height above the record's floor below it.  A maximum within 0.5 s of the
+    record's end, perhaps still rising, is no wave's.  (A wave that meets the backwash of a
+    higher one before it runs up less, not never: its maximum counts.)"""
     t, r = np.asarray(t, float), np.asarray(r, float)
     ok = np.isfinite(r)
     if len(t) == 0 or not np.any(ok):
         return []
     t, r = t[ok], r[ok]  # a gap in the record is no dip
-    half, level, floor = WAVE_SEPARATION * period, 0.25 * np.max(r), float(np.min(r))
+    window, apart = WAVE_WINDOW * period, WAVE_SEPARATION * period
+    level, floor = 0.25 * np.max(r), float(np.min(r))
     peaks: list[tuple[float, float]] = []
     for i in np.argsort(-r, kind="stable"):  # highest first: a wave's maximum before its shoulders
         if r[i] < level or t[i] >= t[-1] - 0.5:
             continue
-        if any(abs(t[i] - p) <= half for p, _ in peaks) or r[i] < np.max(r[np.abs(t - t[i]) <= half]):
+        if any(abs(t[i] - p) < apart for p, _ in peaks) or r[i] < np.max(r[np.abs(t - t[i]) <= window]):
             continue
         if _rise(t, r, i, period) >= PROMINENCE * (r[i] - floor):
             peaks.append((float(t[i]), float(r[i])))

@@ -1,6 +1,6 @@
 """The declarations case files are checked against, and the generic builder that checks them.
 
-A section of a case is a frozen dataclass whose fields carry their allowed range (`_opt`).
+A section of a case is a frozen dataclass whose fields carry their allowed range (`option`).
 `build` walks a TOML table against those declarations, so unknown keys, wrong types and
 out-of-range values all give the same kind of one-line error naming the dotted field path
 (`numerics.dp = -1: must be > 0`).  `parse_override` / `apply_override` read `--set` values
@@ -26,7 +26,7 @@ class CaseError(ValueError):
     """Bad case input.  `str(err)` is the one line shown to the user."""
 
 
-def _opt(default: Any = dataclasses.MISSING, *, lo=None, hi=None, lo_open=False, hi_open=False,
+def option(default: Any = dataclasses.MISSING, *, lo=None, hi=None, lo_open=False, hi_open=False,
          choices=None, doc: str = "", factory=None):
     """A case field with its allowed range (inclusive unless *_open) or its allowed choices."""
     meta = dict(lo=lo, hi=hi, lo_open=lo_open, hi_open=hi_open, choices=choices, doc=doc)
@@ -36,7 +36,7 @@ def _opt(default: Any = dataclasses.MISSING, *, lo=None, hi=None, lo_open=False,
 
 
 # ----------------------------------------------------------------------------- generic builder
-def _describe_range(meta: dict) -> str:
+def describe_range(meta: dict) -> str:
     lo, hi = meta["lo"], meta["hi"]
     if lo is not None and hi is not None:
         return f"must be in {'(' if meta['lo_open'] else '['}{lo:g}, {hi:g}{')' if meta['hi_open'] else ']'}"
@@ -59,7 +59,7 @@ def range_problem(value: float, meta: dict) -> str | None:
         bad |= value >= hi if meta["hi_open"] else value > hi
     if not bad:
         return None
-    return _describe_range(meta) if (lo, hi) != (None, None) else "must be finite"
+    return describe_range(meta) if (lo, hi) != (None, None) else "must be finite"
 
 
 def _check_range(path: str, value: float, meta: dict, shown: Any = None) -> None:
@@ -197,9 +197,9 @@ def case_to_dict(obj: Any) -> Any:
     return obj
 
 
-def _deepcopy(obj: Any) -> Any:
+def copy_tables(obj: Any) -> Any:
     if isinstance(obj, dict):
-        return {k: _deepcopy(v) for k, v in obj.items()}
+        return {k: copy_tables(v) for k, v in obj.items()}
     if isinstance(obj, list):
-        return [_deepcopy(v) for v in obj]
+        return [copy_tables(v) for v in obj]
     return obj

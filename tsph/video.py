@@ -85,11 +85,11 @@ class LiveWindow:
     """Frames shown as they are made in a Taichi GGUI window (needs Vulkan and a display)."""
 
     def __init__(self, width: int, height: int, title: str):
-        from .arch import _missing_driver
+        from .arch import missing_driver
 
         if not (os.environ.get("DISPLAY") or os.environ.get("WAYLAND_DISPLAY")):
             raise CaseError("--window: no display here (DISPLAY is not set); the MP4 is written without it")
-        if (missing := _missing_driver(ti.vulkan)) is not None:
+        if (missing := missing_driver(ti.vulkan)) is not None:
             raise CaseError(f"--window: GGUI needs Vulkan, which is missing here ({missing})")
         self.window = ti.ui.Window(title, (width, height), show_window=True)
         self.canvas = self.window.get_canvas()

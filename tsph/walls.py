@@ -81,7 +81,7 @@ MIN_GAP = 0.5  # [dp] near a join, a wall particle closer than this to one of an
 
 
 @dataclass(frozen=True)
-class _Segment:
+class Segment:
     """One straight piece of a wall polyline, in its own frame: tangent t along the travel,
     normal n into the solid (right of travel)."""
     a: np.ndarray
@@ -115,14 +115,14 @@ class _Segment:
         return (u >= -eps) & (u <= self.length + eps) & (v > eps) & (v < reach - eps)
 
 
-def _along(seg: _Segment, dp: float) -> np.ndarray:
+def segment_spacing(seg: Segment, dp: float) -> np.ndarray:
     """Positions (i + 1/2) L/m along the segment, m = round(L/dp): the spacing closest to dp
     that its length L allows (wall rows and the water row beside a slope share it)."""
     m = max(1, round(seg.length / dp))
     return (np.arange(m) + 0.5) * (seg.length / m)
 
 
-def _within(xy: np.ndarray, others: np.ndarray, radius: float) -> np.ndarray:
+def near_any(xy: np.ndarray, others: np.ndarray, radius: float) -> np.ndarray:
     """Which points of xy lie closer than `radius` to any point of `others` (in chunks, so the
     distance matrix stays small)."""
     near = np.zeros(len(xy), dtype=bool)
@@ -132,14 +132,14 @@ def _within(xy: np.ndarray, others: np.ndarray, radius: float) -> np.ndarray:
     return near
 
 
-def _lattice_near(seg: _Segment, corner: np.ndarray, across: np.ndarray, reach: float, dp: float) -> np.ndarray:
+def _lattice_near(seg: Segment, corner: np.ndarray, across: np.ndarray, reach: float, dp: float) -> np.ndarray:
     """Lattice nodes of the bounding box of the parallelogram corner + [0, 1] across + [0, reach] n."""
     box = np.array([corner, corner + across, corner + reach * seg.n, corner + across + reach * seg.n])
     lo, hi = box.min(axis=0) - dp, box.max(axis=0) + dp
     return lattice(lo[0], lo[1], hi[0], hi[1], dp)
 
 
-def _strip(seg: _Segment, layers: int, dp: float) -> np.ndarray:
+def _strip(seg: Segment, layers: int, dp: float) -> np.ndarray:
     """The segment's own rows.  Horizontal and vertical segments: the lattice nodes of the band
     (they fit the water's lattice, as a flat bed and a tank always did); any other slope: rows
     along the segment itself, at spacing L/m as close to dp as the length allows, row k at
@@ -149,11 +149,11 @@ def _strip(seg: _Segment, layers: int, dp: float) -> np.ndarray:
         cand = _lattice_near(seg, seg.a, seg.b - seg.a, reach, dp)
         return cand[seg.in_strip(cand, reach, eps)]
     v = (np.arange(layers) + 0.5) * dp
-    uu, vv = np.meshgrid(_along(seg, dp), v, indexing="ij")
+    uu, vv = np.meshgrid(segment_spacing(seg, dp), v, indexing="ij")
     return seg.a + uu.reshape(-1, 1) * seg.t + vv.reshape(-1, 1) * seg.n
 
 
-def _cap(seg: _Segment, end: np.ndarray, out: np.ndarray, layers: int, dp: float) -> np.ndarray:
+def _cap(seg: Segment, end: np.ndarray, out: np.ndarray, layers: int, dp: float) -> np.ndarray:
     """A square `layers * dp` past the segment's end `end` (outward direction `out`), on its solid
     side: lattice nodes for a horizontal or vertical segment, rows in its frame otherwise."""
     reach, eps = layers * dp, 1e-9 * dp
@@ -166,7 +166,7 @@ def _cap(seg: _Segment, end: np.ndarray, out: np.ndarray, layers: int, dp: float
     return end + kk.reshape(-1, 1) * out + ll.reshape(-1, 1) * seg.n
 
 
-def _arc_fill(s1: _Segment, s2: _Segment, layers: int, dp: float) -> np.ndarray:
+def _arc_fill(s1: Segment, s2: Segment, layers: int, dp: float) -> np.ndarray:
     """The wedge between the rows of s1 (ending at the vertex) and s2 (starting there) where the
     wall turns toward the fluid: on each row's radius (k + 1/2) dp around the vertex, particles
     spaced ~dp along the arc from s1's normal to s2's (none where the arc is under 0.3 dp: the
@@ -205,7 +205,7 @@ def wall_layout(polylines, dp: float) -> np.ndarray:
     chains = []
     for points, layers in polylines:
         pts = np.asarray(points, dtype=float)
-        chains.append(([_Segment(pts[k], pts[k + 1]) for k in range(len(pts) - 1)], layers, pts))
+        chains.append(([Segment(pts[k], pts[k + 1]) for k in range(len(pts) - 1)], layers, pts))
     segments, rows, groups, fills, caps = [], [], [], [], []
     joins = []  # (incoming segment, outgoing segment, layers, interior)
     for segs, layers, pts in chains:

@@ -6,7 +6,7 @@ from pathlib import Path
 
 import numpy as np
 
-from ..plots import _label, _pyplot, _save
+from ..plots import label_axes, pyplot, save_figure
 
 
 def plot_sweep(rows: list[dict], param: str, path: Path) -> str | None:
@@ -18,7 +18,7 @@ def plot_sweep(rows: list[dict], param: str, path: Path) -> str | None:
         return None
     if len(values) < 2:
         return None
-    plt = _pyplot()
+    plt = pyplot()
     fig, ax = plt.subplots(figsize=(6, 4))
     for case in dict.fromkeys(r["case"] for r in rows):
         pts = sorted((float(r["value"]), 100 * r["error_spm"], 100 * r["error_hunt"]) for r in rows if r["case"] == case)
@@ -26,8 +26,8 @@ def plot_sweep(rows: list[dict], param: str, path: Path) -> str | None:
         ax.plot(x, [p[1] for p in pts], "o-", label=f"{case} vs SPM")
         ax.plot(x, [p[2] for p in pts], "s--", ms=3, lw=1, label=f"{case} vs Hunt")
     ax.axhline(0.0, color="k", lw=0.8)
-    _label(ax, param, "run-up error [%]")
-    return _save(fig, path)
+    label_axes(ax, param, "run-up error [%]")
+    return save_figure(fig, path)
 
 
 def plot_runup_table(rows: list[dict], path: Path) -> str | None:
@@ -35,7 +35,7 @@ def plot_runup_table(rows: list[dict], path: Path) -> str | None:
     from the rows of finished runs that measured a run-up."""
     if not rows:
         return None
-    plt = _pyplot()
+    plt = pyplot()
     fig, axes = plt.subplots(1, 2, figsize=(10, 4.5))
     top = max(max(r["R"], r["R_spm"], r["R_hunt"]) for r in rows) * 1.1
     for ax, ref, name in ((axes[0], "R_spm", "SPM (ACES)"), (axes[1], "R_hunt", "Hunt (1959)")):
@@ -46,15 +46,15 @@ def plot_runup_table(rows: list[dict], path: Path) -> str | None:
         ax.set_xlim(0, top)
         ax.set_ylim(0, top)
         ax.set_aspect("equal")
-        _label(ax, f"R, {name} [m]", "R, tsph [m]")
-    return _save(fig, path)
+        label_axes(ax, f"R, {name} [m]", "R, tsph [m]")
+    return save_figure(fig, path)
 
 
 # ----------------------------------------------------------------------------- performance report
 def plot_bench(report: dict, folder: Path) -> list[str]:
     """The report's figures: arch comparison with stage split, scaling, and (when measured)
     error against wall time with the Pareto front."""
-    plt = _pyplot()
+    plt = pyplot()
     written = []
     arch = report.get("arch") or []
     if arch:
@@ -73,7 +73,7 @@ def plot_bench(report: dict, folder: Path) -> list[str]:
         for ax in (ax1, ax2):
             ax.tick_params(axis="x", labelsize=8)
             ax.grid(alpha=0.3, axis="y")
-        written.append(_save(fig, folder / "arch.png"))
+        written.append(save_figure(fig, folder / "arch.png"))
     rows = report.get("scaling") or []
     if rows:
         fig, ax = plt.subplots(figsize=(6, 4))
@@ -86,7 +86,7 @@ def plot_bench(report: dict, folder: Path) -> list[str]:
         ax.set_ylim(bottom=0)
         ax.grid(alpha=0.3)
         ax.legend(fontsize=8)
-        written.append(_save(fig, folder / "scaling.png"))
+        written.append(save_figure(fig, folder / "scaling.png"))
     acc = [r for r in report.get("accuracy") or [] if r.get("error") is not None]
     if acc:
         groups = list(dict.fromkeys(r["case"] for r in acc))
@@ -107,7 +107,7 @@ def plot_bench(report: dict, folder: Path) -> list[str]:
             ax.set_title(name, fontsize=9)
             ax.grid(alpha=0.3)
             ax.legend(fontsize=8)
-        written.append(_save(fig, folder / "pareto.png"))
+        written.append(save_figure(fig, folder / "pareto.png"))
     return written
 
 

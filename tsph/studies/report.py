@@ -33,10 +33,10 @@ GPU_SCALING = SCALING + (2_000_000, 4_000_000)
 
 
 def gpu_present() -> bool:
-    from ..arch import _missing_driver
+    from ..arch import missing_driver
     import taichi as ti
 
-    return _missing_driver(ti.cuda) is None
+    return missing_driver(ti.cuda) is None
 
 
 def _row(label: str, r: dict, **extra) -> dict:

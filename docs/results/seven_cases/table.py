@@ -137,7 +137,7 @@ EARLIER_ABSORBER = {"c1_none", "c1_col002", "c1_col004", "c1_col008", "c2_none",
                     "c4_none", "c4_col004"}
 
 
-def _pyplot():
+def pyplot():
     import matplotlib
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
@@ -147,7 +147,7 @@ def _pyplot():
 def plot(rows: list[dict], path: str) -> None:
     """R / R_reference per case, no friction and column friction at BEST_F, in two readings: the
     first wave on a dry beach (reference on the target height) and the developed waves (on H_I)."""
-    plt = _pyplot()
+    plt = pyplot()
     fig, axes = plt.subplots(1, 2, figsize=(11, 4), sharey=True)
     cases = sorted({r["case"] for r in rows})
     shown = [("none", 0.0, "no friction"), ("column", BEST_F, f"column f = {BEST_F:g}")]
@@ -172,7 +172,7 @@ def plot(rows: list[dict], path: str) -> None:
 def plot_sweep(rows: list[dict], path: str) -> None:
     """The friction sweep (the paper's Fig. 6): R / R_reference against column f, in the two
     readings of `plot`."""
-    plt = _pyplot()
+    plt = pyplot()
     fig, axes = plt.subplots(1, 2, figsize=(10, 4), sharey=True)
     for ax, (value, reference, title) in zip(axes, READINGS):
         for case in sorted({r["case"] for r in rows}):
@@ -195,7 +195,7 @@ def plot_paper(rows: list[dict], path: str) -> None:
     against f for each friction variant (solid stepped, dashed smoothed, dotted column; the paper's
     sweep is of cases 1 and 2); right, the seven cases without friction, stepped at the sweep's
     SWEEP_F, stepped and smoothed at the paper's PAPER_F and column at BEST_F."""
-    plt = _pyplot()
+    plt = pyplot()
     fig, (sweep, bars) = plt.subplots(1, 2, figsize=(11, 4), sharey=True)
     value, reference, _ = READINGS[0]
     styles = {"stepped": "o-", "smoothed": "s--", "column": "^:"}
