@@ -42,6 +42,8 @@ RUNS = {
                                               "numerics.integrator=symplectic", "physics.density_diffusion=false"]),
     "runup_case2_smoothed": ("runup_case2", ["numerics.dp=0.1", "end_time=1.5", "output.interval=0.25",
                                              "friction.method=smoothed", "friction.f=0.1"]),
+    "runup_case2_column": ("runup_case2", ["numerics.dp=0.1", "end_time=1.5", "output.interval=0.25",
+                                           "friction.method=column", "friction.f=0.05"]),
 }
 
 
@@ -117,6 +119,8 @@ def test_short_runs_are_bitwise_as_recorded(name, runs):
     if platform_key() not in platforms:
         pytest.skip(f"no digests for '{platform_key()}' (recorded: {'; '.join(platforms)}); "
                     "python tests/test_digests.py records them")
+    if name not in platforms[platform_key()]:
+        pytest.skip(f"{name} was added after this key's digests were recorded")
     assert runs(name)[0] == platforms[platform_key()][name]
 
 
@@ -136,6 +140,8 @@ if __name__ == "__main__":
     record = _recorded() if DIGESTS.is_file() else {}
     measured = {n: measure(n) for n in sorted(RUNS)}
     record.setdefault("platforms", {})[platform_key()] = {n: d for n, (d, _) in measured.items()}
-    if "--observables" in sys.argv or "observables" not in record:
-        record["observables"] = {n: obs for n, (_, obs) in measured.items()}
+    observed = record.setdefault("observables", {})
+    for n, (_, obs) in measured.items():
+        if "--observables" in sys.argv or n not in observed:
+            observed[n] = obs
     DIGESTS.write_text(json.dumps(record, indent=2) + "\n")

@@ -155,8 +155,8 @@ def test_sloped_bed_friction_follows_the_slope_tangent():
     def run():
         for i in range(3):  # a lone particle: its column is itself, its share 1
             bed = fr.locate(i, pos_f[i])
-            fr.compute(i, vel_f[i], 1.0 / 1000.0, bed, fr.weight(METHOD_IDS["smoothed"], bed[0]))
-            tangents[i] = ti.Vector([bed[1], bed[2]])
+            fr.compute(i, vel_f[i], 1.0 / 1000.0, bed, fr.weight(METHOD_IDS["smoothed"], bed.above))
+            tangents[i] = bed.tangent
 
     tangents = ti.Vector.field(2, ti.f64, 3)
     run()

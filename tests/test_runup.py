@@ -66,7 +66,8 @@ def test_runup_gauge_finds_the_edge_and_ignores_a_splash(method):
 def test_edge_gauge_ignores_the_backwash_sheet_the_top_particle_gauge_reads():
     """Still water up to y = 1.0 (the still level, shoreline x = 5) and, above it, a sheet one
     particle thick up to x = 6.5 (y = 1.3), as backwash leaves on a slope: the edge gauge reads
-    the water's edge (R ~ 0), the top-particle gauge the sheet's top (R ~ 0.3)."""
+    the water's edge (R ~ 0), the top-particle gauge the sheet's top (R ~ 0.3).  Then a tongue
+    over it with gaps, a void at the bed under the water, and a jet in flight beyond it."""
     dp = 0.02
     body = [(x, y) for x in np.arange(0.5 * dp, 5.0, dp) for y in np.arange(0.5 * dp, 1.0, dp) if y > 0.2 * x + dp]
     sheet = [p for p in _on_slope(5.0, 6.5, 1, dp)]
@@ -83,6 +84,15 @@ def test_edge_gauge_ignores_the_backwash_sheet_the_top_particle_gauge_reads():
         pos = np.array(body + [p for p in tongue if not 5.6 <= along(p) < 5.6 + cut])
         r = _beach_gauge("edge", dp).measure({"pos": pos, "kind": np.zeros(len(pos), int)})[0]
         assert r == pytest.approx(0.2 * x_end + 3 * dp - 1.0, abs=2 * dp), cut
+    # a void on the slope under deep water (a cavity a breaker traps) is passed, not the edge;
+    # a jet in flight beyond the tongue, which touches no bin, is not the edge either
+    dist = lambda p: (p[1] - 0.2 * p[0]) / np.hypot(1.0, 0.2)  # noqa: E731  height above the slope
+    cavity = [p for p in body + tongue if not (2.0 <= along(p) < 2.4 and dist(p) < 8 * dp)]
+    jet = [(x, y + 10 * dp) for x, y in _on_slope(6.5, 7.5, 3, dp)]
+    for pos in (cavity, cavity + jet):
+        pos = np.array(pos)
+        r = _beach_gauge("edge", dp).measure({"pos": pos, "kind": np.zeros(len(pos), int)})[0]
+        assert r == pytest.approx(0.2 * 6.5 + 3 * dp - 1.0, abs=2 * dp)
 
 
 @pytest.mark.parametrize("n, T, s, H, d", PAPER_CASES)

@@ -11,11 +11,10 @@ import os
 
 import taichi as ti
 
+from .errors import ArchError
+
 ARCHES = ("cpu", "cuda", "gpu", "vulkan")
 
-
-class ArchError(RuntimeError):
-    """The requested accelerator is not available (one-line message)."""
 
 
 def init_taichi(arch: str = "cpu", threads: int | None = None, precision: str = "f32",

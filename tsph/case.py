@@ -19,7 +19,8 @@ if sys.version_info >= (3, 11):
 else:  # pragma: no cover
     import tomli as tomllib
 
-from .schema import CaseError, Point, copy_tables, option, apply_override, build, parse_override
+from .errors import CaseError
+from .schema import Point, copy_tables, option, apply_override, build, parse_override
 from .schema import case_to_dict  # noqa: F401  (part of this module's interface: a case as tables)
 
 

@@ -11,8 +11,9 @@ import os
 import sys
 from pathlib import Path
 
-from .arch import ARCHES, ArchError
-from .case import CaseError, Render, bundled_cases, ignored_fields, load_case
+from .arch import ARCHES
+from .case import Render, bundled_cases, ignored_fields, load_case
+from .errors import CaseError, TsphError
 from .console import print_summary, print_validation
 from .version import __version__
 from .schema import check_option
@@ -428,7 +429,7 @@ def main(argv: list[str] | None = None) -> int:
                                  scheduler=args.scheduler)
             return 0 if rows and all(r["result"] == "PASS" for r in rows) else 1
         return _cmd_bench(args)
-    except (CaseError, ArchError) as err:
+    except TsphError as err:
         print(f"tsph: error: {err}", file=sys.stderr)
         return 2
     except KeyboardInterrupt:

@@ -5,7 +5,7 @@ from __future__ import annotations
 from datetime import datetime
 from pathlib import Path
 
-from .case import CaseError
+from .errors import FolderError
 
 
 def new_folder(root: Path, prefix: str = "") -> Path:
@@ -23,8 +23,8 @@ def new_folder(root: Path, prefix: str = "") -> Path:
             except FileExistsError:
                 continue
     except OSError as err:
-        raise CaseError(f"output folder {root}: cannot be written ({err.strerror or err})") from None
-    raise CaseError(f"output folder {root}: 999 folders stamped {stamp} exist already")
+        raise FolderError(f"output folder {root}: cannot be written ({err.strerror or err})") from None
+    raise FolderError(f"output folder {root}: 999 folders stamped {stamp} exist already")
 
 
 def free_folder(path: Path, given: bool = False) -> Path:
@@ -34,7 +34,7 @@ def free_folder(path: Path, given: bool = False) -> Path:
     path = Path(path)
     if given:
         if path.is_dir() and any(path.iterdir()):
-            raise CaseError(f"--out {path}: the folder is not empty; choose another (nothing there is overwritten)")
+            raise FolderError(f"--out {path}: the folder is not empty; choose another (nothing there is overwritten)")
         candidates = [path]
     else:
         candidates = [path] + [path.with_name(f"{path.name}-{k}") for k in range(2, 1000)]
@@ -44,5 +44,5 @@ def free_folder(path: Path, given: bool = False) -> Path:
                 candidate.mkdir(parents=True, exist_ok=True)
                 return candidate
     except OSError as err:
-        raise CaseError(f"output folder {path}: cannot be written ({err.strerror or err})") from None
-    raise CaseError(f"output folder {path}: 999 such folders exist already")
+        raise FolderError(f"output folder {path}: cannot be written ({err.strerror or err})") from None
+    raise FolderError(f"output folder {path}: 999 such folders exist already")

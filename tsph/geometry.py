@@ -13,7 +13,8 @@ import os
 
 import numpy as np
 
-from .case import Case, CaseError
+from .case import Case
+from .errors import CaseError
 from .eos import density_deviation, tait_b
 from .packing import BAND, pack
 from .particles import BYTES_PER_PARTICLE, FLUID, PISTON, WALL, Particles, lattice, list_capacity

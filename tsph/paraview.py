@@ -90,7 +90,8 @@ def export_snapshots(folder: Path, out: Path | None = None) -> tuple[Path, int]:
     `out` (default: the run's own folder, vtu/ and run.pvd).  Returns (the .pvd, files written)."""
     import json
 
-    from .case import CaseError, case_from_dict
+    from .case import case_from_dict
+    from .errors import CaseError
     from .snapshots import load_snapshot, snapshot_files
 
     folder = Path(folder)

@@ -14,7 +14,7 @@ from pathlib import Path
 
 import numpy as np
 
-from .case import CaseError
+from .errors import CaseError
 from .particles import FLUID
 from .walls import polyline_distance, polyline_point, polyline_projection
 
@@ -212,8 +212,11 @@ class RunupGauge(Probe):
       whose nearest wall point lies on the slope is binned along the slope in bins of 2 dp; a
       bin's depth normal to the slope is its particles' area (n dp^2) per bin length, and it is
       wet at `wet_depth` or more with a particle within 2.5 dp of the surface.  From the first
-      wet bin at the slope's foot the gauge walks up while bins are wet (one dry bin is
-      bridged) to the edge (the last wet bin's highest foot point + dp/2).  R is the bed's
+      wet bin at the slope's foot the gauge walks up while bins hold `wet_depth` of water (wet,
+      or over a void on the slope: a cavity a breaker traps; one shallower bin is bridged) to
+      the edge (the last wet bin's highest foot point + dp/2): a jet in flight over the slope
+      is passed but is not the edge, and the record has no spikes down to where a cavity
+      reached the bed.  R is the bed's
       elevation there + wet_depth / cos(beta), minus the still level: where still water of
       depth wet_depth would stand, so still water reads 0 whatever wet_depth (a tongue that
       thins along the slope ends higher: R errs low by up to wet_depth).  The sheet that
@@ -281,13 +284,15 @@ class RunupGauge(Probe):
         width = 2.0 * self.dp
         bins = np.floor(arc / width).astype(int)
         depth = np.bincount(bins) * self.dp**2 / width
-        # water on the slope touches it: a jet flying over a bin is no water there
+        # water on the slope touches it: a jet flying over a bin is no water there, nor is the
+        # water over a void on the slope (a cavity a breaker traps), but the walk passes both
         touching = np.bincount(bins, weights=dist < TOUCH * self.dp) > 0
-        wet = (depth >= self.wet_depth) & touching
+        deep = depth >= self.wet_depth
+        wet = deep & touching
         if not np.any(wet):
             return float("nan")
         k = last = int(np.argmax(wet))  # the foot of the wet slope
-        while k + 1 < len(wet) and (wet[k + 1] or (k + 2 < len(wet) and wet[k + 2])):
+        while k + 1 < len(wet) and (deep[k + 1] or (k + 2 < len(wet) and deep[k + 2])):
             k += 1
             last = k if wet[k] else last
         edge = float(arc[bins == last].max()) + 0.5 * self.dp

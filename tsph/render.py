@@ -19,7 +19,7 @@ from pathlib import Path
 import numpy as np
 import taichi as ti
 
-from .case import CaseError
+from .errors import CaseError
 from .drawing import BACKGROUND, RUNUP_RED, STILL_BLUE, axes, compose, label, layout, legend, levels
 from .particles import EXCLUDED, FLUID, PISTON
 from .video import LiveWindow, VideoSink

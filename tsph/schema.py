@@ -15,6 +15,8 @@ import typing
 from dataclasses import field
 from typing import Any
 
+from .errors import CaseError
+
 if sys.version_info >= (3, 11):
     import tomllib
 else:  # pragma: no cover
@@ -22,8 +24,6 @@ else:  # pragma: no cover
 
 Point = tuple[float, float]  # a polyline's point (`build` checks that an array of them has two or more)
 
-class CaseError(ValueError):
-    """Bad case input.  `str(err)` is the one line shown to the user."""
 
 
 def option(default: Any = dataclasses.MISSING, *, lo=None, hi=None, lo_open=False, hi_open=False,

@@ -19,7 +19,8 @@ import numpy as np
 
 from .version import __version__
 from .arch import cpu_threads, current_arch, init_taichi
-from .case import Case, CaseError, case_from_dict, case_to_dict
+from .case import Case, case_from_dict, case_to_dict
+from .errors import CaseError
 from .schema import parse_override
 from .geometry import build_particles
 from .particles import EXCLUDED

@@ -22,7 +22,8 @@ from pathlib import Path
 
 import numpy as np
 
-from .case import CaseError, case_from_dict, case_to_dict
+from .case import case_from_dict, case_to_dict
+from .errors import CaseError
 from .eos import pressure
 from .folders import free_folder
 from .result import Reanalysis

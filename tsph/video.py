@@ -9,7 +9,7 @@ from pathlib import Path
 import numpy as np
 import taichi as ti
 
-from .case import CaseError
+from .errors import DisplayError
 
 
 class VideoSink:
@@ -88,9 +88,9 @@ class LiveWindow:
         from .arch import missing_driver
 
         if not (os.environ.get("DISPLAY") or os.environ.get("WAYLAND_DISPLAY")):
-            raise CaseError("--window: no display here (DISPLAY is not set); the MP4 is written without it")
+            raise DisplayError("--window: no display here (DISPLAY is not set); the MP4 is written without it")
         if (missing := missing_driver(ti.vulkan)) is not None:
-            raise CaseError(f"--window: GGUI needs Vulkan, which is missing here ({missing})")
+            raise DisplayError(f"--window: GGUI needs Vulkan, which is missing here ({missing})")
         self.window = ti.ui.Window(title, (width, height), show_window=True)
         self.canvas = self.window.get_canvas()
         self.buffer = ti.Vector.field(3, ti.f32, (width, height))

@@ -17,7 +17,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .case import Case, CaseError
+from .case import Case
+from .errors import CaseError
 from .particles import PISTON, WALL, lattice
 
 # ----------------------------------------------------------------------------- polylines

@@ -288,7 +288,7 @@ def motion_for(case) -> PistonMotion | None:
 
 def make_motion(spec, depth: float, g: float, end_time: float) -> PistonMotion | None:
     """The motion a case's [wavemaker] section asks for (None when there is no wave maker)."""
-    from .schema import CaseError
+    from .errors import CaseError
 
     try:
         return _make_motion(spec, depth, g, end_time)
@@ -298,7 +298,7 @@ def make_motion(spec, depth: float, g: float, end_time: float) -> PistonMotion |
 
 
 def _make_motion(spec, depth: float, g: float, end_time: float) -> PistonMotion | None:
-    from .schema import CaseError
+    from .errors import CaseError
 
     if spec.kind == "none":
         return None

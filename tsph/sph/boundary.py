@@ -35,6 +35,11 @@ from . import equations as eq
 from .kernel import wendland_f, wendland_w
 from .state import REAL, VEC, PerParticle, allocate
 
+# mDBC's fallbacks to the Shepard density (DualSPHysics' MdbcThreshold and determinant limit):
+MDBC_THIN_SUPPORT = 0.1        # sum V W at the ghost node below this: too little fluid for the correction
+MDBC_DETERMINANT_LIMIT = 1e-3  # |det A| below this: the corrected interpolation is near-singular
+MDBC_CONDITION_LIMIT = 50.0    # dp^2 |A|_inf |A^-1|_inf above this: ill-conditioned
+
 
 @ti.func
 def _inf_norm(m):
@@ -176,8 +181,9 @@ class ModifiedDynamicBoundary(DynamicBoundary):
         and the wall particle takes the ghost's pressure carried hydrostatically back to it,
         P_i = P(rho_g) + rho0 g.(r_i - g) (no tension: P_i >= 0).  The ghost density falls back
         to the Shepard value sum V rho W / sum V W where the ghost's support is thin
-        (sum V W < 0.1: then at least rho0) or A is near-singular or ill-conditioned
-        (|det A| < 1e-3, or dp^2 |A|_inf |A^-1|_inf > 50); with no fluid around g, P_i = 0.
+        (sum V W < MDBC_THIN_SUPPORT: then at least rho0) or A is near-singular or ill-conditioned
+        (|det A| < MDBC_DETERMINANT_LIMIT, or dp^2 |A|_inf |A^-1|_inf > MDBC_CONDITION_LIMIT); with
+        no fluid around g, P_i = 0.
         The paddle's acceleration (< 0.1 g in the cases) is left out of the cloning."""
         s = self.s
         for i in range(s.n):
@@ -204,11 +210,11 @@ class ModifiedDynamicBoundary(DynamicBoundary):
             d = 0.0
             if a[0, 0] > 0.0:
                 rho_g = b[0] / a[0, 0]  # Shepard
-                if a[0, 0] < 0.1:
+                if a[0, 0] < MDBC_THIN_SUPPORT:
                     rho_g = ti.max(rho_g, s.rho0)
-                elif ti.abs(a.determinant()) >= 1e-3:
+                elif ti.abs(a.determinant()) >= MDBC_DETERMINANT_LIMIT:
                     inv = a.inverse()
-                    if s.dp * s.dp * _inf_norm(a) * _inf_norm(inv) <= 50.0:
+                    if s.dp * s.dp * _inf_norm(a) * _inf_norm(inv) <= MDBC_CONDITION_LIMIT:
                         rho_g = (inv @ b)[0]
                 p = eq.tait_pressure(rho_g - s.rho0, s.rho0, s.b_coef, s.gamma) - \
                     s.rho0 * s.gravity.dot(self.ghost[i])  # + rho0 g.(r_i - g)

@@ -7,8 +7,8 @@ import taichi as ti
 
 from ..particles import EXCLUDED, FLUID
 from . import equations as eq
-from .friction import NONE
 from .kernel import wendland_f, wendland_w
+from .limits import FAR
 
 
 @ti.data_oriented
@@ -17,7 +17,7 @@ class ForcePass:
     def _fluid_pair(self, j, p_i, v_i, diff_i, pr_i, irho_i, bed_i):
         """Fluid particle i and candidate j of any kind, without a branch (so the pair loop
         vectorises): (dv/dt, d rho/dt, -mu_ij, friction column weight of j and its distance
-        from the bed, 1e30 outside i's column).  Beyond the
+        from the bed, FAR outside i's column).  Beyond the
         support (r >= 2h) F_ij = 0 makes every term exactly zero; -mu_ij and the column weight
         are masked to it.  The pair j == i contributes zero (r_ij = v_ij = 0)."""
         r_ij = p_i - self.pos[j]
@@ -40,12 +40,12 @@ class ForcePass:
                 self.diffusion_coef, diff_i, self.integrator.diffused[j], self.hydro_coef * self.gravity.dot(r_ij),
                 f_ij, self.mass * self.inv_rho[j]), 0.0)
         column = 0.0
-        low = 1e30
+        low = FAR
         if ti.static(self.pair_friction):
             w, d_j = self.friction.column_weight(bed_i, -r_ij)
             member = fluid_j and r2 < self.support2
             column = ti.select(member, w, 0.0)
-            low = ti.select(member, d_j, 1e30)
+            low = ti.select(member, d_j, FAR)
         return acc, ddt, neg_mu, column, low
 
     @ti.func
@@ -95,9 +95,9 @@ class ForcePass:
             ddt = 0.0
             mu_bits = ti.cast(0, self.real_bits)  # bits of the largest -mu_ij (approach rate)
             column = 0.0  # friction: sum of the weights of i's column over the bed
-            low_bits = ti.bit_cast(ti.cast(1e30, float), self.real_bits)  # ... bits of its lowest distance
+            low_bits = ti.bit_cast(ti.cast(FAR, float), self.real_bits)  # ... bits of its lowest distance
             wall = ti.Vector([0.0, 0.0])  # Adami: sum W, sum (P + rho g.r) W over the fluid
-            bed = ti.Vector([0.0, 1.0, 0.0, NONE, 0.0, 0.0])  # friction: where i stands (friction.locate)
+            bed = self.friction_nowhere()  # friction: where i stands (a `FrictionField.Place`)
             if ti.static(self.use_friction):
                 if fluid_i:
                     bed = self.friction.locate(i, p_i)

@@ -54,6 +54,7 @@ from ..arch import host_real
 from ..particles import FLUID
 from .kernel import alpha_d, w_numpy, wendland_w
 from .state import INT, REAL, VEC, PerParticle, allocate
+from .limits import FAR
 
 NONE, STEPPED, SMOOTHED, COLUMN = 0, 1, 2, 3
 METHOD_IDS = {"none": NONE, "stepped": STEPPED, "smoothed": SMOOTHED, "column": COLUMN}
@@ -123,6 +124,12 @@ class FrictionBeds:
                    np.array(method, np.int32), np.zeros((s, 2)))
 
 
+@ti.func
+def no_friction():
+    """Where a particle stands when no wall has friction: nowhere (compiled out)."""
+    return 0.0
+
+
 @ti.data_oriented
 class FrictionField:
     """Friction segments on the device and the per-particle friction acceleration and rate."""
@@ -153,6 +160,9 @@ class FrictionField:
               if self.use_column else [])])
         self.d_low.fill(0.5 * dp)
         self.contact = 2.0 * h  # a column touches the bed while its lowest particle is closer
+        # where a fluid particle stands relative to the beds (`locate`), for its pairs' column sums
+        self.Place = ti.types.struct(above=float, tangent=ti.types.vector(2, float), method=ti.i32,
+                                     segment=ti.i32, distance=float)
         # column friction: bins along each segment, L / ceil(L / dp) <= dp wide (a column hands
         # them tau dp: case 2's beach, 905 bins, 0.06 % more than tau per metre), their velocity
         # sums and counts
@@ -174,7 +184,7 @@ class FrictionField:
     def nearest(self, p):
         """Nearest friction segment to p: (distance, unit tangent, segment index, where along it
         the nearest point lies as a fraction of its length, in [0, 1])."""
-        best_d2 = 1e30
+        best_d2 = FAR
         best_t = ti.Vector([1.0, 0.0])
         best_s = 0
         best_u = 0.0
@@ -200,11 +210,16 @@ class FrictionField:
         return w
 
     @ti.func
+    def nowhere(self):
+        """The `Place` of a particle no bed acts on (a wall particle's)."""
+        return self.Place(above=0.0, tangent=ti.Vector([1.0, 0.0]), method=NONE, segment=0, distance=0.0)
+
+    @ti.func
     def locate(self, i, p):
-        """Where fluid particle i at p stands relative to the friction beds: a 6-vector (its
-        distance from the water's bottom d - d_low + dp/2, unit tangent tx, ty, method, segment,
-        its distance d from the bed), method = NONE when no bed is within reach or its column
-        does not touch the bed."""
+        """Where fluid particle i at p stands relative to the friction beds (a `Place`): its
+        distance from the water's bottom d - d_low + dp/2 (`above`), the nearest bed's unit
+        tangent, method and segment, and its distance d from that bed; method NONE when no bed
+        is within reach or its column does not touch the bed."""
         d, t, s, _ = self.nearest(p)
         method = self.seg_method[s]
         d_low = self.d_low[i]
@@ -214,30 +229,30 @@ class FrictionField:
             lifted = lifted and method != COLUMN
         if self.weight(method, above) <= 0.0 or lifted:
             method = NONE
-        return ti.Vector([above, t[0], t[1], ti.cast(method, float), ti.cast(s, float), d])
+        return self.Place(above=above, tangent=t, method=method, segment=s, distance=d)
 
     @ti.func
     def column_weight(self, bed, r_ji):
-        """Weight of fluid neighbour j (at r_j = r_i + r_ji) in the column of particle i over the
-        bed, and j's distance from the bed (1e30 outside the column): j counts when it lies
-        within dp/2 of i along the bed; its distance is d_i + r_ji . n (n the bed normal into
-        the fluid: exact for a straight bed)."""
-        t = ti.Vector([bed[1], bed[2]])
+        """Weight of fluid neighbour j (at r_j = r_i + r_ji) in the column of particle i at `bed`
+        (its `Place`), and j's distance from the bed (FAR outside the column): j counts when it
+        lies within dp/2 of i along the bed; its distance is d_i + r_ji . n (n the bed normal
+        into the fluid: exact for a straight bed)."""
+        t = bed.tangent
         up = r_ji.dot(ti.Vector([-t[1], t[0]]))
-        w = self.weight(ti.cast(bed[3], ti.i32), bed[0] + up)
+        w = self.weight(bed.method, bed.above + up)
         inside = ti.abs(r_ji.dot(t)) < 0.5 * self.dp
-        return ti.select(inside, w, 0.0), ti.select(inside, ti.max(bed[5] + up, 0.0), 1e30)
+        return ti.select(inside, w, 0.0), ti.select(inside, ti.max(bed.distance + up, 0.0), FAR)
 
     @ti.func
     def compute(self, i, v, inv_rho, bed, column):
-        """Friction acceleration and rate of fluid particle i (velocity v) located at `bed`;
+        """Friction acceleration and rate of fluid particle i (velocity v) at `bed` (its `Place`);
         `column` is the sum of the weights of the particles in its column, itself included."""
-        method = ti.cast(bed[3], ti.i32)
+        method = bed.method
         if method == NONE:
             self.clear(i)
         else:
-            d, s = bed[0], ti.cast(bed[4], ti.i32)
-            tangent = ti.Vector([bed[1], bed[2]])
+            d, s = bed.above, bed.segment
+            tangent = bed.tangent
             share = 0.0
             if ti.static(self.pair_terms):  # stepped, smoothed: i's weight over its column's
                 share = self.weight(method, d) / column

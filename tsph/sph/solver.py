@@ -26,11 +26,12 @@ from ..particles import EXCLUDED, FLUID, PISTON, Particles
 from . import equations as eq
 from .boundary import boundary_for
 from .forces import ForcePass
-from .friction import FrictionBeds, FrictionField
+from .friction import FrictionBeds, FrictionField, no_friction
 from .grid import NeighbourGrid, NeighbourList
 from .integrators import integrator_for
 from .kernel import alpha_d
 from .state import INT, REAL, VEC, ParticleState, PerParticle, allocate, like
+from .limits import NO_WATER, TIME_EPS, TINY_ACCELERATION
 
 STAGES = ("neighbours", "forces", "update")
 # The CPU pair loops run over row ranges padded to a multiple of this many candidates: on a
@@ -93,6 +94,7 @@ class Solver(ForcePass):
         beds = FrictionBeds.from_case(case)
         self.use_friction = beds.n > 0
         self.friction = FrictionField(beds, n, self.h, self.dp, self.rho0) if self.use_friction else None
+        self.friction_nowhere = self.friction.nowhere if self.use_friction else no_friction
         # stepped and smoothed share a column's stress by weights summed over i's neighbours in
         # the force pass; column friction takes its sums from the bins (compiled out of the pairs)
         self.pair_friction = self.use_friction and self.friction.pair_terms
@@ -242,7 +244,7 @@ class Solver(ForcePass):
         """Variable time step (Monaghan & Kos 1999, as in DualSPHysics):
         dt = CFL min( min_a sqrt(h/|f_a|), h / (c0 + max_ab |mu_ab|) ); resets the maxima."""
         a_max = ti.sqrt(self.max_acc2[None])
-        dt_force = ti.sqrt(self.h / ti.max(a_max, 1e-12))
+        dt_force = ti.sqrt(self.h / ti.max(a_max, TINY_ACCELERATION))
         dt_cv = self.h / (self.c0 + self.max_mu[None])
         self.max_acc2[None] = 0.0
         self.max_mu[None] = 0.0
@@ -299,7 +301,7 @@ class Solver(ForcePass):
         self.motion, self.absorbing = None, False  # _paddle: the face at its rest position
         tau, steps = SETTLE_DAMPING * duration, self.steps
         try:
-            while self.time < duration - 1e-12:
+            while self.time < duration - TIME_EPS:
                 dt = self.step()
                 self._damp(math.exp(-dt / tau))
         finally:
@@ -320,11 +322,11 @@ class Solver(ForcePass):
         at = self.paddle_x0 + self.motion.position(self.time) + self.motion.gauge_distance
         self._highest_in(at - self.dp, at + self.dp)
         top = float(self.face_top[None])
-        return top + 0.5 * self.dp - self.still_level if top > -1e29 else math.nan
+        return top + 0.5 * self.dp - self.still_level if top > 0.5 * NO_WATER else math.nan
 
     @ti.kernel
     def _highest_in(self, x_lo: float, x_hi: float):
-        self.face_top[None] = -1e30
+        self.face_top[None] = NO_WATER
         for i in range(self.n):  # a maximum: the same whatever the order
             if self.kind[i] == FLUID and x_lo <= self.pos[i][0] < x_hi:
                 ti.atomic_max(self.face_top[None], self.pos[i][1])

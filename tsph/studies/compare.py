@@ -10,7 +10,8 @@ import json
 from pathlib import Path
 
 from ..arch import init_taichi
-from ..case import CaseError, load_case
+from ..case import load_case
+from ..errors import CaseError
 from ..guard import BlowUp
 from ..probes import primary_runup
 from ..folders import free_folder, new_folder

@@ -35,7 +35,7 @@ from contextlib import contextmanager
 from pathlib import Path
 from typing import Any, Iterator
 
-from ..case import CaseError
+from ..errors import SchedulerError
 
 SCHEDULER_ENV = "TSPH_SCHEDULER"
 CONNECT_TIMEOUT_S = 10
@@ -65,17 +65,17 @@ def connect(address: str):
         from distributed import Client
         from distributed.comm import resolve_address
     except ImportError:
-        raise CaseError(f"--scheduler {address}: needs the 'distributed' package: "
+        raise SchedulerError(f"--scheduler {address}: needs the 'distributed' package: "
                         'pip install "tsph[cluster]"') from None
     try:
         resolve_address(address)  # a malformed address or unknown host, before a client exists
     except (OSError, ValueError) as err:
-        raise CaseError(f"--scheduler {address}: not an address of this network ({_first_line(err)}); "
+        raise SchedulerError(f"--scheduler {address}: not an address of this network ({_first_line(err)}); "
                         "e.g. tcp://head:8786") from None
     try:
         return Client(address, timeout=f"{CONNECT_TIMEOUT_S}s", set_as_default=False)
     except (OSError, TimeoutError, ValueError, TypeError) as err:
-        raise CaseError(f"--scheduler {address}: no Dask scheduler answers there ({_first_line(err)})") from None
+        raise SchedulerError(f"--scheduler {address}: no Dask scheduler answers there ({_first_line(err)})") from None
 
 
 def _first_line(err: BaseException) -> str:

@@ -20,7 +20,7 @@ import sys
 import time
 from pathlib import Path
 
-from ..case import CaseError
+from ..errors import FolderError
 from ..folders import free_folder
 
 PHYSICS_TESTS = ("tests/test_physics.py", "tests/test_forces.py", "tests/test_friction.py", "tests/test_runup.py",
@@ -40,7 +40,7 @@ def main(argv: list[str] | None = None) -> int:
         return 2
     try:
         out = free_folder(Path(args.out), given=True)
-    except CaseError as err:
+    except FolderError as err:
         print(f"gpu_check: {err}")
         return 2
     check = {"arch": args.arch, "quick": args.quick, "started": time.strftime("%Y-%m-%d %H:%M:%S")}

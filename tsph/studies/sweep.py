@@ -16,7 +16,8 @@ from contextlib import closing, contextmanager
 from datetime import datetime
 from pathlib import Path
 
-from ..case import CaseError, case_from_dict, case_to_dict, load_case
+from ..case import case_from_dict, case_to_dict, load_case
+from ..errors import CaseError
 from ..folders import free_folder, new_folder
 from ..result import FrontError, RunResult, Validation
 from .dispatch import ChildDied, run_jobs, scheduler_client

@@ -22,7 +22,8 @@ from pathlib import Path
 import numpy as np
 
 from .. import benchmarks as bm
-from ..case import CaseError, load_case
+from ..case import load_case
+from ..errors import CaseError
 from ..estimate import estimate_run
 from ..folders import free_folder, new_folder
 from ..result import RunResult
