@@ -76,7 +76,7 @@ def reference(s):
                          ids=["dbc", "dbc-no-wall-viscosity", "adami"])
 def test_force_pass_matches_brute_force_pairs(physics):
     s = disordered_state(physics)
-    s.forces()
+    s.force_pass.forces()
     ddt, acc, max_mu, wall_drho = reference(s)
     fluid = s.kind.to_numpy() == FLUID
     got_ddt, got_acc = s.drho_dt.to_numpy(), s.acc.to_numpy()

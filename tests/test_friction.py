@@ -55,8 +55,8 @@ def uniform_layer(method, f=0.1, speed=0.5, depth=0.06, width=0.4, dp=0.01, inte
     if hasattr(s.integrator, "vel_prev"):  # Verlet
         s.integrator.vel_prev.copy_from(s.vel)
     s.neighbours()
-    s._boundary_and_forces()
-    s._boundary_and_forces()
+    s.compute_forces()
+    s.compute_forces()
     return sim
 
 
@@ -209,7 +209,7 @@ def test_column_friction_slows_the_whole_column_by_its_mean_velocity():
     vel = s.vel.to_numpy()
     vel[fluid, 0] = 0.2 + 10.0 * pos[fluid, 1]  # sheared: 0.25 m/s at the bed to 0.8 m/s at the top
     s.vel.from_numpy(vel)
-    s._boundary_and_forces()
+    s.compute_forces()
     a = s.friction.acc.to_numpy()[fluid]
     x, u = pos[fluid, 0], vel[fluid, 0]
     middle = (x > 0.1) & (x < 0.3)

@@ -65,6 +65,25 @@ def test_no_private_name_is_imported_from_another_module():
     assert not found
 
 
+ALLOWED_PRIVATE = {"os._exit"}  # a forked child leaves without the parent's clean-up
+
+
+def test_no_object_reaches_into_another_objects_private_members():
+    """`x._name` only where x is self or cls, or `_name` is the module's own (a class of it)."""
+    found = []
+    for path in PACKAGE.rglob("*.py"):
+        tree = ast.parse(path.read_text())
+        own = {n.name for n in ast.walk(tree) if isinstance(n, (ast.FunctionDef, ast.ClassDef))}
+        own |= {t.id for n in ast.walk(tree) if isinstance(n, (ast.Assign, ast.AnnAssign))
+                for t in (n.targets if isinstance(n, ast.Assign) else [n.target]) if isinstance(t, ast.Name)}
+        for node in ast.walk(tree):
+            if (isinstance(node, ast.Attribute) and node.attr.startswith("_") and not node.attr.startswith("__")
+                    and not (isinstance(node.value, ast.Name) and node.value.id in ("self", "cls"))
+                    and node.attr not in own and ast.unparse(node) not in ALLOWED_PRIVATE):
+                found.append(f"{path.relative_to(ROOT)}:{node.lineno} {ast.unparse(node)}")
+    assert not found
+
+
 MAX_FUNCTION_LINES = 90  # a function one can read at once; responsibility, not a count, splits modules
 
 

@@ -159,8 +159,8 @@ def _absorb_reflection(k_r: float, offset: float = 0.0) -> tuple[AbsorbingMotion
     paddle = AbsorbingMotion(RegularMotion(height, period, d, ramp_periods=1.0), height, period, d)
     rows = []
     for t in np.arange(0.005, 12 * period, 0.005):
-        back = 0.5 * k_r * height * paddle.base._ramp(t - 2 * period)[0] * math.cos(paddle.omega * t + 1.0)
-        paddle.absorb(t, paddle.eta_target(t) + back + offset * paddle.base._ramp(t - 3 * period)[0])
+        back = 0.5 * k_r * height * paddle.base.ramp(t - 2 * period)[0] * math.cos(paddle.omega * t + 1.0)
+        paddle.absorb(t, paddle.eta_target(t) + back + offset * paddle.base.ramp(t - 3 * period)[0])
         rows.append((t, paddle.state[1], paddle.state[2], -paddle.gain * back))
     return paddle, np.array(rows).T
 

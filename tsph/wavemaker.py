@@ -67,7 +67,8 @@ class RegularMotion(PistonMotion):
         self.stroke = height / biesel_height_to_stroke(self.k * depth)
         self.t_ramp = ramp_periods * period
 
-    def _ramp(self, t: float) -> tuple[float, float]:
+    def ramp(self, t: float) -> tuple[float, float]:
+        """The stroke's ramp-in factor r(t) (0 -> 1 over t_ramp, a half cosine) and dr/dt."""
         if self.t_ramp <= 0 or t >= self.t_ramp:
             return 1.0, 0.0
         if t <= 0:
@@ -76,11 +77,11 @@ class RegularMotion(PistonMotion):
         return 0.5 * (1.0 - math.cos(a * t)), 0.5 * a * math.sin(a * t)
 
     def position(self, t: float) -> float:
-        r, _ = self._ramp(t)
+        r, _ = self.ramp(t)
         return 0.5 * self.stroke * math.sin(self.omega * t) * r
 
     def velocity(self, t: float) -> float:
-        r, dr = self._ramp(t)
+        r, dr = self.ramp(t)
         s = 0.5 * self.stroke
         return s * (self.omega * math.cos(self.omega * t) * r + math.sin(self.omega * t) * dr)
 
@@ -133,7 +134,7 @@ class AbsorbingMotion(PistonMotion):
 
     def eta_target(self, t: float) -> float:
         """The target wave at `gauge_distance` from the face: (H/2) r(t) cos(omega t - k a)."""
-        return self.half_height * self.base._ramp(t)[0] * math.cos(self.omega * t - self.base.k * self.gauge_distance)
+        return self.half_height * self.base.ramp(t)[0] * math.cos(self.omega * t - self.base.k * self.gauge_distance)
 
     def _correction(self, t: float) -> float:
         t_c, x_c, u_c = self.state[:3]

@@ -220,7 +220,7 @@ class ModifiedDynamicBoundary(DynamicBoundary):
                     s.rho0 * s.gravity.dot(self.ghost[i])  # + rho0 g.(r_i - g)
                 d = self.drho_of_pressure(p)
             s.drho[i] = d
-            s._derive(i)
+            s.derive(i)
 
 
 def boundary_for(case, solver, particles):

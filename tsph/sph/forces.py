@@ -2,7 +2,8 @@
 and dv/dt together (with the wall particles' continuity or Adami sums and the bed friction's
 column weights), over each particle's neighbour list (`tsph.sph.grid.NeighbourList`) or every
 candidate of the padded row ranges around it (numerics.neighbour_list = false).  `ForcePass`
-is a part of `tsph.sph.solver.Solver`, whose fields it reads."""
+is one part of `tsph.sph.solver.Solver`; it reads the solver's fields and writes its d rho/dt,
+dv/dt and the time step's maxima."""
 import taichi as ti
 
 from ..particles import EXCLUDED, FLUID
@@ -13,6 +14,13 @@ from .limits import FAR
 
 @ti.data_oriented
 class ForcePass:
+    """Stage II's neighbour walk over the solver's fields, with its boundary model, friction
+    and integrator (the density it diffuses); `forces` is the kernel the step calls."""
+
+    def __init__(self, solver):
+        self.s = solver
+        self.pair_totals = ti.field(ti.i64, 3)  # pair_counts: candidates, neighbours, fluid particles
+
     @ti.func
     def _fluid_pair(self, j, p_i, v_i, diff_i, pr_i, irho_i, bed_i):
         """Fluid particle i and candidate j of any kind, without a branch (so the pair loop
@@ -20,30 +28,31 @@ class ForcePass:
         from the bed, FAR outside i's column).  Beyond the
         support (r >= 2h) F_ij = 0 makes every term exactly zero; -mu_ij and the column weight
         are masked to it.  The pair j == i contributes zero (r_ij = v_ij = 0)."""
-        r_ij = p_i - self.pos[j]
+        s = self.s
+        r_ij = p_i - s.pos[j]
         r2 = r_ij.dot(r_ij)
-        f_ij = wendland_f(ti.sqrt(r2) * self.inv_h, self.kernel_fac)
-        v_ij = v_i - self.vel[j]
-        fluid_j = self.kind[j] == FLUID
-        ddt = eq.continuity(self.mass, f_ij, v_ij, r_ij)
+        f_ij = wendland_f(ti.sqrt(r2) * s.inv_h, s.kernel_fac)
+        v_ij = v_i - s.vel[j]
+        fluid_j = s.kind[j] == FLUID
+        ddt = eq.continuity(s.mass, f_ij, v_ij, r_ij)
         visc = 0.0
         neg_mu = 0.0
-        if ti.static(self.use_viscosity):
-            mu = eq.monaghan_mu(self.h, v_ij.dot(r_ij), r2, self.eta2)
-            neg_mu = ti.select(r2 < self.support2, -mu, 0.0)
-            visc = eq.artificial_viscosity(self.alpha, self.c0, mu, 0.5 * (irho_i + self.inv_rho[j]))
-            if ti.static(not self.wall_viscosity):  # mu still bounds the time step
+        if ti.static(s.use_viscosity):
+            mu = eq.monaghan_mu(s.h, v_ij.dot(r_ij), r2, s.eta2)
+            neg_mu = ti.select(r2 < s.support2, -mu, 0.0)
+            visc = eq.artificial_viscosity(s.alpha, s.c0, mu, 0.5 * (irho_i + s.inv_rho[j]))
+            if ti.static(not s.wall_viscosity):  # mu still bounds the time step
                 visc = ti.select(fluid_j, visc, 0.0)
-        acc = eq.momentum(self.mass, pr_i, self.pr[j], visc, f_ij, r_ij)
-        if ti.static(self.use_diffusion):  # fluid-fluid only (Fourtakas et al. 2019)
+        acc = eq.momentum(s.mass, pr_i, s.pr[j], visc, f_ij, r_ij)
+        if ti.static(s.use_diffusion):  # fluid-fluid only (Fourtakas et al. 2019)
             ddt += ti.select(fluid_j, eq.density_diffusion(
-                self.diffusion_coef, diff_i, self.integrator.diffused[j], self.hydro_coef * self.gravity.dot(r_ij),
-                f_ij, self.mass * self.inv_rho[j]), 0.0)
+                s.diffusion_coef, diff_i, s.integrator.diffused[j], s.hydro_coef * s.gravity.dot(r_ij),
+                f_ij, s.mass * s.inv_rho[j]), 0.0)
         column = 0.0
         low = FAR
-        if ti.static(self.pair_friction):
-            w, d_j = self.friction.column_weight(bed_i, -r_ij)
-            member = fluid_j and r2 < self.support2
+        if ti.static(s.pair_friction):
+            w, d_j = s.friction.column_weight(bed_i, -r_ij)
+            member = fluid_j and r2 < s.support2
             column = ti.select(member, w, 0.0)
             low = ti.select(member, d_j, FAR)
         return acc, ddt, neg_mu, column, low
@@ -51,29 +60,31 @@ class ForcePass:
     @ti.func
     def _add_fluid_pair(self, j, p_i, v_i, diff_i, pr_i, irho_i, bed, acc, ddt, mu_bits, column, low_bits):
         """Fluid particle i's sums with candidate j added (the same for the list and the row ranges)."""
+        s = self.s
         a, d, m, c, low = self._fluid_pair(j, p_i, v_i, diff_i, pr_i, irho_i, bed)
         acc += a
         ddt += d
-        mu_bits = ti.max(mu_bits, ti.bit_cast(m, self.real_bits))
-        if ti.static(self.pair_friction):  # a minimum of non-negative floats, as mu's maximum
+        mu_bits = ti.max(mu_bits, ti.bit_cast(m, s.real_bits))
+        if ti.static(s.pair_friction):  # a minimum of non-negative floats, as mu's maximum
             column += c
-            low_bits = ti.min(low_bits, ti.bit_cast(low, self.real_bits))
+            low_bits = ti.min(low_bits, ti.bit_cast(low, s.real_bits))
         return acc, ddt, mu_bits, column, low_bits
 
     @ti.func
     def _wall_pair(self, j, p_i, v_i):
         """Boundary particle i (DBC: it interacts with fluid only) and candidate j, without a
         branch: (d rho/dt, (W_ij, Adami pressure term)), zero beyond the support."""
-        r_ij = p_i - self.pos[j]
+        s = self.s
+        r_ij = p_i - s.pos[j]
         r2 = r_ij.dot(r_ij)
-        q = ti.sqrt(r2) * self.inv_h
-        fluid_j = self.kind[j] == FLUID
-        ddt = ti.select(fluid_j, eq.continuity(self.mass, wendland_f(q, self.kernel_fac), v_i - self.vel[j], r_ij), 0.0)
+        q = ti.sqrt(r2) * s.inv_h
+        fluid_j = s.kind[j] == FLUID
+        ddt = ti.select(fluid_j, eq.continuity(s.mass, wendland_f(q, s.kernel_fac), v_i - s.vel[j], r_ij), 0.0)
         wall = ti.Vector([0.0, 0.0])
-        if ti.static(self.boundary.wall_pressure):
-            w_ij = ti.select(fluid_j, wendland_w(q, self.kernel_ad), 0.0)
-            rho_j = 1.0 / self.inv_rho[j]
-            wall = ti.Vector([w_ij, eq.wall_pressure_term(self.pr[j] * rho_j * rho_j, rho_j, self.gravity, r_ij, w_ij)])
+        if ti.static(s.boundary.wall_pressure):
+            w_ij = ti.select(fluid_j, wendland_w(q, s.kernel_ad), 0.0)
+            rho_j = 1.0 / s.inv_rho[j]
+            wall = ti.Vector([w_ij, eq.wall_pressure_term(s.pr[j] * rho_j * rho_j, rho_j, s.gravity, r_ij, w_ij)])
         return ddt, wall
 
     @ti.kernel
@@ -87,22 +98,23 @@ class ForcePass:
         filtered the true neighbours into batches every step).  The largest approach rate
         -mu_ij >= 0 is reduced as the integer maximum of its bits (monotonic for non-negative
         floats): a float maximum does not vectorise without the no-NaN flag Taichi leaves off."""
-        for i in range(self.n):
-            p_i, v_i, pr_i, irho_i = self.pos[i], self.vel[i], self.pr[i], self.inv_rho[i]
-            diff_i = self.integrator.diffused[i]
-            fluid_i = self.kind[i] == FLUID
+        s = self.s
+        for i in range(s.n):
+            p_i, v_i, pr_i, irho_i = s.pos[i], s.vel[i], s.pr[i], s.inv_rho[i]
+            diff_i = s.integrator.diffused[i]
+            fluid_i = s.kind[i] == FLUID
             acc = ti.Vector([0.0, 0.0])
             ddt = 0.0
-            mu_bits = ti.cast(0, self.real_bits)  # bits of the largest -mu_ij (approach rate)
+            mu_bits = ti.cast(0, s.real_bits)  # bits of the largest -mu_ij (approach rate)
             column = 0.0  # friction: sum of the weights of i's column over the bed
-            low_bits = ti.bit_cast(ti.cast(FAR, float), self.real_bits)  # ... bits of its lowest distance
+            low_bits = ti.bit_cast(ti.cast(FAR, float), s.real_bits)  # ... bits of its lowest distance
             wall = ti.Vector([0.0, 0.0])  # Adami: sum W, sum (P + rho g.r) W over the fluid
-            bed = self.friction_nowhere()  # friction: where i stands (a `FrictionField.Place`)
-            if ti.static(self.use_friction):
+            bed = s.friction_nowhere()  # friction: where i stands (a `FrictionField.Place`)
+            if ti.static(s.use_friction):
                 if fluid_i:
-                    bed = self.friction.locate(i, p_i)
-            if ti.static(self.use_list):  # the neighbours within 2h + skin (tsph.sph.grid.NeighbourList)
-                nl = self.neighbour_list
+                    bed = s.friction.locate(i, p_i)
+            if ti.static(s.use_list):  # the neighbours within 2h + skin (tsph.sph.grid.NeighbourList)
+                nl = s.neighbour_list
                 if fluid_i:
                     for k in range(nl.count[i]):
                         acc, ddt, mu_bits, column, low_bits = self._add_fluid_pair(
@@ -113,16 +125,16 @@ class ForcePass:
                         ddt += d
                         wall += w
             else:
-                cc = self.grid.cell_coords(self.pos_built[i])  # the cell i was binned into
+                cc = s.grid.cell_coords(s.pos_built[i])  # the cell i was binned into
                 # a boundary particle with no fluid in reach has nothing to compute (DBC), nor has
                 # an excluded particle; mDBC walls take their density from their ghost nodes
                 wall_active = False
-                if ti.static(self.boundary.walks_walls):
-                    wall_active = not fluid_i and self.kind[i] != EXCLUDED and self.grid.fluid_near(cc)
-                for dy in ti.static(range(-self.grid.reach, self.grid.reach + 1)):
+                if ti.static(s.boundary.walks_walls):
+                    wall_active = not fluid_i and s.kind[i] != EXCLUDED and s.grid.fluid_near(cc)
+                for dy in ti.static(range(-s.grid.reach, s.grid.reach + 1)):
                     row = cc[1] + dy
-                    if 0 <= row < self.grid.ncy:
-                        begin, end = self.grid.padded_row_range(cc[0], row, self.row_pad)
+                    if 0 <= row < s.grid.ncy:
+                        begin, end = s.grid.padded_row_range(cc[0], row, s.row_pad)
                         if fluid_i:
                             for j in range(begin, end):
                                 acc, ddt, mu_bits, column, low_bits = self._add_fluid_pair(
@@ -132,54 +144,55 @@ class ForcePass:
                                 d, w = self._wall_pair(j, p_i, v_i)
                                 ddt += d
                                 wall += w
-            if ti.static(self.boundary.wall_pressure):
+            if ti.static(s.boundary.wall_pressure):
                 if not fluid_i:
-                    ddt = self.boundary.after_walk(i, wall, ddt)
-            self.drho_dt[i] = ddt
-            acc = acc + self.gravity if fluid_i else ti.Vector([0.0, 0.0])  # walls do not move
-            self.acc[i] = acc
-            if ti.static(self.use_friction):
+                    ddt = s.boundary.after_walk(i, wall, ddt)
+            s.drho_dt[i] = ddt
+            acc = acc + s.gravity if fluid_i else ti.Vector([0.0, 0.0])  # walls do not move
+            s.acc[i] = acc
+            if ti.static(s.use_friction):
                 if fluid_i:
-                    self.friction.compute(i, v_i, irho_i, bed, column)
-                    if ti.static(self.pair_friction):
-                        self.friction.d_low[i] = ti.bit_cast(low_bits, float)  # for the next step
+                    s.friction.compute(i, v_i, irho_i, bed, column)
+                    if ti.static(s.pair_friction):
+                        s.friction.d_low[i] = ti.bit_cast(low_bits, float)  # for the next step
                 else:
-                    self.friction.clear(i)
+                    s.friction.clear(i)
             # on 0-D fields Taichi turns these into thread-local reductions (on elements of a
             # 1-D field they stayed global compare-and-swap loops: ~40 % of this pass)
-            ti.atomic_max(self.max_acc2[None], acc.dot(acc))
-            ti.atomic_max(self.max_mu[None], ti.bit_cast(mu_bits, float))
+            ti.atomic_max(s.max_acc2[None], acc.dot(acc))
+            ti.atomic_max(s.max_mu[None], ti.bit_cast(mu_bits, float))
 
     def pair_counts(self) -> dict:
         """Per fluid particle, the mean number of candidates the force pass evaluates (list: its
         neighbours within 2h + skin; rows: the padded row ranges) and of true neighbours (r < 2h,
         itself included): the pair work that gives exact zeros is their difference."""
         self._count_pairs()
-        fluid = max(int(self._pair_totals[2]), 1)
-        return {"candidates": self._pair_totals[0] / fluid, "neighbours": self._pair_totals[1] / fluid}
+        fluid = max(int(self.pair_totals[2]), 1)
+        return {"candidates": self.pair_totals[0] / fluid, "neighbours": self.pair_totals[1] / fluid}
 
     @ti.kernel
     def _count_pairs(self):
+        s = self.s
         for k in ti.static(range(3)):
-            self._pair_totals[k] = 0
-        for i in range(self.n):
-            if self.kind[i] == FLUID:
-                p_i, evaluated, near = self.pos[i], 0, 0
-                if ti.static(self.use_list):
-                    evaluated = self.neighbour_list.count[i]
+            self.pair_totals[k] = 0
+        for i in range(s.n):
+            if s.kind[i] == FLUID:
+                p_i, evaluated, near = s.pos[i], 0, 0
+                if ti.static(s.use_list):
+                    evaluated = s.neighbour_list.count[i]
                     for k in range(evaluated):
-                        r = p_i - self.pos[self.neighbour_list.neighbour(i, k)]
-                        near += ti.cast(r.dot(r) < self.support2, ti.i32)
+                        r = p_i - s.pos[s.neighbour_list.neighbour(i, k)]
+                        near += ti.cast(r.dot(r) < s.support2, ti.i32)
                 else:
-                    cc = self.grid.cell_coords(self.pos_built[i])
-                    for dy in ti.static(range(-self.grid.reach, self.grid.reach + 1)):
+                    cc = s.grid.cell_coords(s.pos_built[i])
+                    for dy in ti.static(range(-s.grid.reach, s.grid.reach + 1)):
                         row = cc[1] + dy
-                        if 0 <= row < self.grid.ncy:
-                            begin, end = self.grid.padded_row_range(cc[0], row, self.row_pad)
+                        if 0 <= row < s.grid.ncy:
+                            begin, end = s.grid.padded_row_range(cc[0], row, s.row_pad)
                             evaluated += end - begin
                             for j in range(begin, end):
-                                r = p_i - self.pos[j]
-                                near += ti.cast(r.dot(r) < self.support2, ti.i32)
-                ti.atomic_add(self._pair_totals[0], evaluated)
-                ti.atomic_add(self._pair_totals[1], near)
-                ti.atomic_add(self._pair_totals[2], 1)
+                                r = p_i - s.pos[j]
+                                near += ti.cast(r.dot(r) < s.support2, ti.i32)
+                ti.atomic_add(self.pair_totals[0], evaluated)
+                ti.atomic_add(self.pair_totals[1], near)
+                ti.atomic_add(self.pair_totals[2], 1)

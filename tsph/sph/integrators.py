@@ -1,8 +1,10 @@
 """Time integration, stage III of a step: one object per `numerics.integrator`, owning the
 fields it carries between steps.  The solver's step loop calls `advance(dt, since)` after the
-force pass; the update of each particle composes the solver's pieces: the acceleration with bed
-friction (`Solver._acceleration`), the boundary model's density (`tsph.sph.boundary`), the
-paddle's prescribed motion, the exclusion of particles that left, the grid-reuse tracking.
+force pass; the update of each particle composes the solver's public parts: the acceleration
+with bed friction (`Solver.acceleration`), the boundary model's density (`tsph.sph.boundary`),
+the paddle's prescribed motion (`paddle`, `move_solid`), the exclusion of particles that left
+(`exclude_if_out`), the grid-reuse tracking (`reset_track`, `track`); the symplectic scheme
+calls its `compute_forces` callback at the half step.
 """
 import taichi as ti
 
@@ -47,29 +49,29 @@ class Verlet:
 
     def advance(self, dt: float, since: float) -> None:
         s = self.s
-        self._update(dt, int(s.steps % self.euler_every == 0), *s._paddle(s.time + dt))
-        s._lap("update", since)
+        self._update(dt, int(s.steps % self.euler_every == 0), *s.paddle(s.time + dt))
+        s.lap("update", since)
 
     @ti.kernel
     def _update(self, dt: float, euler: ti.i32, xp: float, up: float):
         s = self.s
-        s._reset_track()
+        s.reset_track()
         for i in range(s.n):
             d = s.drho[i]
             base = d if euler else self.drho_prev[i]
             new_d = base + (1.0 if euler else 2.0) * dt * s.drho_dt[i]
             self.drho_prev[i] = d
             if s.kind[i] == FLUID:
-                v, a = s.vel[i], s._acceleration(i, (1.0 if euler else 2.0) * dt)
+                v, a = s.vel[i], s.acceleration(i, (1.0 if euler else 2.0) * dt)
                 s.pos[i] += dt * v + 0.5 * dt * dt * a
                 s.vel[i] = (v if euler else self.vel_prev[i]) + (1.0 if euler else 2.0) * dt * a
                 self.vel_prev[i] = v
                 s.drho[i] = new_d
-                s._exclude_if_out(i)
+                s.exclude_if_out(i)
             else:
                 s.drho[i] = s.boundary.density(i, new_d, (1.0 if euler else 2.0) * dt)  # DBC: never below rho0
-                s._move_solid(i, xp, up)
-            s._track(i)
+                s.move_solid(i, xp, up)
+            s.track(i)
 
 
 @ti.data_oriented
@@ -77,8 +79,8 @@ class Symplectic:
     """Symplectic position Verlet (Leimkuhler et al. 1996; as DualSPHysics): a half-step
     predictor from the forces at t_n, the forces again at t_n+1/2, then the corrector."""
 
-    def __init__(self, solver):
-        self.s = solver
+    def __init__(self, solver, compute_forces):
+        self.s, self.compute_forces = solver, compute_forces  # stage II again, at the half step
         self._slots = allocate(self, solver.n, [  # the start of the step, within one step only
             PerParticle(name, kind, "symplectic: the start of the step", moved=False, saved=False)
             for name, kind in (("pos0", VEC), ("vel0", VEC), ("drho0", REAL))])
@@ -100,12 +102,12 @@ class Symplectic:
 
     def advance(self, dt: float, since: float) -> None:
         s = self.s
-        self._predict(dt, *s._paddle(s.time + 0.5 * dt))
-        t = s._lap("update", since)
-        s._boundary_and_forces()
-        t = s._lap("forces", t)
-        self._correct(dt, *s._paddle(s.time + dt))
-        s._lap("update", t)
+        self._predict(dt, *s.paddle(s.time + 0.5 * dt))
+        t = s.lap("update", since)
+        self.compute_forces()
+        t = s.lap("forces", t)
+        self._correct(dt, *s.paddle(s.time + dt))
+        s.lap("update", t)
 
     @ti.kernel
     def _predict(self, dt: float, xp: float, up: float):
@@ -116,32 +118,32 @@ class Symplectic:
             d = s.drho[i] + 0.5 * dt * s.drho_dt[i]
             if s.kind[i] == FLUID:
                 s.pos[i] += 0.5 * dt * s.vel[i]
-                s.vel[i] += 0.5 * dt * s._acceleration(i, 0.5 * dt)
+                s.vel[i] += 0.5 * dt * s.acceleration(i, 0.5 * dt)
                 s.drho[i] = d
             else:
                 s.drho[i] = s.boundary.density(i, d, 0.5 * dt)
-                s._move_solid(i, xp, up)
-            s._derive(i)
+                s.move_solid(i, xp, up)
+            s.derive(i)
 
     @ti.kernel
     def _correct(self, dt: float, xp: float, up: float):
         """The corrector: v+ = v + dt a(t_n+1/2), r+ = r + dt (v + v+)/2, rho+ = rho + dt D."""
         s = self.s
-        s._reset_track()
+        s.reset_track()
         for i in range(s.n):
             d = self.drho0[i] + dt * s.drho_dt[i]
             if s.kind[i] == FLUID:
-                v_new = self.vel0[i] + dt * s._acceleration(i, dt)
+                v_new = self.vel0[i] + dt * s.acceleration(i, dt)
                 s.pos[i] = self.pos0[i] + 0.5 * dt * (self.vel0[i] + v_new)
                 s.vel[i] = v_new
                 s.drho[i] = d
-                s._exclude_if_out(i)
+                s.exclude_if_out(i)
             else:
                 s.drho[i] = s.boundary.density(i, d, dt)
-                s._move_solid(i, xp, up)
-            s._track(i)
+                s.move_solid(i, xp, up)
+            s.track(i)
 
 
 def integrator_for(case, solver):
     nu = case.numerics
-    return Verlet(solver, nu.verlet_euler_every) if nu.integrator == "verlet" else Symplectic(solver)
+    return Verlet(solver, nu.verlet_euler_every) if nu.integrator == "verlet" else Symplectic(solver, solver.compute_forces)

@@ -44,7 +44,14 @@ SETTLE_DAMPING = 0.25  # settling (`Solver.settle`) damps the fluid's velocities
 
 
 @ti.data_oriented
-class Solver(ForcePass):
+class Solver:
+    """The particle fields, the step loop and the parts it composes: the neighbour grid and
+    lists (`tsph.sph.grid`), the boundary model (`tsph.sph.boundary`), bed friction
+    (`tsph.sph.friction`), the force pass (`tsph.sph.forces.ForcePass`) and the integrator
+    (`tsph.sph.integrators`).  The parts read the fields and constants and call the solver's
+    public functions - `derive`, `acceleration`, `move_solid`, `exclude_if_out`, `reset_track`,
+    `track`, `paddle`, `lap`, `compute_forces` - never its private ones."""
+
     def __init__(self, case, particles: Particles, motion=None):
         """`motion`: the wave maker's PistonMotion (tsph.wavemaker), None without a paddle."""
         ph, nu = case.physics, case.numerics
@@ -119,7 +126,6 @@ class Solver(ForcePass):
                                                 rows=n - self.n_fluid)  # a row per wall particle
         self.rebuild_limit2 = (REBUILD_AT * self.skin) ** 2
         self.moved2, self.n_excluded = ti.field(float, ()), ti.field(ti.i32, ())
-        self._pair_totals = ti.field(ti.i64, 3)  # pair_counts: candidates, neighbours, fluid particles
         self.rebuilds = 0
 
         self.pos.from_numpy(particles.pos.astype(host_real()))
@@ -131,13 +137,14 @@ class Solver(ForcePass):
             self.pos_rest.copy_from(self.pos)
         if self.skin > 0:
             self.pos_built.copy_from(self.pos)
+        self.force_pass = ForcePass(self)  # stage II (tsph.sph.forces)
         self.steps = 0
         self.time = 0.0  # simulated time [s], accumulated in double precision on the host
         self.stage_time = dict.fromkeys(STAGES, 0.0)
 
     # ------------------------------------------------------------------ stage I: neighbours
     @ti.func
-    def _derive(self, i):
+    def derive(self, i):
         """Per-particle P/rho^2 (EOS) and 1/rho, so the pair loop evaluates no pow() and no division."""
         rho = self.rho0 + self.drho[i]
         self.pr[i] = eq.tait_pressure(self.drho[i], self.rho0, self.b_coef, self.gamma) / (rho * rho)
@@ -169,20 +176,20 @@ class Solver(ForcePass):
         for j in range(self.n):
             for k in ti.static(range(len(self._moved))):
                 self._moved[k][j] = self._moved_tmp[k][j]
-            self._derive(j)
+            self.derive(j)
 
     @ti.func
-    def _reset_track(self):
+    def reset_track(self):
         if ti.static(self.skin > 0):
             self.moved2[None] = 0.0
             self.n_excluded[None] = 0
 
     @ti.func
-    def _track(self, i):
+    def track(self, i):
         """Grid reuse, at the end of the update of particle i: P/rho^2 and 1/rho for the next
         force pass (the reorder derives them on a rebuild), and what decides the rebuild."""
         if ti.static(self.skin > 0):
-            self._derive(i)
+            self.derive(i)
             if self.kind[i] == EXCLUDED:
                 ti.atomic_add(self.n_excluded[None], 1)
             else:
@@ -191,10 +198,10 @@ class Solver(ForcePass):
 
     @ti.kernel
     def _derive_and_track(self):
-        """`_track` of every particle without an update (the first step, a restored state)."""
-        self._reset_track()
+        """`track` of every particle without an update (the first step, a restored state)."""
+        self.reset_track()
         for i in range(self.n):
-            self._track(i)
+            self.track(i)
 
     @ti.kernel
     def _grid_stale(self) -> ti.i32:
@@ -231,7 +238,7 @@ class Solver(ForcePass):
 
     # ------------------------------------------------------------------ stage III: update
     @ti.func
-    def _acceleration(self, i, step):
+    def acceleration(self, i, step):
         """dv/dt of particle i for a velocity update over `step`: the force-pass acceleration plus
         bed friction in its exact-decay form (it never reverses the tangential flow)."""
         a = self.acc[i]
@@ -251,7 +258,7 @@ class Solver(ForcePass):
         return self.cfl * ti.min(dt_force, dt_cv)
 
     @ti.func
-    def _move_solid(self, i, xp, up):
+    def move_solid(self, i, xp, up):
         """Prescribed motion of boundary particle i: the paddle at x_p, u_p; walls stay."""
         if ti.static(self.use_piston):
             if self.kind[i] == PISTON:
@@ -259,7 +266,7 @@ class Solver(ForcePass):
                 self.vel[i] = ti.Vector([up, 0.0])
 
     @ti.func
-    def _exclude_if_out(self, i):
+    def exclude_if_out(self, i):
         """A fluid particle outside the domain or the density band leaves the simulation: kind
         EXCLUDED, at rest."""
         p = self.pos[i]
@@ -270,7 +277,7 @@ class Solver(ForcePass):
             self.integrator.stop(i)
 
     # ------------------------------------------------------------------ the step
-    def _lap(self, stage: str, since: float) -> float:
+    def lap(self, stage: str, since: float) -> float:
         ti.sync()  # so GPU stage times are real; free on the CPU, where launches are synchronous
         now = time.perf_counter()
         self.stage_time[stage] += now - since
@@ -280,9 +287,9 @@ class Solver(ForcePass):
         """Advance one time step; returns dt.  Stage times accumulate in `stage_time`."""
         t = time.perf_counter()
         self.neighbours()
-        t = self._lap("neighbours", t)
-        self._boundary_and_forces()
-        t = self._lap("forces", t)
+        t = self.lap("neighbours", t)
+        self.compute_forces()
+        t = self.lap("forces", t)
         dt = self.time_step()
         self.integrator.advance(dt, t)  # stage III (symplectic: with a second force pass)
         self.steps += 1
@@ -298,7 +305,7 @@ class Solver(ForcePass):
         sets moving (a creep up a slope, a seiche) dies out instead of starting the run.  The
         clock and the step count then start again from zero; returns the steps taken."""
         motion, absorbing = self.motion, self.absorbing
-        self.motion, self.absorbing = None, False  # _paddle: the face at its rest position
+        self.motion, self.absorbing = None, False  # paddle: the face at its rest position
         tau, steps = SETTLE_DAMPING * duration, self.steps
         try:
             while self.time < duration - TIME_EPS:
@@ -331,16 +338,20 @@ class Solver(ForcePass):
             if self.kind[i] == FLUID and x_lo <= self.pos[i][0] < x_hi:
                 ti.atomic_max(self.face_top[None], self.pos[i][1])
 
-    def _boundary_and_forces(self):
+    def compute_forces(self):
         """Stage II: the boundary model's work before the force pass (mDBC: the ghost nodes'
         densities), then the force pass."""
         self.boundary.before_forces()
         if self.use_friction and self.friction.use_column:
             self.friction.clear_bins()
             self.friction.bin_columns(self.pos, self.vel, self.kind)
-        self.forces()
+        self.force_pass.forces()
 
-    def _paddle(self, t: float) -> tuple[float, float]:
+    def pair_counts(self) -> dict:
+        """Candidates and true neighbours per fluid particle of the force pass (`ForcePass.pair_counts`)."""
+        return self.force_pass.pair_counts()
+
+    def paddle(self, t: float) -> tuple[float, float]:
         """(x_p, u_p) of the wave maker at time t; (0, 0) without one."""
         if self.motion is None:
             return 0.0, 0.0

@@ -8,7 +8,7 @@ on its snapshots (tsph.snapshots) by: the `edge` gauge at wet_depth = 0.025, 0.0
 the record (`tsph.runup.wave_maxima`); wave 0 is the paddle's ramp wave, wave 1 the first developed one.
 (Fixed windows from linear celerity, t0 + k T, missed them: case 2's wave-1 window 18.5-26.5 s
 opens on the ramp wave's backwash and closes before the developed wave's peak, at 26-28 s.)
-A run continued by extend.py (RUN_DIR.cont) is read on after its own snapshots.  References: SPM (ACES) on the target height H, and Hunt's formula in its
+A run continued by a warm restart (RUN_DIR.cont, as case 2's were) is read on after its own snapshots.  References: SPM (ACES) on the target height H, and Hunt's formula in its
 deep-water form, on H0 = H / Ks (linear shoaling, Ks = sqrt(c_g0 / c_g(d))), the form the Coastal
 Engineering Manual gives; Hunt on H itself (R_hunt) reads 7-10 % high in these flumes.
 """
@@ -35,7 +35,7 @@ def measure(run: Path) -> list[dict]:
     cont = run.with_name(run.name + ".cont")
     wall_s = summary.get("wall_time_s", float("nan"))
     files = snapshot_files(run)
-    if (cont / "summary.json").exists():  # continued to a later end (extend.py)
+    if (cont / "summary.json").exists():  # continued to a later end (a warm restart)
         wall_s += json.loads((cont / "summary.json").read_text()).get("wall_time_s", float("nan"))
         files += snapshot_files(cont)
     probes = [p for p in raw["output"]["probes"] if p["kind"] != "runup"]

@@ -5,7 +5,7 @@
 # sweep of cases 1 and 2 (the paper's Fig. 6) around it, at the case files' defaults (d/40,
 # absorbing paddle), into renders/i18c/<case>_<variant>/, two runs at a time on one thread each.
 # Run from the repository root; from a worktree at a fixed commit, e.g.
-#   Q=/work/main/renders/i18c TSPH="python3 -m tsph.cli" PYTHONPATH=$PWD WORKERS=1 queue_column.sh
+#   Q=$MAIN/renders/i18c TSPH="python3 -m tsph.cli" PYTHONPATH=$PWD WORKERS=1 queue_column.sh
 Q=${Q:-renders/i18c}
 mkdir -p $Q
 jobs=()

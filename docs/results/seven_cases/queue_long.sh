@@ -4,7 +4,8 @@
 # each first wave alone), into
 # $Q/<case>_<variant>/, two runs at a time on one thread each, snapshots every 0.2 s (for
 # mean_level.py).  Run from the repository root, or from a worktree at a fixed commit:
-#   Q=/work/main/renders/i18L TSPH="python3 -m tsph.cli" PYTHONPATH=$PWD queue_long.sh
+#   (MAIN: the main checkout, so a worktree writes its runs there)
+#   Q=$MAIN/renders/i18L TSPH="python3 -m tsph.cli" PYTHONPATH=$PWD queue_long.sh
 # stepped and smoothed: c<case>r_ste<f> / c<case>r_smo<f> (f 010 = 0.10, 0075 = 0.075).
 # ONLY="c4_none c4_col004" runs those jobs alone, in that order; THREADS=2 gives each run two threads (one by
 # default); SUFFIX=_drift1 appends to the run names
