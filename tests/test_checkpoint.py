@@ -54,6 +54,7 @@ def uninterrupted(tmp_path_factory):
     return out
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("sig", [signal.SIGKILL, signal.SIGTERM])
 def test_a_stopped_run_resumes_bitwise(tmp_path, uninterrupted, sig):
     out = tmp_path / "run"
@@ -141,6 +142,7 @@ def test_every_per_particle_field_is_declared_once(sets):
     assert len(s.state_decl.slots) == len({slot.name for slot in s.state_decl.slots})
 
 
+@pytest.mark.slow
 def test_a_finished_run_extended_to_a_later_end_continues_bitwise(tmp_path, uninterrupted, capsys):
     """A run that finished (its final checkpoint written) continues with --set end_time=<later>
     to the state of the run made to that end at once; the physics cannot be changed on the way."""
@@ -159,6 +161,7 @@ def test_a_finished_run_extended_to_a_later_end_continues_bitwise(tmp_path, unin
     assert json.loads((out / "case.json").read_text())["end_time"] == 0.4
 
 
+@pytest.mark.slow
 def test_a_run_resumed_keeps_its_render_setting_and_a_finished_folder_no_stale_state(tmp_path):
     """Started with --no-render, resumed without a render flag: still no animation; a
     last_good_state.npz left by an earlier failed try goes once the run has finished."""

@@ -68,6 +68,7 @@ def test_a_sweep_through_a_scheduler_gives_the_local_pools_results_bitwise(clust
     assert json.loads((tmp_path / "dask" / "sweep.json").read_text())["scheduler"] == c.scheduler_address
 
 
+@pytest.mark.slow
 def test_a_worker_killed_mid_run_costs_only_a_retry_from_its_checkpoint(cluster, local_sweep, tmp_path):
     c, client = cluster
     folder = tmp_path / "killed"

@@ -124,6 +124,7 @@ def test_mdbc_ghost_nodes_mirror_the_boundary_particles_across_the_wall():
     assert build_particles(case_from_dict(tank_case(width=0.4, depth=0.2, dp=dp))).ghost is None
 
 
+@pytest.mark.slow
 def test_neighbour_list_holds_every_pair_within_2h_while_the_grid_serves():
     """Dam break, mDBC walls (whose walls list nothing), steps 300-420 across several grid
     rebuilds: at every step each fluid particle's list holds every particle within 2h of it (a

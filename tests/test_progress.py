@@ -4,7 +4,10 @@ import subprocess
 import sys
 import time
 
+import pytest
 
+
+@pytest.mark.slow
 def test_progress_lines_reach_a_log_while_the_run_goes_on(tmp_path):
     log = tmp_path / "run.log"
     with open(log, "w") as fh:
@@ -35,6 +38,7 @@ def _run(tmp_path, name, env):
     return est, done
 
 
+@pytest.mark.slow
 def test_the_estimate_before_a_run_is_near_what_the_run_takes(tmp_path):
     """Steps from the time step at rest; wall time from the rate the previous run measured on
     this machine (a cache of its own here): within 2x of the second run's wall time."""

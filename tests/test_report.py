@@ -8,6 +8,7 @@ from tsph.studies.plots import pareto_front
 from tsph.studies.report import FEATURES, run_report
 
 
+@pytest.mark.slow
 def test_report_runs_every_section_and_writes_its_files(tmp_path):
     lines = []
     folder = run_report(tmp_path, particles=1500, steps=5, repeats=1, counts=(1000, 2000), accuracy_study=True,

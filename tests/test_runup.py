@@ -171,6 +171,7 @@ def test_runup_table_and_fit_statistics():
     assert runup_table(rows)[1][3] == ""
 
 
+@pytest.mark.slow
 def test_regular_wave_flume_makes_the_target_height():
     """0.4 m deep flume, T = 1.84 s (kd = 0.75, as paper case 1), H = 0.1 m, dp = 0.02 m: the wave
     height at a gauge three depths from the paddle, measured after the ramp-in and the travel and
@@ -310,6 +311,9 @@ def test_run_up_is_also_given_above_the_mean_level_at_the_toe_gauge():
     v = validate(case, probes)
     r = v.runup["runup"]
     assert r.per_wave == pytest.approx([0.9] * 4, abs=1e-3) and r.R == pytest.approx(0.9, abs=1e-3)
+    # the first wave against the reference on the target height (Hunt on H0 for H = 1 m, T = 8 s: 0.903 m)
+    assert r.R_first == pytest.approx(0.6, abs=1e-3) and r.on_target.R_reference == pytest.approx(0.903, abs=1e-3)
+    assert r.error_first_on_target == pytest.approx(0.6 / r.on_target.R_reference - 1.0, abs=2e-3)
     assert r.mean_level_toe == pytest.approx(-0.12, abs=2e-3)
     assert r.R_above_mean_level == pytest.approx(1.02, abs=3e-3)
     assert r.error_reference_above_mean_level == pytest.approx(r.R_above_mean_level / r.R_reference - 1.0)
@@ -318,6 +322,7 @@ def test_run_up_is_also_given_above_the_mean_level_at_the_toe_gauge():
     assert v.reflection.conditioning > 3.5  # the array spans 0.25 L (Mansard & Funke: L/6 - L/3)
 
 
+@pytest.mark.slow
 def test_still_water_gauges_read_zero_whatever_the_depth_and_dp(tmp_path):
     """0.3 m of water at dp = 0.04 m (7.5 rows, no whole number) against a 1:3.33 beach.  Zeroed
     on the water as laid, every gauge reads 0 at t = 0, but the water next to the beach moves:

@@ -151,6 +151,7 @@ def _wall_force(snap, sim) -> np.ndarray:
     return total
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("slope", [1 / 3, 1 / 10], ids=["1:3", "1:10"])
 def test_water_at_rest_over_a_slope(slope):
     """A tank whose right side is a beach (mDBC, as the run-up cases), H = 10 dp, packed start
@@ -247,6 +248,7 @@ def test_a_layer_slides_down_a_frictionless_incline_at_g_sin_beta():
     assert rates[True] < 0.97
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("method", ["stepped", "smoothed"])
 def test_friction_brings_a_sliding_layer_to_the_quadratic_laws_terminal_speed(method):
     """A layer of depth D on a 1:10 incline with bed friction f tends to the speed at which the
@@ -265,6 +267,7 @@ def test_friction_brings_a_sliding_layer_to_the_quadratic_laws_terminal_speed(me
     assert depth > 3.0 * DP  # the middle of the layer is still a layer (it spreads: 4 dp at the start)
 
 
+@pytest.mark.slow
 def test_column_friction_brings_a_layer_to_the_terminal_speed_without_shearing_it():
     """Column friction at the wave runs' alpha = 0.01: the layer reaches the quadratic law's
     terminal speed sqrt(2 g D sin(beta) / f) as a whole; the near-bed variants shear it instead

@@ -27,6 +27,7 @@ def test_energy_judge_flags_growth():
     assert "grew by 1.00 %" in energy_does_not_grow(rec, None)
 
 
+@pytest.mark.slow
 def test_quick_stress_matrix_passes_on_the_defaults(tmp_path):
     folder, rows = run_stress(tmp_path, quick=True, threads=2, log=lambda s: None)
     assert [r["result"] for r in rows] == ["PASS"] * len(rows), [(r["run"], r["failure"]) for r in rows]

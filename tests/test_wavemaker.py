@@ -73,6 +73,7 @@ def test_solitary_paddle_starts_at_rest_and_only_moves_forward():
     assert m.stroke_range[0] == 0.0 and m.stroke_range[1] == pytest.approx(2 * 0.3 / (math.sqrt(3 * 0.3 / 4.0) * 1.0), rel=0.02)
 
 
+@pytest.mark.slow
 def test_a_solitary_wave_two_depths_from_the_paddle_has_its_height_and_one_crest():
     """d = 0.2 m, H/d = 0.3, dp = d/20: the gauge two depths ahead of the paddle's rest position
     sees one crest within 3 % of H and no trough deeper than 3 % of H before it (the old path
@@ -105,18 +106,20 @@ def _wall_flume(absorption: bool):
     """The absorber's check flume (tsph.studies.absorption: a regular wave train against a
     vertical wall 4 m from the paddle): the incident and reflected waves at its three gauges in
     windows of two periods from 3.5 s and from 9 s."""
-    sim = Simulation(case_from_dict(absorption_flume.wall_flume_dict(14.0, absorption)), threads=2, out_dir=False)
+    raw = absorption_flume.wall_flume_dict(14.0, absorption, dp=absorption_flume.DEPTH / 12)
+    sim = Simulation(case_from_dict(raw), threads=2, out_dir=False)
     assert sim.run().status == "ok"
     return [absorption_flume.incident_and_reflected(sim, a) for a in (3.5, 9.0)]
 
 
+@pytest.mark.slow
 def test_absorption_lets_the_wave_reflected_by_a_wall_leave_at_the_paddle():
-    """The wall reflects the wave (K_r ~ 0.86 at the gauges); back at the paddle, a rigid paddle
-    reflects it again and the incident wave grows (measured 0.063 -> 0.088 m, +40 %); the
+    """The wall reflects the wave (K_r ~ 0.83 at the gauges); back at the paddle, a rigid paddle
+    reflects it again and the incident wave grows (measured 0.062 -> 0.080 m, +30 %); the
     absorbing paddle lets it out and steers its wave to the target: 0.056 m in the first window,
     where the absorber has not yet acted, 0.060 m in the last (the target 0.06).  So the paddle's
     own reflection coefficient, at most |dH_I| / H_R (0.08 here, the steering included), is
-    below 0.1."""
+    below 0.1.  Measured at d/12; the study's flume, d/15, read K_r 0.86 and 0.063 -> 0.088 m rigid."""
     early, late = _wall_flume(absorption=True)
     assert late["K_r"] > 0.7
     assert late["H_incident"] == pytest.approx(0.06, rel=0.05)

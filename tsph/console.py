@@ -70,6 +70,10 @@ def print_validation(v: Validation) -> None:
             print(f"tsph: incident / reflected waves at x = {where} m: n/a (no whole period after the ramp-in)")
     for k, (name, r) in enumerate(v.runup.items()):
         name = name if k == 0 else f"{name} (a diagnostic beside the first gauge's answer)"
+        if k == 0 and r.R_first is not None and r.on_target is not None:
+            print(f"tsph: run-up {name}, first wave (on the dry beach, before any reflection): R = {r.R_first:.3f} m, "
+                  f"{100 * r.error_first_on_target:+.1f} % against the reference on the target height "
+                  f"({r.on_target.R_reference:.3f} m)")
         if r.R is None:
             print(f"tsph: run-up {name}: no wave reached the gauge after the ramp-in")
             continue

@@ -123,7 +123,8 @@ class Runup(References):
     maxima and their mean R (None: no wave reached the gauge), the errors; R is measured from the
     still water level, R_above_mean_level from the mean level at the gauge array's gauge nearest
     the beach (`mean_level_toe`, below the still level in a closed flume); one wave (solitary,
-    time series): R at t_max, no reference."""
+    time series): R at t_max, no reference.  The first wave's R and its error on the target's
+    reference are what the paper's Figs 6-8 compare."""
     R: Number = None
     R_max: Number = None
     R_over_H: Number = None
@@ -142,6 +143,8 @@ class Runup(References):
     error_reference_above_mean_level: Number = None
     height_from: str | None = None
     on_target: References | None = None
+    R_first: Number = None  # the first wave's maximum (the first ramp wave's: on a dry beach, no reflection yet)
+    error_first_on_target: Number = None  # ... against the reference on the target height (the paper's Figs 6-8)
     t_max: Number = None
     _nested: ClassVar[dict] = {"on_target": References}
 

@@ -123,9 +123,12 @@ def _runup_validation(case, probes) -> dict:
                 above = run["R"] - toe_level
                 run.update(mean_level_toe=toe_level, R_above_mean_level=above,
                            error_reference_above_mean_level=above / run["R_reference"] - 1.0)
+            on_target = references(wm.wave_height, wm.period, depth, slope, g)
+            first = run["ramp_waves"][0] if run["ramp_waves"] else None
             out.setdefault("runup", {})[probe.name] = {
                 **run, "height_from": "incident (measured)" if height != wm.wave_height else "target",
-                "on_target": references(wm.wave_height, wm.period, depth, slope, g)}
+                "on_target": on_target, "R_first": first,  # the first wave: on a dry beach, free of reflections
+                "error_first_on_target": first / on_target["R_reference"] - 1.0 if first is not None else None}
     return out
 
 

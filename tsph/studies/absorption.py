@@ -15,9 +15,9 @@ from ..reflection import separate
 DEPTH, PERIOD, GAUGES_X = 0.3, 2.5, (1.2, 1.6, 2.2)
 
 
-def wall_flume_dict(end_time: float = 14.0, absorption: bool = True) -> dict:
+def wall_flume_dict(end_time: float = 14.0, absorption: bool = True, dp: float = DEPTH / 15) -> dict:
     """The flume as a raw case (tsph.case.case_from_dict takes it)."""
-    return {"name": "wall_flume", "end_time": end_time, "numerics": {"dp": 0.02},
+    return {"name": "wall_flume", "end_time": end_time, "numerics": {"dp": dp},
             "wavemaker": {"kind": "regular", "height": 2 * DEPTH, "wave_height": 0.06, "period": PERIOD,
                           "ramp_periods": 1.0, "absorption": absorption},
             "geometry": {"walls": [{"name": "tank", "points": [[-0.5, 0.0], [4.0, 0.0], [4.0, 3 * DEPTH]]}],

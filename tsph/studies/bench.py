@@ -13,7 +13,6 @@ import time
 from ..case import case_from_dict
 from ..sph.solver import STAGES
 
-DSPH_REFERENCE = 2.1e6  # particle-steps/s, DualSPHysics 5.4 CPU, 2 threads (built from source, measured side by side, docs/performance.md)
 
 
 def bench_case_dict(particles: int, h_over_dp: float) -> dict:
@@ -88,7 +87,6 @@ def bench_result(sim, case, rates: list[float], splits: list[dict], steps: int, 
         "mean_dt_s": mean_dt,
         "wall_s_per_simulated_s": solver.n / median / mean_dt,
         "stage_ms_per_step": {k: v * 1e3 for k, v in median_split.items()},
-        "ratio_to_dualsphysics_2threads": median / DSPH_REFERENCE,
         "pairs_per_fluid_particle": solver.pair_counts(),
         "neighbour_list": case.numerics.neighbour_list,
     }
@@ -109,6 +107,7 @@ def format_bench(r: dict) -> str:
         f"  pairs per fluid particle: {r['pairs_per_fluid_particle']['candidates']:.1f} candidates evaluated "
         f"({'neighbour list' if r['neighbour_list'] else 'padded row ranges'}), "
         f"{r['pairs_per_fluid_particle']['neighbours']:.1f} within 2h",
-        f"  vs DualSPHysics 5.4 CPU, 2 threads ({DSPH_REFERENCE / 1e6:.1f} M): x{r['ratio_to_dualsphysics_2threads']:.2f}",
+        "  (a rate is this machine's at this hour: compare only with runs side by side; DualSPHysics "
+        "against tsph: docs/performance.md)",
     ]
     return "\n".join(lines)

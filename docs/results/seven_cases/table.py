@@ -104,7 +104,8 @@ def row(run: Path) -> dict | None:
             "error_on_target": fmt(edge["R"] / edge["on_target"]["R_reference"] - 1.0, 4)
             if edge.get("R") is not None and edge.get("on_target") else "",
             "H_first_2d": fmt(first_wave_height(run, case["wavemaker"]["period"])),
-            "ramp_error_on_target": fmt(edge["ramp_waves"][0] / edge["on_target"]["R_reference"] - 1.0, 4)
+            "ramp_error_on_target": fmt(edge.get("error_first_on_target"), 4) if "error_first_on_target" in edge
+            else fmt(edge["ramp_waves"][0] / edge["on_target"]["R_reference"] - 1.0, 4)  # a summary from before the field
             if edge.get("ramp_waves") and edge.get("on_target") else "",
             "swash_ratio": fmt(swash_ratio(edge["R_reference"], edge["slope"], edge["T"]), 2)
             if edge.get("R_reference") else "",
