@@ -68,6 +68,8 @@ def test_a_preview_coarsens_first_and_says_what_it_changed(tmp_path, monkeypatch
         rows = quick.depth / quick.numerics.dp
         assert quick.numerics.dp > case.numerics.dp and rows >= PREVIEW_ROWS * (1 - 1e-6), name
         assert quick.end_time == case.end_time or rows <= PREVIEW_ROWS * (1 + 1e-6), name  # shortened only when coarsest
+        edges = [p for p in quick.output.probes if p.kind == "runup" and p.method == "edge"]
+        assert all(p.wet_depth >= quick.numerics.dp * (1 - 1e-6) for p in edges), name  # a depth it can tell
     assert preview_overrides(load_case("dambreak", ["numerics.dp=0.02", "end_time=0.05"])) == []  # quick already
 
 

@@ -203,7 +203,7 @@ def _parser() -> argparse.ArgumentParser:
 def _field(case, dotted: str):
     value = case
     for part in dotted.split("."):
-        value = getattr(value, part)
+        value = value[int(part)] if part.isdigit() else getattr(value, part)
     return value
 
 

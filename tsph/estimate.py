@@ -112,8 +112,9 @@ PREVIEW_ROWS = 6  # ... coarsened no further than this many particle rows over t
 
 def preview_overrides(case, arch: str = "cpu", threads: int | None = None) -> list[str]:
     """The `--set` overrides of a first look: dp coarsened (to no fewer than PREVIEW_ROWS rows
-    over the depth) until the run's estimate is PREVIEW_S, then, if it must, end_time shortened.
-    Empty when the case is that quick already."""
+    over the depth) until the run's estimate is PREVIEW_S, then, if it must, end_time shortened,
+    and an `edge` run-up gauge's wet_depth raised to the coarse dp (a thinner depth is one
+    particle row it cannot tell).  Empty when the case is that quick already."""
     from .case import case_from_dict, case_to_dict
 
     est = estimate_run(case, arch, threads)
@@ -132,4 +133,7 @@ def preview_overrides(case, arch: str = "cpu", threads: int | None = None) -> li
         sets.append(f"end_time={end:.4g}")
         if case.output.interval > end:
             sets.append(f"output.interval={end / 10:.4g}")
+    for k, probe in enumerate(case.output.probes):  # an edge gauge must tell its depth at the coarse dp
+        if probe.kind == "runup" and probe.method == "edge" and probe.wet_depth is not None and probe.wet_depth < dp:
+            sets.append(f"output.probes.{k}.wet_depth={dp:.6g}")
     return sets
