@@ -66,3 +66,14 @@ def test_evidence_lives_in_the_repository(page):
 def test_the_case_format_page_is_current():
     page = ROOT / "docs" / "case-format.md"
     assert page.read_text() == render(), "docs/case-format.md is stale: python -m tsph.case_format > docs/case-format.md"
+
+
+def test_every_committed_study_plan_loads():
+    """The study plans under docs/ (tsph study) name cases and fields that exist, so each one
+    still re-makes its results."""
+    from tsph.studies.plan import read_plan
+
+    plans = [p for p in (ROOT / "docs").rglob("*.toml") if "[[sweep]]" in p.read_text()]
+    assert len(plans) >= 4
+    for path in plans:
+        assert read_plan(path).sweeps, path

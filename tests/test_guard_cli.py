@@ -1,4 +1,5 @@
 """The blow-up guard, and the command line as a user meets it."""
+import csv
 import json
 import subprocess
 import sys
@@ -237,3 +238,42 @@ def test_every_writing_command_takes_out_and_never_writes_over_files(command, tm
 def test_sweep_threads_are_checked(capsys):
     assert main(["sweep", "dambreak", "--param", "friction.f", "--values", "0", "--threads", "0"]) == 2
     assert "--threads 0: must be >= 1" in capsys.readouterr().err
+
+
+def test_a_study_plan_runs_its_sweeps_and_a_second_run_of_it_reuses_them(tmp_path, monkeypatch, capsys):
+    """Two blocks (one with a case's own overrides) into one folder, each a sweep; the plan run
+    again with --reuse makes nothing anew; a bad block is one line naming it, before any run."""
+    monkeypatch.chdir(tmp_path)
+    small = ", ".join(f'"{s}"' for s in SMALL + ["end_time=0.05"])
+    plan = tmp_path / "plan.toml"
+    plan.write_text(f'''description = "two blocks"
+[[sweep]]
+name = "f"
+cases = ["dambreak"]
+param = "friction.f"
+values = [0, 0.5]
+set = ["friction.method=smoothed", {small}]
+[[sweep]]
+name = "alpha"
+cases = ["dambreak"]
+param = "physics.alpha"
+values = [0.05]
+set = [{small}]
+[sweep.per_case]
+dambreak = ["end_time=0.04"]
+''')
+    assert main(["study", str(plan), "--out", "first", "--workers", "2"]) == 0
+    rows = list(csv.DictReader(open(tmp_path / "first" / "f" / "sweep.csv")))
+    assert [(r["value"], r["status"]) for r in rows] == [("0", "ok"), ("0.5", "ok")]
+    alpha = list(csv.DictReader(open(tmp_path / "first" / "alpha" / "dambreak" / "sweep.csv")))
+    assert [(r["value"], r["status"]) for r in alpha] == [("0.05", "ok")]
+    assert json.loads((tmp_path / alpha[0]["run_dir"] / "summary.json").read_text())["simulated_time_s"] < 0.045
+    assert (tmp_path / "first" / "plan.toml").read_text() == plan.read_text()
+    capsys.readouterr()
+    assert main(["study", str(plan), "--out", "again", "--reuse", "first"]) == 0
+    assert "0 of 2 runs to make" in capsys.readouterr().out
+    plan.write_text(plan.read_text().replace('values = [0.05]', 'values = [-1]'))
+    assert main(["study", str(plan), "--out", "bad"]) == 2
+    err = capsys.readouterr().err
+    assert err.startswith("tsph: error: ") and "sweep[1]: dambreak with physics.alpha=-1" in err and "\n" not in err.strip()
+    assert not (tmp_path / "bad").exists()

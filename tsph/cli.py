@@ -140,6 +140,20 @@ def _sweep_command(sub) -> None:
     sweep.add_argument("--reuse", type=Path, action="append", default=[], metavar="DIR",
                        help="take runs an earlier sweep folder already made identically instead of rerunning them")
 
+def _study_command(sub) -> None:
+    study = sub.add_parser("study", help="a study plan file (runs x overrides x cases) run as sweeps, one folder")
+    study.add_argument("plan", type=Path, help="the plan, a TOML file of [[sweep]] blocks (tsph.studies.plan)")
+    study.add_argument("--only", action="append", default=[], metavar="NAME", help="run only this block (repeatable)")
+    study.add_argument("--reuse", type=Path, action="append", default=[], metavar="DIR",
+                       help="an earlier folder of this study: the runs it made identically are taken, not run again")
+    study.add_argument("--workers", type=int, default=None, help="parallel runs on this machine (default: one per core)")
+    study.add_argument("--threads", type=int, default=None, help="CPU threads per run (default: the cores shared out)")
+    study.add_argument("--arch", default="cpu", choices=ARCHES, help="cpu (threads) or cuda for every run; default cpu")
+    study.add_argument("--out", type=Path, default=None, metavar="DIR",
+                       help="the folder to write into, new or empty (default: a stamped one under renders/study/)")
+    _add_scheduler_option(study)
+
+
 def _validate_command(sub) -> None:
     val = sub.add_parser("validate", help="the laboratory benchmarks against their measurements: one report")
     val.add_argument("names", nargs="*", metavar="NAME",
@@ -195,6 +209,7 @@ def _parser() -> argparse.ArgumentParser:
     _export_command(sub)
     _stress_command(sub)
     _sweep_command(sub)
+    _study_command(sub)
     _validate_command(sub)
     _bench_command(sub)
     return ap
@@ -345,6 +360,17 @@ def _cmd_sweep(args) -> int:
     return 0
 
 
+def _cmd_study(args) -> int:
+    from .studies.plan import run_plan
+
+    for flag, given in (("--workers", args.workers), ("--threads", args.threads)):
+        if given is not None and given < 1:
+            raise CaseError(f"{flag} {given}: must be >= 1")
+    folder = run_plan(args.plan, args.out, args.reuse, args.only, args.workers, args.threads, args.arch, args.scheduler)
+    print(f"tsph: study in {folder}/ (a sweep folder per block, each with its sweep.csv)")
+    return 0
+
+
 def _cmd_validate(args) -> int:
     from .studies.validate import DEFAULT, run_validation
 
@@ -410,6 +436,8 @@ def main(argv: list[str] | None = None) -> int:
             return _cmd_run(args)
         if args.command == "sweep":
             return _cmd_sweep(args)
+        if args.command == "study":
+            return _cmd_study(args)
         if args.command == "compare":
             return _cmd_compare(args)
         if args.command == "validate":

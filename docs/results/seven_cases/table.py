@@ -17,7 +17,7 @@ the valid reference on the target height with R's error against it, and the ramp
 against that same reference (the first wave, on a dry beach and free of reflections, whose
 height at the gauges is the target's), and that first full wave's height at the gauge two depths
 from the paddle (H_first_2d).  A run still going
-(no summary.json) is left out.  The long-bed runs (queue_long.sh):
+(no summary.json) is left out.  The long-bed runs (the study plan long_beds.toml):
     python docs/results/seven_cases/table.py renders/i18L/c*_* > docs/results/seven_cases/table_long.csv
 `--markdown` prints the runs as the docs' table, `--errors` the per-case summary of both readings
 (the README's and validation.md's table), `--paper` the first wave with the paper's stepped and
