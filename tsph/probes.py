@@ -264,6 +264,10 @@ class RunupGauge(Probe):
     def set_zero_reading(self, value: float) -> None:
         self.zero = value
 
+    def elevation(self, reading: float) -> float:
+        """Where a reading stands [m]: its zero is the still level plus what the gauge read at rest."""
+        return self.still_level + self.zero + reading
+
     def highest(self) -> float:
         """The largest run-up read so far (NaN before any reading with water on the slope)."""
         values = [r for _, r in self.rows if math.isfinite(r)]

@@ -197,9 +197,9 @@ class FrameRenderer:
         """The still level and the highest run-up its gauge has read so far."""
         if gauge is None:
             return []
-        marks = [(gauge.still_level, STILL_BLUE, "still water level")]
+        marks = [(gauge.elevation(0.0), STILL_BLUE, "still water level (R = 0)")]
         if math.isfinite(highest := gauge.highest()):
-            marks.append((gauge.still_level + highest, RUNUP_RED, f"highest run-up so far R = {highest:.3g} m ({gauge.name})"))
+            marks.append((gauge.elevation(highest), RUNUP_RED, f"highest run-up so far R = {highest:.3g} m ({gauge.name})"))
         return marks
 
     def _compose(self, panels: list[np.ndarray], t: float) -> np.ndarray:

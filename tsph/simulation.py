@@ -33,8 +33,6 @@ from .snapshots import SnapshotWriter
 from .validation import validate
 from .wavemaker import motion_for
 
-
-
 RENDERS = Path("renders")
 
 

@@ -303,10 +303,11 @@ class Solver:
         paddle held where it was laid, no absorption, and every fluid velocity damped by
         exp(-dt / tau) each step, tau = SETTLE_DAMPING duration, so what the lattice's imbalance
         sets moving (a creep up a slope, a seiche) dies out instead of starting the run.  The
-        clock and the step count then start again from zero; returns the steps taken."""
+        clock starts again from zero, and the step and rebuild counts and the stage times from
+        where they were (settling is reported apart); returns the steps taken."""
         motion, absorbing = self.motion, self.absorbing
-        self.motion, self.absorbing = None, False  # paddle: the face at its rest position
-        tau, steps = SETTLE_DAMPING * duration, self.steps
+        self.motion, self.absorbing = None, False  # `paddle`: the face at its rest position
+        tau, steps, rebuilds, stages = SETTLE_DAMPING * duration, self.steps, self.rebuilds, dict(self.stage_time)
         try:
             while self.time < duration - TIME_EPS:
                 dt = self.step()
@@ -314,6 +315,7 @@ class Solver:
         finally:
             self.motion, self.absorbing = motion, absorbing
         taken, self.steps, self.time = self.steps - steps, steps, 0.0
+        self.rebuilds, self.stage_time = rebuilds, stages
         return taken
 
     @ti.kernel
