@@ -134,7 +134,7 @@ def test_every_per_particle_field_is_declared_once(sets):
     sim = Simulation(load_case("runup_case2", ["numerics.dp=0.2", *sets]), threads=2, out_dir=False)
     s = sim.solver
     declared = {id(slot.field) for slot in s.state_decl.slots}
-    owners = [s, s.integrator, s.boundary, s.friction]
+    owners = [s.fields, s, s.integrator, s.boundary, s.friction]
     fields = {id(v): f"{type(o).__name__}.{k}" for o in owners for k, v in vars(o).items()
               if isinstance(v, (ti.Field, ti.MatrixField)) and v.shape == (s.n,) and not k.startswith("_")}
     assert len(fields) >= 12  # pos, vel, drho, kind, pid, acc, ... and the owners' own

@@ -22,25 +22,25 @@ def disordered_state(physics):
     sim = Simulation(case_from_dict(raw), threads=2, out_dir=False)
     s = sim.solver
     rng = np.random.default_rng(7)
-    fluid = s.kind.to_numpy() == FLUID
-    real = s.pos.to_numpy().dtype
-    pos, vel, drho = s.pos.to_numpy(), s.vel.to_numpy(), s.drho.to_numpy()
+    fluid = s.fields.kind.to_numpy() == FLUID
+    real = s.fields.pos.to_numpy().dtype
+    pos, vel, drho = s.fields.pos.to_numpy(), s.fields.vel.to_numpy(), s.fields.drho.to_numpy()
     pos[fluid] += rng.uniform(-0.3, 0.3, (fluid.sum(), 2)) * s.dp
     vel[fluid] = rng.uniform(-0.5, 0.5, (fluid.sum(), 2))
     drho[fluid] += rng.uniform(-2.0, 2.0, fluid.sum())
-    for field, value in ((s.pos, pos), (s.vel, vel), (s.drho, drho), (s.integrator.vel_prev, vel), (s.integrator.drho_prev, drho)):
+    for field, value in ((s.fields.pos, pos), (s.fields.vel, vel), (s.fields.drho, drho), (s.integrator.vel_prev, vel), (s.integrator.drho_prev, drho)):
         field.from_numpy(value.astype(real))
     if s.skin > 0:
-        s.pos_built.copy_from(s.pos)
+        s.fields.pos_built.copy_from(s.fields.pos)
     s.neighbours()
     return s
 
 
 def reference(s):
     """d rho/dt, dv/dt and max -mu_ab over all pairs within 2h, in float64."""
-    pos, vel = s.pos.to_numpy().astype(float), s.vel.to_numpy().astype(float)
-    drho = s.drho.to_numpy().astype(float)
-    fluid = s.kind.to_numpy() == FLUID
+    pos, vel = s.fields.pos.to_numpy().astype(float), s.fields.vel.to_numpy().astype(float)
+    drho = s.fields.drho.to_numpy().astype(float)
+    fluid = s.fields.kind.to_numpy() == FLUID
     h, m, c0, rho0, gamma = s.h, s.mass, s.c0, s.rho0, s.gamma
     rho = rho0 + drho
     p = c0**2 * rho0 / gamma * ((rho / rho0) ** gamma - 1.0)  # Tait
@@ -78,8 +78,8 @@ def test_force_pass_matches_brute_force_pairs(physics):
     s = disordered_state(physics)
     s.force_pass.forces()
     ddt, acc, max_mu, wall_drho = reference(s)
-    fluid = s.kind.to_numpy() == FLUID
-    got_ddt, got_acc = s.drho_dt.to_numpy(), s.acc.to_numpy()
+    fluid = s.fields.kind.to_numpy() == FLUID
+    got_ddt, got_acc = s.fields.drho_dt.to_numpy(), s.fields.acc.to_numpy()
     assert np.abs(ddt[fluid]).max() > 10.0 and np.abs(acc[fluid] - [0, -9.81]).max() > 10.0  # a real test
     assert got_ddt[fluid] == pytest.approx(ddt[fluid], abs=1e-4 * np.abs(ddt[fluid]).max())
     assert got_acc == pytest.approx(acc, abs=1e-4 * np.abs(acc).max())

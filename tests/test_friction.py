@@ -43,17 +43,17 @@ def uniform_layer(method, f=0.1, speed=0.5, depth=0.06, width=0.4, dp=0.01, inte
     ]
     sim = Simulation(case_from_dict(raw), threads=2, out_dir=False)
     s = sim.solver
-    vel = s.vel.to_numpy()
-    vel[s.kind.to_numpy() == FLUID] = (speed, 0.0)
-    s.vel.from_numpy(vel)
-    pos = s.pos.to_numpy()
-    fluid = s.kind.to_numpy() == FLUID
+    vel = s.fields.vel.to_numpy()
+    vel[s.fields.kind.to_numpy() == FLUID] = (speed, 0.0)
+    s.fields.vel.from_numpy(vel)
+    pos = s.fields.pos.to_numpy()
+    fluid = s.fields.kind.to_numpy() == FLUID
     pos[fluid, 1] += (standoff - 0.5) * dp
     if jitter:
         pos[fluid] += np.random.default_rng(3).uniform(-jitter * dp, jitter * dp, size=(fluid.sum(), 2))
-    s.pos.from_numpy(pos)
+    s.fields.pos.from_numpy(pos)
     if hasattr(s.integrator, "vel_prev"):  # Verlet
-        s.integrator.vel_prev.copy_from(s.vel)
+        s.integrator.vel_prev.copy_from(s.fields.vel)
     s.neighbours()
     s.compute_forces()
     s.compute_forces()
@@ -65,10 +65,10 @@ def test_uniform_flow_total_friction_is_tau_times_bed_length(method):
     f, U, width, dp = 0.1, 0.5, 0.4, 0.01
     sim = uniform_layer(method, f, U, width=width, dp=dp)
     s = sim.solver
-    fluid = s.kind.to_numpy() == FLUID
+    fluid = s.fields.kind.to_numpy() == FLUID
     a = s.friction.acc.to_numpy()[fluid]
-    rho = 1000.0 + s.drho.to_numpy()[fluid]
-    y = s.pos.to_numpy()[fluid, 1]
+    rho = 1000.0 + s.fields.drho.to_numpy()[fluid]
+    y = s.fields.pos.to_numpy()[fluid, 1]
     total = np.sum(s.mass * a, axis=0)
     rho_bed = rho[y < dp].mean()  # the bottom layer's density (hydrostatic, ~1 % above rho0)
     tau = 0.5 * rho_bed * f * U * U
@@ -204,18 +204,18 @@ def test_column_friction_slows_the_whole_column_by_its_mean_velocity():
     f, dp, width = 0.1, 0.01, 0.4
     sim = uniform_layer("column", f, 0.5, depth=0.06, width=width, dp=dp)
     s = sim.solver
-    kind, pos = s.kind.to_numpy(), s.pos.to_numpy()
+    kind, pos = s.fields.kind.to_numpy(), s.fields.pos.to_numpy()
     fluid = kind == FLUID
-    vel = s.vel.to_numpy()
+    vel = s.fields.vel.to_numpy()
     vel[fluid, 0] = 0.2 + 10.0 * pos[fluid, 1]  # sheared: 0.25 m/s at the bed to 0.8 m/s at the top
-    s.vel.from_numpy(vel)
+    s.fields.vel.from_numpy(vel)
     s.compute_forces()
     a = s.friction.acc.to_numpy()[fluid]
     x, u = pos[fluid, 0], vel[fluid, 0]
     middle = (x > 0.1) & (x < 0.3)
     column = middle & (np.abs(x - x[middle][0]) < 0.5 * dp)
     assert column.sum() == 6  # the lattice column: one bin
-    rho = 1000.0 + s.drho.to_numpy()[fluid]
+    rho = 1000.0 + s.fields.drho.to_numpy()[fluid]
     U = u[column].mean()
     expected = -0.5 * (rho[column] / 1000.0) * f * U * abs(U) / (column.sum() * dp)
     assert a[column, 0] == pytest.approx(expected, rel=1e-4)

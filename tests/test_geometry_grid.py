@@ -141,7 +141,7 @@ def test_neighbour_list_holds_every_pair_within_2h_while_the_grid_serves():
         rebuilds = s.rebuilds
         for _ in range(120):
             s.step()
-            pos, kind = s.pos.to_numpy().astype(float), s.kind.to_numpy()
+            pos, kind = s.fields.pos.to_numpy().astype(float), s.fields.kind.to_numpy()
             count, index = s.neighbour_list.count.to_numpy(), s.neighbour_list.index.to_numpy()
             d2 = ((pos[:, None, :] - pos[None, :, :]) ** 2).sum(axis=2)
             near = d2 < (2.0 * s.h) ** 2

@@ -67,9 +67,9 @@ def test_particles_leaving_the_domain_are_taken_out_and_counted(tmp_path):
     # a fluid particle whose density leaves the band is taken out the same way
     sim = Simulation(load_case("dambreak", SMALL), threads=2, out_dir=False)
     sim.run(end_time=0.005)
-    drho = sim.solver.drho.to_numpy()
-    drho[np.argmax(sim.solver.kind.to_numpy() == FLUID)] = -0.5 * sim.solver.rho0
-    sim.solver.drho.from_numpy(drho)
+    drho = sim.solver.fields.drho.to_numpy()
+    drho[np.argmax(sim.solver.fields.kind.to_numpy() == FLUID)] = -0.5 * sim.solver.rho0
+    sim.solver.fields.drho.from_numpy(drho)
     summary = sim.run()
     assert summary.status == "ok" and summary.excluded.count == 1
     # too many leaving stops the run, naming the limit
@@ -80,9 +80,9 @@ def test_particles_leaving_the_domain_are_taken_out_and_counted(tmp_path):
 def test_blow_up_stops_cleanly_and_keeps_outputs(tmp_path):
     sim = Simulation(load_case("dambreak", SMALL), threads=2, out_dir=tmp_path / "run")
     sim.run(end_time=0.01)
-    vel = sim.solver.vel.to_numpy()
+    vel = sim.solver.fields.vel.to_numpy()
     vel[7] = np.nan  # poison one particle
-    sim.solver.vel.from_numpy(vel)
+    sim.solver.fields.vel.from_numpy(vel)
     summary = sim.run()
     assert summary.status == "failed"
     assert "blow-up at step" in summary.error and "non-finite" in summary.error

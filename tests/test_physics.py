@@ -54,11 +54,11 @@ def test_a_dry_wall_keeps_its_pressure_under_dbc_and_loses_it_when_relaxed(relax
     raw = tank_case(width=0.2, depth=depth, dp=dp, end_time=0.03, physics={"wall_relaxation": relaxation})
     sim = Simulation(case_from_dict(raw), threads=2, out_dir=False)
     solver = sim.solver
-    kind = solver.kind.to_numpy()  # still in id order before the first step
-    dry = (kind != FLUID) & (solver.pos.to_numpy()[:, 1] > depth + 4 * solver.h)
-    drho = solver.drho.to_numpy()
+    kind = solver.fields.kind.to_numpy()  # still in id order before the first step
+    dry = (kind != FLUID) & (solver.fields.pos.to_numpy()[:, 1] > depth + 4 * solver.h)
+    drho = solver.fields.drho.to_numpy()
     drho[dry] = 10.0  # kg/m^3, ~2 kPa
-    solver.drho.from_numpy(drho)
+    solver.fields.drho.from_numpy(drho)
     solver.integrator.drho_prev.from_numpy(drho)
     assert sim.run().status == "ok"
     after = solver.snapshot()["drho"][dry]
@@ -79,10 +79,10 @@ def test_mdbc_wall_pressure_is_the_ghost_nodes_carried_hydrostatically():
     sim = Simulation(case_from_dict(tank_case(width=0.2, depth=depth, dp=dp, physics={"boundary": "mdbc"})),
                      threads=2, out_dir=False)
     solver = sim.solver
-    pos, kind = solver.pos.to_numpy().astype(float), solver.kind.to_numpy()
+    pos, kind = solver.fields.pos.to_numpy().astype(float), solver.fields.kind.to_numpy()
     field = lambda xy: 1.0 + 8.0 * (depth - xy[:, 1]) + 3.0 * xy[:, 0]  # noqa: E731  drho [kg/m^3]
     drho = np.where(kind == FLUID, field(pos), 0.0)
-    solver.drho.from_numpy(drho.astype(solver.drho.to_numpy().dtype))
+    solver.fields.drho.from_numpy(drho.astype(solver.fields.drho.to_numpy().dtype))
     solver.neighbours()  # grid, cell order, P/rho^2 and 1/rho of the fluid
     solver.boundary.before_forces()  # the ghost nodes' densities
     snap = solver.snapshot()

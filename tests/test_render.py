@@ -21,7 +21,7 @@ SMALL = ["numerics.dp=0.0073", "end_time=0.05", "output.interval=0.01", "render.
 
 
 class _Particles:
-    """Just the fields a Raster reads from a solver."""
+    """Just the fields a Raster reads (a solver's `fields`)."""
 
     def __init__(self, pos, vel, kind):
         self.n = len(kind)

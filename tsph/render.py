@@ -146,10 +146,11 @@ class Raster:
                     value = self.lut[code - _FLUID_CODE, ch]
                 self.image[r, c, ch] = value
 
-    def draw(self, solver) -> np.ndarray:
-        """Rasterise the solver's live fields; returns the (height, width, 3) uint8 panel."""
+    def draw(self, fields) -> np.ndarray:
+        """Rasterise the live particle fields (a solver's `fields`: pos, vel, kind, n); returns
+        the (height, width, 3) uint8 panel."""
         x0, _, _, y1 = self.view
-        self._rasterise(solver.pos, solver.vel, solver.kind, solver.n, x0, y1, self.scale, self.radius,
+        self._rasterise(fields.pos, fields.vel, fields.kind, fields.n, x0, y1, self.scale, self.radius,
                         self.inv_speed_max)
         return self.image.to_numpy()
 
@@ -190,7 +191,7 @@ class FrameRenderer:
         return t >= self.next_time - 1e-12
 
     def frame(self, t: float) -> np.ndarray:
-        return self._compose([label(levels(axes(r.draw(solver), r.view, r.scale), r.view, r.scale, self._marks(gauge)), name)
+        return self._compose([label(levels(axes(r.draw(solver.fields), r.view, r.scale), r.view, r.scale, self._marks(gauge)), name)
                               for r in self.rasters for solver, name, gauge in self.sources], t)
 
     def _marks(self, gauge) -> list[tuple[float, tuple, str]]:

@@ -116,7 +116,7 @@ class RelaxedDynamicBoundary(DynamicBoundary):
         """The continuity update decays toward Adami's value exactly, d = d_A + (d - d_A)
         exp(-step/tau) (unconditionally stable) on fixed walls; the paddle keeps pure DBC."""
         d = ti.max(new_d, 0.0)
-        if self.s.kind[i] == WALL:
+        if self.s.fields.kind[i] == WALL:
             target = self.drho_adami[i]
             d = target + (d - target) * ti.exp(-step / self.relax_time)
         return d
@@ -133,7 +133,7 @@ class AdamiBoundary(DynamicBoundary):
 
     @ti.func
     def density(self, i, new_d, step):
-        return self.s.drho_dt[i]
+        return self.s.fields.drho_dt[i]
 
 
 @ti.data_oriented
@@ -156,19 +156,20 @@ class ModifiedDynamicBoundary(DynamicBoundary):
 
     @ti.func
     def density(self, i, new_d, step):
-        return self.s.drho[i]  # set by `_ghost_density` before the force pass
+        return self.s.fields.drho[i]  # set by `_ghost_density` before the force pass
 
     @ti.func
     def _ghost_pair(self, j, g):
         """Particle j's terms of the ghost node g's sums A and b (zero for a wall particle and
         beyond the support)."""
         s = self.s
-        x = s.pos[j] - g
+        pf = self.s.fields
+        x = pf.pos[j] - g
         q = ti.sqrt(x.dot(x)) * s.inv_h
-        fluid_j = s.kind[j] == FLUID
+        fluid_j = pf.kind[j] == FLUID
         f = wendland_f(q, s.kernel_fac)  # W and F vanish beyond the support
         u = ti.Vector([wendland_w(q, s.kernel_ad), f * x[0], f * x[1]])
-        a = ti.select(fluid_j, s.mass * s.inv_rho[j], 0.0) * u.outer_product(ti.Vector([1.0, x[0], x[1]]))
+        a = ti.select(fluid_j, s.mass * pf.inv_rho[j], 0.0) * u.outer_product(ti.Vector([1.0, x[0], x[1]]))
         return a, ti.select(fluid_j, s.mass, 0.0) * u  # V_j rho_j = m
 
     @ti.kernel
@@ -186,10 +187,11 @@ class ModifiedDynamicBoundary(DynamicBoundary):
         no fluid around g, P_i = 0.
         The paddle's acceleration (< 0.1 g in the cases) is left out of the cloning."""
         s = self.s
+        pf = self.s.fields
         for i in range(s.n):
-            if s.kind[i] == FLUID or s.kind[i] == EXCLUDED:
+            if pf.kind[i] == FLUID or pf.kind[i] == EXCLUDED:
                 continue
-            g = s.pos[i] + self.ghost[i]
+            g = pf.pos[i] + self.ghost[i]
             a = ti.Matrix.zero(float, 3, 3)
             b = ti.Vector.zero(float, 3)
             if ti.static(s.use_list):  # the fluid within 2h + skin of the ghost (tsph.sph.grid.NeighbourList)
@@ -219,7 +221,7 @@ class ModifiedDynamicBoundary(DynamicBoundary):
                 p = eq.tait_pressure(rho_g - s.rho0, s.rho0, s.b_coef, s.gamma) - \
                     s.rho0 * s.gravity.dot(self.ghost[i])  # + rho0 g.(r_i - g)
                 d = self.drho_of_pressure(p)
-            s.drho[i] = d
+            pf.drho[i] = d
             s.derive(i)
 
 

@@ -29,25 +29,26 @@ class ForcePass:
         support (r >= 2h) F_ij = 0 makes every term exactly zero; -mu_ij and the column weight
         are masked to it.  The pair j == i contributes zero (r_ij = v_ij = 0)."""
         s = self.s
-        r_ij = p_i - s.pos[j]
+        pf = self.s.fields
+        r_ij = p_i - pf.pos[j]
         r2 = r_ij.dot(r_ij)
         f_ij = wendland_f(ti.sqrt(r2) * s.inv_h, s.kernel_fac)
-        v_ij = v_i - s.vel[j]
-        fluid_j = s.kind[j] == FLUID
+        v_ij = v_i - pf.vel[j]
+        fluid_j = pf.kind[j] == FLUID
         ddt = eq.continuity(s.mass, f_ij, v_ij, r_ij)
         visc = 0.0
         neg_mu = 0.0
         if ti.static(s.use_viscosity):
             mu = eq.monaghan_mu(s.h, v_ij.dot(r_ij), r2, s.eta2)
             neg_mu = ti.select(r2 < s.support2, -mu, 0.0)
-            visc = eq.artificial_viscosity(s.alpha, s.c0, mu, 0.5 * (irho_i + s.inv_rho[j]))
+            visc = eq.artificial_viscosity(s.alpha, s.c0, mu, 0.5 * (irho_i + pf.inv_rho[j]))
             if ti.static(not s.wall_viscosity):  # mu still bounds the time step
                 visc = ti.select(fluid_j, visc, 0.0)
-        acc = eq.momentum(s.mass, pr_i, s.pr[j], visc, f_ij, r_ij)
+        acc = eq.momentum(s.mass, pr_i, pf.pr[j], visc, f_ij, r_ij)
         if ti.static(s.use_diffusion):  # fluid-fluid only (Fourtakas et al. 2019)
             ddt += ti.select(fluid_j, eq.density_diffusion(
                 s.diffusion_coef, diff_i, s.integrator.diffused[j], s.hydro_coef * s.gravity.dot(r_ij),
-                f_ij, s.mass * s.inv_rho[j]), 0.0)
+                f_ij, s.mass * pf.inv_rho[j]), 0.0)
         column = 0.0
         low = FAR
         if ti.static(s.pair_friction):
@@ -75,16 +76,17 @@ class ForcePass:
         """Boundary particle i (DBC: it interacts with fluid only) and candidate j, without a
         branch: (d rho/dt, (W_ij, Adami pressure term)), zero beyond the support."""
         s = self.s
-        r_ij = p_i - s.pos[j]
+        pf = self.s.fields
+        r_ij = p_i - pf.pos[j]
         r2 = r_ij.dot(r_ij)
         q = ti.sqrt(r2) * s.inv_h
-        fluid_j = s.kind[j] == FLUID
-        ddt = ti.select(fluid_j, eq.continuity(s.mass, wendland_f(q, s.kernel_fac), v_i - s.vel[j], r_ij), 0.0)
+        fluid_j = pf.kind[j] == FLUID
+        ddt = ti.select(fluid_j, eq.continuity(s.mass, wendland_f(q, s.kernel_fac), v_i - pf.vel[j], r_ij), 0.0)
         wall = ti.Vector([0.0, 0.0])
         if ti.static(s.boundary.wall_pressure):
             w_ij = ti.select(fluid_j, wendland_w(q, s.kernel_ad), 0.0)
-            rho_j = 1.0 / s.inv_rho[j]
-            wall = ti.Vector([w_ij, eq.wall_pressure_term(s.pr[j] * rho_j * rho_j, rho_j, s.gravity, r_ij, w_ij)])
+            rho_j = 1.0 / pf.inv_rho[j]
+            wall = ti.Vector([w_ij, eq.wall_pressure_term(pf.pr[j] * rho_j * rho_j, rho_j, s.gravity, r_ij, w_ij)])
         return ddt, wall
 
     @ti.kernel
@@ -99,10 +101,11 @@ class ForcePass:
         -mu_ij >= 0 is reduced as the integer maximum of its bits (monotonic for non-negative
         floats): a float maximum does not vectorise without the no-NaN flag Taichi leaves off."""
         s = self.s
+        pf = self.s.fields
         for i in range(s.n):
-            p_i, v_i, pr_i, irho_i = s.pos[i], s.vel[i], s.pr[i], s.inv_rho[i]
+            p_i, v_i, pr_i, irho_i = pf.pos[i], pf.vel[i], pf.pr[i], pf.inv_rho[i]
             diff_i = s.integrator.diffused[i]
-            fluid_i = s.kind[i] == FLUID
+            fluid_i = pf.kind[i] == FLUID
             acc = ti.Vector([0.0, 0.0])
             ddt = 0.0
             mu_bits = ti.cast(0, s.real_bits)  # bits of the largest -mu_ij (approach rate)
@@ -125,12 +128,12 @@ class ForcePass:
                         ddt += d
                         wall += w
             else:
-                cc = s.grid.cell_coords(s.pos_built[i])  # the cell i was binned into
+                cc = s.grid.cell_coords(pf.pos_built[i])  # the cell i was binned into
                 # a boundary particle with no fluid in reach has nothing to compute (DBC), nor has
                 # an excluded particle; mDBC walls take their density from their ghost nodes
                 wall_active = False
                 if ti.static(s.boundary.walks_walls):
-                    wall_active = not fluid_i and s.kind[i] != EXCLUDED and s.grid.fluid_near(cc)
+                    wall_active = not fluid_i and pf.kind[i] != EXCLUDED and s.grid.fluid_near(cc)
                 for dy in ti.static(range(-s.grid.reach, s.grid.reach + 1)):
                     row = cc[1] + dy
                     if 0 <= row < s.grid.ncy:
@@ -147,9 +150,9 @@ class ForcePass:
             if ti.static(s.boundary.wall_pressure):
                 if not fluid_i:
                     ddt = s.boundary.after_walk(i, wall, ddt)
-            s.drho_dt[i] = ddt
+            pf.drho_dt[i] = ddt
             acc = acc + s.gravity if fluid_i else ti.Vector([0.0, 0.0])  # walls do not move
-            s.acc[i] = acc
+            pf.acc[i] = acc
             if ti.static(s.use_friction):
                 if fluid_i:
                     s.friction.compute(i, v_i, irho_i, bed, column)
@@ -173,25 +176,26 @@ class ForcePass:
     @ti.kernel
     def _count_pairs(self):
         s = self.s
+        pf = self.s.fields
         for k in ti.static(range(3)):
             self.pair_totals[k] = 0
         for i in range(s.n):
-            if s.kind[i] == FLUID:
-                p_i, evaluated, near = s.pos[i], 0, 0
+            if pf.kind[i] == FLUID:
+                p_i, evaluated, near = pf.pos[i], 0, 0
                 if ti.static(s.use_list):
                     evaluated = s.neighbour_list.count[i]
                     for k in range(evaluated):
-                        r = p_i - s.pos[s.neighbour_list.neighbour(i, k)]
+                        r = p_i - pf.pos[s.neighbour_list.neighbour(i, k)]
                         near += ti.cast(r.dot(r) < s.support2, ti.i32)
                 else:
-                    cc = s.grid.cell_coords(s.pos_built[i])
+                    cc = s.grid.cell_coords(pf.pos_built[i])
                     for dy in ti.static(range(-s.grid.reach, s.grid.reach + 1)):
                         row = cc[1] + dy
                         if 0 <= row < s.grid.ncy:
                             begin, end = s.grid.padded_row_range(cc[0], row, s.row_pad)
                             evaluated += end - begin
                             for j in range(begin, end):
-                                r = p_i - s.pos[j]
+                                r = p_i - pf.pos[j]
                                 near += ti.cast(r.dot(r) < s.support2, ti.i32)
                 ti.atomic_add(self.pair_totals[0], evaluated)
                 ti.atomic_add(self.pair_totals[1], near)

@@ -32,7 +32,7 @@ class Verlet:
 
     def start(self) -> None:
         """The initial state: rho- = rho (and v- = 0, the fields' zero)."""
-        self.drho_prev.copy_from(self.s.drho)
+        self.drho_prev.copy_from(self.s.fields.drho)
 
     def slots(self) -> list:
         return self._slots
@@ -55,21 +55,22 @@ class Verlet:
     @ti.kernel
     def _update(self, dt: float, euler: ti.i32, xp: float, up: float):
         s = self.s
+        pf = self.s.fields
         s.reset_track()
         for i in range(s.n):
-            d = s.drho[i]
+            d = pf.drho[i]
             base = d if euler else self.drho_prev[i]
-            new_d = base + (1.0 if euler else 2.0) * dt * s.drho_dt[i]
+            new_d = base + (1.0 if euler else 2.0) * dt * pf.drho_dt[i]
             self.drho_prev[i] = d
-            if s.kind[i] == FLUID:
-                v, a = s.vel[i], s.acceleration(i, (1.0 if euler else 2.0) * dt)
-                s.pos[i] += dt * v + 0.5 * dt * dt * a
-                s.vel[i] = (v if euler else self.vel_prev[i]) + (1.0 if euler else 2.0) * dt * a
+            if pf.kind[i] == FLUID:
+                v, a = pf.vel[i], s.acceleration(i, (1.0 if euler else 2.0) * dt)
+                pf.pos[i] += dt * v + 0.5 * dt * dt * a
+                pf.vel[i] = (v if euler else self.vel_prev[i]) + (1.0 if euler else 2.0) * dt * a
                 self.vel_prev[i] = v
-                s.drho[i] = new_d
+                pf.drho[i] = new_d
                 s.exclude_if_out(i)
             else:
-                s.drho[i] = s.boundary.density(i, new_d, (1.0 if euler else 2.0) * dt)  # DBC: never below rho0
+                pf.drho[i] = s.boundary.density(i, new_d, (1.0 if euler else 2.0) * dt)  # DBC: never below rho0
                 s.move_solid(i, xp, up)
             s.track(i)
 
@@ -84,7 +85,7 @@ class Symplectic:
         self._slots = allocate(self, solver.n, [  # the start of the step, within one step only
             PerParticle(name, kind, "symplectic: the start of the step", moved=False, saved=False)
             for name, kind in (("pos0", VEC), ("vel0", VEC), ("drho0", REAL))])
-        self.diffused = solver.drho  # the current density
+        self.diffused = solver.fields.drho  # the current density
 
     def start(self) -> None:
         pass
@@ -113,15 +114,16 @@ class Symplectic:
     def _predict(self, dt: float, xp: float, up: float):
         """The predictor (half step) from the forces at t_n; re-derives P/rho^2."""
         s = self.s
+        pf = self.s.fields
         for i in range(s.n):
-            self.pos0[i], self.vel0[i], self.drho0[i] = s.pos[i], s.vel[i], s.drho[i]
-            d = s.drho[i] + 0.5 * dt * s.drho_dt[i]
-            if s.kind[i] == FLUID:
-                s.pos[i] += 0.5 * dt * s.vel[i]
-                s.vel[i] += 0.5 * dt * s.acceleration(i, 0.5 * dt)
-                s.drho[i] = d
+            self.pos0[i], self.vel0[i], self.drho0[i] = pf.pos[i], pf.vel[i], pf.drho[i]
+            d = pf.drho[i] + 0.5 * dt * pf.drho_dt[i]
+            if pf.kind[i] == FLUID:
+                pf.pos[i] += 0.5 * dt * pf.vel[i]
+                pf.vel[i] += 0.5 * dt * s.acceleration(i, 0.5 * dt)
+                pf.drho[i] = d
             else:
-                s.drho[i] = s.boundary.density(i, d, 0.5 * dt)
+                pf.drho[i] = s.boundary.density(i, d, 0.5 * dt)
                 s.move_solid(i, xp, up)
             s.derive(i)
 
@@ -129,17 +131,18 @@ class Symplectic:
     def _correct(self, dt: float, xp: float, up: float):
         """The corrector: v+ = v + dt a(t_n+1/2), r+ = r + dt (v + v+)/2, rho+ = rho + dt D."""
         s = self.s
+        pf = self.s.fields
         s.reset_track()
         for i in range(s.n):
-            d = self.drho0[i] + dt * s.drho_dt[i]
-            if s.kind[i] == FLUID:
+            d = self.drho0[i] + dt * pf.drho_dt[i]
+            if pf.kind[i] == FLUID:
                 v_new = self.vel0[i] + dt * s.acceleration(i, dt)
-                s.pos[i] = self.pos0[i] + 0.5 * dt * (self.vel0[i] + v_new)
-                s.vel[i] = v_new
-                s.drho[i] = d
+                pf.pos[i] = self.pos0[i] + 0.5 * dt * (self.vel0[i] + v_new)
+                pf.vel[i] = v_new
+                pf.drho[i] = d
                 s.exclude_if_out(i)
             else:
-                s.drho[i] = s.boundary.density(i, d, dt)
+                pf.drho[i] = s.boundary.density(i, d, dt)
                 s.move_solid(i, xp, up)
             s.track(i)
 

@@ -30,7 +30,7 @@ from .friction import FrictionBeds, FrictionField, no_friction
 from .grid import NeighbourGrid, NeighbourList
 from .integrators import integrator_for
 from .kernel import alpha_d
-from .state import INT, REAL, VEC, ParticleState, PerParticle, allocate, like
+from .state import ParticleFields, ParticleState, like
 from .limits import NO_WATER, TIME_EPS, TINY_ACCELERATION
 
 STAGES = ("neighbours", "forces", "update")
@@ -48,9 +48,11 @@ class Solver:
     """The particle fields, the step loop and the parts it composes: the neighbour grid and
     lists (`tsph.sph.grid`), the boundary model (`tsph.sph.boundary`), bed friction
     (`tsph.sph.friction`), the force pass (`tsph.sph.forces.ForcePass`) and the integrator
-    (`tsph.sph.integrators`).  The parts read the fields and constants and call the solver's
-    public functions - `derive`, `acceleration`, `move_solid`, `exclude_if_out`, `reset_track`,
-    `track`, `paddle`, `lap`, `compute_forces` - never its private ones."""
+    (`tsph.sph.integrators`).  The particles' fields are one object, `fields`
+    (`tsph.sph.state.ParticleFields`), which every part reads and writes; the parts read the
+    solver's constants and call its public functions - `derive`, `acceleration`, `move_solid`,
+    `exclude_if_out`, `reset_track`, `track`, `paddle`, `lap`, `compute_forces` - never its
+    private ones."""
 
     def __init__(self, case, particles: Particles, motion=None):
         """`motion`: the wave maker's PistonMotion (tsph.wavemaker), None without a paddle."""
@@ -82,9 +84,7 @@ class Solver:
         # piston wave maker: its particles sit at their rest position + (x_p(t), 0), exactly
         self.motion = motion
         self.use_piston = motion is not None and bool(np.any(particles.kind == PISTON))
-        self._own_slots = allocate(self, n, self._declared())
-        if self.skin <= 0:
-            self.pos_built = self.pos  # the grid bins the current positions
+        self.fields = ParticleFields(n, self.use_piston, self.skin > 0)
         self.boundary = boundary_for(case, self, particles)
         # active absorption: the surface at the paddle's face, read after every step
         self.absorbing = self.use_piston and hasattr(motion, "absorb")
@@ -105,7 +105,7 @@ class Solver:
         # stepped and smoothed share a column's stress by weights summed over i's neighbours in
         # the force pass; column friction takes its sums from the bins (compiled out of the pairs)
         self.pair_friction = self.use_friction and self.friction.pair_terms
-        self.state_decl = ParticleState(self._own_slots + self.integrator.slots() + self.boundary.slots()
+        self.state_decl = ParticleState(self.fields.slots + self.integrator.slots() + self.boundary.slots()
                                         + (self.friction.slots() if self.use_friction else []))
         self._moved = self.state_decl.moved  # what the reorder gathers, and its buffers
         self._moved_tmp = [like(f, n) for f in self._moved]
@@ -114,7 +114,7 @@ class Solver:
         self.domain_lo = ti.Vector([float(v) for v in particles.domain_lo])
         self.domain_hi = ti.Vector([float(v) for v in particles.domain_hi])
         self.grid = NeighbourGrid(n, particles.domain_lo, particles.domain_hi, 2.0 * self.h + self.skin,
-                                  nu.cells_per_support, self.pos_built, self.pid, self.kind)
+                                  nu.cells_per_support, self.fields.pos_built, self.fields.pid, self.fields.kind)
         self.use_list = nu.neighbour_list
         self.neighbour_list = self.ghost_list = None
         if self.use_list:
@@ -128,15 +128,15 @@ class Solver:
         self.moved2, self.n_excluded = ti.field(float, ()), ti.field(ti.i32, ())
         self.rebuilds = 0
 
-        self.pos.from_numpy(particles.pos.astype(host_real()))
-        self.drho.from_numpy(particles.drho.astype(host_real()))
-        self.kind.from_numpy(particles.kind.astype(np.int32))
-        self.pid.from_numpy(np.arange(n, dtype=np.int32))
+        self.fields.pos.from_numpy(particles.pos.astype(host_real()))
+        self.fields.drho.from_numpy(particles.drho.astype(host_real()))
+        self.fields.kind.from_numpy(particles.kind.astype(np.int32))
+        self.fields.pid.from_numpy(np.arange(n, dtype=np.int32))
         self.integrator.start()
         if self.use_piston:
-            self.pos_rest.copy_from(self.pos)
+            self.fields.pos_rest.copy_from(self.fields.pos)
         if self.skin > 0:
-            self.pos_built.copy_from(self.pos)
+            self.fields.pos_built.copy_from(self.fields.pos)
         self.force_pass = ForcePass(self)  # stage II (tsph.sph.forces)
         self.steps = 0
         self.time = 0.0  # simulated time [s], accumulated in double precision on the host
@@ -146,25 +146,9 @@ class Solver:
     @ti.func
     def derive(self, i):
         """Per-particle P/rho^2 (EOS) and 1/rho, so the pair loop evaluates no pow() and no division."""
-        rho = self.rho0 + self.drho[i]
-        self.pr[i] = eq.tait_pressure(self.drho[i], self.rho0, self.b_coef, self.gamma) / (rho * rho)
-        self.inv_rho[i] = 1.0 / rho
-
-    def _declared(self) -> list[PerParticle]:
-        """The solver's own per-particle fields (tsph.sph.state)."""
-        recomputed = {"moved": False, "saved": False}
-        return [PerParticle("pos", VEC, "position [m]", snapshot=True),
-                PerParticle("vel", VEC, "velocity [m/s]", snapshot=True),
-                PerParticle("drho", REAL, "rho - rho0 [kg/m^3]", snapshot=True),
-                PerParticle("kind", INT, "FLUID, WALL, PISTON or EXCLUDED (tsph.particles)", snapshot=True),
-                PerParticle("pid", INT, "persistent particle id (the index in Particles)"),
-                *([PerParticle("pos_rest", VEC, "the paddle's particles at rest")] if self.use_piston else []),
-                # the grid is rebuilt from it on restoring, as it was at its last build
-                *([PerParticle("pos_built", VEC, "positions at the grid's last build")] if self.skin > 0 else []),
-                PerParticle("acc", VEC, "dv/dt of the force pass", **recomputed),
-                PerParticle("drho_dt", REAL, "d rho/dt of the force pass (Adami: the wall's new density)", **recomputed),
-                PerParticle("pr", REAL, "P / rho^2, from drho", **recomputed),
-                PerParticle("inv_rho", REAL, "1 / rho, from drho", **recomputed)]
+        rho = self.rho0 + self.fields.drho[i]
+        self.fields.pr[i] = eq.tait_pressure(self.fields.drho[i], self.rho0, self.b_coef, self.gamma) / (rho * rho)
+        self.fields.inv_rho[i] = 1.0 / rho
 
     @ti.kernel
     def _reorder(self):
@@ -190,10 +174,10 @@ class Solver:
         force pass (the reorder derives them on a rebuild), and what decides the rebuild."""
         if ti.static(self.skin > 0):
             self.derive(i)
-            if self.kind[i] == EXCLUDED:
+            if self.fields.kind[i] == EXCLUDED:
                 ti.atomic_add(self.n_excluded[None], 1)
             else:
-                d = self.pos[i] - self.pos_built[i]
+                d = self.fields.pos[i] - self.fields.pos_built[i]
                 ti.atomic_max(self.moved2[None], d.dot(d))
 
     @ti.kernel
@@ -221,7 +205,7 @@ class Solver:
                 self._grid_built = True
             if not self._grid_stale():
                 return
-            self.pos_built.copy_from(self.pos)
+            self.fields.pos_built.copy_from(self.fields.pos)
         self._build_grid()
         self.rebuilds += 1
 
@@ -241,7 +225,7 @@ class Solver:
     def acceleration(self, i, step):
         """dv/dt of particle i for a velocity update over `step`: the force-pass acceleration plus
         bed friction in its exact-decay form (it never reverses the tangential flow)."""
-        a = self.acc[i]
+        a = self.fields.acc[i]
         if ti.static(self.use_friction):
             a += self.friction.applied(i, step)
         return a
@@ -261,19 +245,19 @@ class Solver:
     def move_solid(self, i, xp, up):
         """Prescribed motion of boundary particle i: the paddle at x_p, u_p; walls stay."""
         if ti.static(self.use_piston):
-            if self.kind[i] == PISTON:
-                self.pos[i] = self.pos_rest[i] + ti.Vector([xp, 0.0])
-                self.vel[i] = ti.Vector([up, 0.0])
+            if self.fields.kind[i] == PISTON:
+                self.fields.pos[i] = self.fields.pos_rest[i] + ti.Vector([xp, 0.0])
+                self.fields.vel[i] = ti.Vector([up, 0.0])
 
     @ti.func
     def exclude_if_out(self, i):
         """A fluid particle outside the domain or the density band leaves the simulation: kind
         EXCLUDED, at rest."""
-        p = self.pos[i]
+        p = self.fields.pos[i]
         lo, hi = self.domain_lo, self.domain_hi
-        if p[0] < lo[0] or p[1] < lo[1] or p[0] > hi[0] or p[1] > hi[1] or ti.abs(self.drho[i]) > self.drho_band:
-            self.kind[i] = EXCLUDED
-            self.vel[i] = ti.Vector([0.0, 0.0])
+        if p[0] < lo[0] or p[1] < lo[1] or p[0] > hi[0] or p[1] > hi[1] or ti.abs(self.fields.drho[i]) > self.drho_band:
+            self.fields.kind[i] = EXCLUDED
+            self.fields.vel[i] = ti.Vector([0.0, 0.0])
             self.integrator.stop(i)
 
     # ------------------------------------------------------------------ the step
@@ -321,8 +305,8 @@ class Solver:
     @ti.kernel
     def _damp(self, factor: float):
         for i in range(self.n):
-            if self.kind[i] == FLUID:
-                self.vel[i] *= factor
+            if self.fields.kind[i] == FLUID:
+                self.fields.vel[i] *= factor
                 self.integrator.damp(i, factor)
 
     def paddle_eta(self) -> float:
@@ -337,8 +321,8 @@ class Solver:
     def _highest_in(self, x_lo: float, x_hi: float):
         self.face_top[None] = NO_WATER
         for i in range(self.n):  # a maximum: the same whatever the order
-            if self.kind[i] == FLUID and x_lo <= self.pos[i][0] < x_hi:
-                ti.atomic_max(self.face_top[None], self.pos[i][1])
+            if self.fields.kind[i] == FLUID and x_lo <= self.fields.pos[i][0] < x_hi:
+                ti.atomic_max(self.face_top[None], self.fields.pos[i][1])
 
     def compute_forces(self):
         """Stage II: the boundary model's work before the force pass (mDBC: the ghost nodes'
@@ -346,7 +330,7 @@ class Solver:
         self.boundary.before_forces()
         if self.use_friction and self.friction.use_column:
             self.friction.clear_bins()
-            self.friction.bin_columns(self.pos, self.vel, self.kind)
+            self.friction.bin_columns(self.fields.pos, self.fields.vel, self.fields.kind)
         self.force_pass.forces()
 
     def pair_counts(self) -> dict:
@@ -382,7 +366,7 @@ class Solver:
     # ------------------------------------------------------------------ host views
     def snapshot(self) -> dict[str, np.ndarray]:
         """Particle state on the host, in persistent-id order (the order of `Particles`)."""
-        inv = np.argsort(self.pid.to_numpy())  # pid is a permutation: this is its inverse
+        inv = np.argsort(self.fields.pid.to_numpy())  # pid is a permutation: this is its inverse
         return {name: f.to_numpy()[inv] for name, f in self.state_decl.snapshot.items()}
 
     def pressure(self, drho: np.ndarray) -> np.ndarray:

@@ -66,6 +66,33 @@ def like(field, n: int):
     return ti.field(field.dtype, n)
 
 
+@ti.data_oriented
+class ParticleFields:
+    """The fields every particle carries, one object handed to each part of the solver: position,
+    velocity, density deviation, kind and persistent id, the paddle's rest positions and the
+    positions at the grid's last build (where a scene has them), and the force pass's outputs
+    (dv/dt, d rho/dt, P / rho^2 and 1 / rho, recomputed every step)."""
+
+    def __init__(self, n: int, piston: bool, skin: bool):
+        self.n = n
+        recomputed = {"moved": False, "saved": False}
+        self.slots = allocate(self, n, [
+            PerParticle("pos", VEC, "position [m]", snapshot=True),
+            PerParticle("vel", VEC, "velocity [m/s]", snapshot=True),
+            PerParticle("drho", REAL, "rho - rho0 [kg/m^3]", snapshot=True),
+            PerParticle("kind", INT, "FLUID, WALL, PISTON or EXCLUDED (tsph.particles)", snapshot=True),
+            PerParticle("pid", INT, "persistent particle id (the index in Particles)"),
+            *([PerParticle("pos_rest", VEC, "the paddle's particles at rest")] if piston else []),
+            # the grid is rebuilt from it on restoring, as it was at its last build
+            *([PerParticle("pos_built", VEC, "positions at the grid's last build")] if skin else []),
+            PerParticle("acc", VEC, "dv/dt of the force pass", **recomputed),
+            PerParticle("drho_dt", REAL, "d rho/dt of the force pass (Adami: the wall's new density)", **recomputed),
+            PerParticle("pr", REAL, "P / rho^2, from drho", **recomputed),
+            PerParticle("inv_rho", REAL, "1 / rho, from drho", **recomputed)])
+        if not skin:
+            self.pos_built = self.pos  # the grid bins the current positions
+
+
 class ParticleState:
     """The slots of one run, in declaration order."""
 
