@@ -32,7 +32,7 @@ def disordered_state(physics):
         field.from_numpy(value.astype(real))
     if s.skin > 0:
         s.fields.pos_built.copy_from(s.fields.pos)
-    s.neighbours()
+    s.neighbours.update()
     return s
 
 

@@ -54,7 +54,7 @@ def uniform_layer(method, f=0.1, speed=0.5, depth=0.06, width=0.4, dp=0.01, inte
     s.fields.pos.from_numpy(pos)
     if hasattr(s.integrator, "vel_prev"):  # Verlet
         s.integrator.vel_prev.copy_from(s.fields.vel)
-    s.neighbours()
+    s.neighbours.update()
     s.compute_forces()
     s.compute_forces()
     return sim

@@ -138,11 +138,11 @@ def test_neighbour_list_holds_every_pair_within_2h_while_the_grid_serves():
         s = sim.solver
         for _ in range(300):
             s.step()
-        rebuilds = s.rebuilds
+        rebuilds = s.neighbours.rebuilds
         for _ in range(120):
             s.step()
             pos, kind = s.fields.pos.to_numpy().astype(float), s.fields.kind.to_numpy()
-            count, index = s.neighbour_list.count.to_numpy(), s.neighbour_list.index.to_numpy()
+            count, index = s.neighbours.neighbour_list.count.to_numpy(), s.neighbours.neighbour_list.index.to_numpy()
             d2 = ((pos[:, None, :] - pos[None, :, :]) ** 2).sum(axis=2)
             near = d2 < (2.0 * s.h) ** 2
             for i in range(s.n):
@@ -153,9 +153,9 @@ def test_neighbour_list_holds_every_pair_within_2h_while_the_grid_serves():
                     assert set(np.nonzero(near[i] & (kind == FLUID))[0].tolist()) <= listed, i
                 else:
                     assert not listed
-        assert s.rebuilds > rebuilds
+        assert s.neighbours.rebuilds > rebuilds
         if boundary == "mdbc":  # the ghosts' list: a row per wall particle, each ghost's fluid within 2h
-            gl = s.ghost_list
+            gl = s.neighbours.ghost_list
             assert gl.index.shape[0] == s.n - s.n_fluid
             walls = np.nonzero((kind != FLUID) & (kind != EXCLUDED))[0]
             rows, gcount, gindex = gl.row_of.to_numpy(), gl.count.to_numpy(), gl.index.to_numpy()
@@ -184,6 +184,6 @@ def test_neighbour_list_and_row_ranges_give_the_same_flow_and_an_overfull_list_s
     assert np.abs(snaps[0]["pos"] - snaps[1]["pos"]).max() < 1e-5  # dp = 7.3e-3
     assert np.abs(snaps[0]["drho"] - snaps[1]["drho"]).max() < 0.05  # kg/m^3, of rho0 = 1000
     sim = Simulation(load_case("dambreak", ["numerics.dp=0.0146", "end_time=0.01"]), threads=2, out_dir=False)
-    sim.solver.neighbour_list.capacity = 8  # read when the list's kernel compiles, at the first step
+    sim.solver.neighbours.neighbour_list.capacity = 8  # read when the list's kernel compiles, at the first step
     result = sim.run()
     assert result.status == "failed" and "others within 2h + skin, more than the neighbour list's 8" in result.error

@@ -62,8 +62,8 @@ def test_particles_leaving_the_domain_are_taken_out_and_counted(tmp_path):
     inside = snap["kind"] == FLUID
     assert np.all(snap["pos"][inside, 0] <= 0.35)
     # the grid keeps them after every cell: no cell's range reaches them
-    start = sim.solver.grid.cell_start.to_numpy()
-    assert start[sim.solver.grid.ncells] == sim.solver.n - out.count
+    start = sim.solver.neighbours.grid.cell_start.to_numpy()
+    assert start[sim.solver.neighbours.grid.ncells] == sim.solver.n - out.count
     # a fluid particle whose density leaves the band is taken out the same way
     sim = Simulation(load_case("dambreak", SMALL), threads=2, out_dir=False)
     sim.run(end_time=0.005)

@@ -83,7 +83,7 @@ def test_mdbc_wall_pressure_is_the_ghost_nodes_carried_hydrostatically():
     field = lambda xy: 1.0 + 8.0 * (depth - xy[:, 1]) + 3.0 * xy[:, 0]  # noqa: E731  drho [kg/m^3]
     drho = np.where(kind == FLUID, field(pos), 0.0)
     solver.fields.drho.from_numpy(drho.astype(solver.fields.drho.to_numpy().dtype))
-    solver.neighbours()  # grid, cell order, P/rho^2 and 1/rho of the fluid
+    solver.neighbours.update()  # grid, cell order, P/rho^2 and 1/rho of the fluid
     solver.boundary.before_forces()  # the ghost nodes' densities
     snap = solver.snapshot()
     bed = (snap["kind"] != FLUID) & (snap["pos"][:, 1] < 0) & (snap["pos"][:, 0] > 0.05) & (snap["pos"][:, 0] < 0.15)
@@ -188,7 +188,7 @@ def test_grid_reuse_rebuilds_rarely_and_follows_a_grid_rebuilt_every_step():
         for _ in range(400):
             sim.solver.step()
         snaps.append(sim.solver.snapshot())
-        rebuilds.append(sim.solver.rebuilds)
+        rebuilds.append(sim.solver.neighbours.rebuilds)
     assert rebuilds[0] == 400 and rebuilds[1] < 40
     assert np.abs(snaps[0]["pos"] - snaps[1]["pos"]).max() < 1e-5  # dp = 7.3e-3
     assert np.abs(snaps[0]["drho"] - snaps[1]["drho"]).max() < 0.05  # kg/m^3, of rho0 = 1000

@@ -375,7 +375,7 @@ class Simulation:
                                 for w in self.case.geometry.walls}},
             excluded=Excluded(count=len(self.excluded), allowed_fraction=self.case.numerics.max_excluded,
                               first=[{"particle": int(i), "t": t, "x": x, "y": y} for i, t, x, y in self.excluded[:10]]),
-            steps=s.steps, grid_rebuilds=s.rebuilds, simulated_time_s=self.t, wall_time_s=self.wall_time,
+            steps=s.steps, grid_rebuilds=s.neighbours.rebuilds, simulated_time_s=self.t, wall_time_s=self.wall_time,
             time_per_stage_s=stages, stage_fraction={k: v / total for k, v in stages.items()},
             particle_steps_per_s=s.particle_steps / self.wall_time if self.wall_time > 0 else None,
             validation=self.validation(), out_dir=str(self.out_dir) if self.out_dir else None,

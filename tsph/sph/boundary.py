@@ -194,17 +194,17 @@ class ModifiedDynamicBoundary(DynamicBoundary):
             g = pf.pos[i] + self.ghost[i]
             a = ti.Matrix.zero(float, 3, 3)
             b = ti.Vector.zero(float, 3)
-            if ti.static(s.use_list):  # the fluid within 2h + skin of the ghost (tsph.sph.grid.NeighbourList)
-                for k in range(s.ghost_list.count[i]):
-                    da, db = self._ghost_pair(s.ghost_list.neighbour(i, k), g)
+            if ti.static(s.neighbours.use_list):  # the fluid within 2h + skin of the ghost (tsph.sph.grid.NeighbourList)
+                for k in range(s.neighbours.ghost_list.count[i]):
+                    da, db = self._ghost_pair(s.neighbours.ghost_list.neighbour(i, k), g)
                     a += da
                     b += db
             else:
-                cc = s.grid.cell_coords(g)
-                for dy in ti.static(range(-s.grid.reach, s.grid.reach + 1)):
+                cc = s.neighbours.grid.cell_coords(g)
+                for dy in ti.static(range(-s.neighbours.grid.reach, s.neighbours.grid.reach + 1)):
                     row = cc[1] + dy
-                    if 0 <= row < s.grid.ncy:
-                        begin, end = s.grid.padded_row_range(cc[0], row, s.row_pad)
+                    if 0 <= row < s.neighbours.grid.ncy:
+                        begin, end = s.neighbours.grid.padded_row_range(cc[0], row, s.neighbours.row_pad)
                         for j in range(begin, end):  # branch-free, as the force pass: it vectorises
                             da, db = self._ghost_pair(j, g)
                             a += da

@@ -116,8 +116,8 @@ class ForcePass:
             if ti.static(s.use_friction):
                 if fluid_i:
                     bed = s.friction.locate(i, p_i)
-            if ti.static(s.use_list):  # the neighbours within 2h + skin (tsph.sph.grid.NeighbourList)
-                nl = s.neighbour_list
+            if ti.static(s.neighbours.use_list):  # the neighbours within 2h + skin (tsph.sph.grid.NeighbourList)
+                nl = s.neighbours.neighbour_list
                 if fluid_i:
                     for k in range(nl.count[i]):
                         acc, ddt, mu_bits, column, low_bits = self._add_fluid_pair(
@@ -128,16 +128,16 @@ class ForcePass:
                         ddt += d
                         wall += w
             else:
-                cc = s.grid.cell_coords(pf.pos_built[i])  # the cell i was binned into
+                cc = s.neighbours.grid.cell_coords(pf.pos_built[i])  # the cell i was binned into
                 # a boundary particle with no fluid in reach has nothing to compute (DBC), nor has
                 # an excluded particle; mDBC walls take their density from their ghost nodes
                 wall_active = False
                 if ti.static(s.boundary.walks_walls):
-                    wall_active = not fluid_i and pf.kind[i] != EXCLUDED and s.grid.fluid_near(cc)
-                for dy in ti.static(range(-s.grid.reach, s.grid.reach + 1)):
+                    wall_active = not fluid_i and pf.kind[i] != EXCLUDED and s.neighbours.grid.fluid_near(cc)
+                for dy in ti.static(range(-s.neighbours.grid.reach, s.neighbours.grid.reach + 1)):
                     row = cc[1] + dy
-                    if 0 <= row < s.grid.ncy:
-                        begin, end = s.grid.padded_row_range(cc[0], row, s.row_pad)
+                    if 0 <= row < s.neighbours.grid.ncy:
+                        begin, end = s.neighbours.grid.padded_row_range(cc[0], row, s.neighbours.row_pad)
                         if fluid_i:
                             for j in range(begin, end):
                                 acc, ddt, mu_bits, column, low_bits = self._add_fluid_pair(
@@ -182,17 +182,17 @@ class ForcePass:
         for i in range(s.n):
             if pf.kind[i] == FLUID:
                 p_i, evaluated, near = pf.pos[i], 0, 0
-                if ti.static(s.use_list):
-                    evaluated = s.neighbour_list.count[i]
+                if ti.static(s.neighbours.use_list):
+                    evaluated = s.neighbours.neighbour_list.count[i]
                     for k in range(evaluated):
-                        r = p_i - pf.pos[s.neighbour_list.neighbour(i, k)]
+                        r = p_i - pf.pos[s.neighbours.neighbour_list.neighbour(i, k)]
                         near += ti.cast(r.dot(r) < s.support2, ti.i32)
                 else:
-                    cc = s.grid.cell_coords(pf.pos_built[i])
-                    for dy in ti.static(range(-s.grid.reach, s.grid.reach + 1)):
+                    cc = s.neighbours.grid.cell_coords(pf.pos_built[i])
+                    for dy in ti.static(range(-s.neighbours.grid.reach, s.neighbours.grid.reach + 1)):
                         row = cc[1] + dy
-                        if 0 <= row < s.grid.ncy:
-                            begin, end = s.grid.padded_row_range(cc[0], row, s.row_pad)
+                        if 0 <= row < s.neighbours.grid.ncy:
+                            begin, end = s.neighbours.grid.padded_row_range(cc[0], row, s.neighbours.row_pad)
                             evaluated += end - begin
                             for j in range(begin, end):
                                 r = p_i - pf.pos[j]

@@ -154,7 +154,7 @@ class NeighbourList:
     """Each particle's neighbours within the grid's search radius R = 2h + skin, as a compact
     list of indices (in the grid's cell order), built right after the grid and its reorder and
     serving while the grid does: a pair closer than 2h at any step until the next rebuild was
-    closer than R at the build (the grid's rebuild rule, `Solver._grid_stale`), so the pair
+    closer than R at the build (the grid's rebuild rule, `tsph.sph.neighbours`), so the pair
     loops that read the list sum every term the row ranges' candidates give that is not an
     exact zero.  Who lists what (`who`):
 

@@ -3,7 +3,7 @@ fields it carries between steps.  The solver's step loop calls `advance(dt, sinc
 force pass; the update of each particle composes the solver's public parts: the acceleration
 with bed friction (`Solver.acceleration`), the boundary model's density (`tsph.sph.boundary`),
 the paddle's prescribed motion (`paddle`, `move_solid`), the exclusion of particles that left
-(`exclude_if_out`), the grid-reuse tracking (`reset_track`, `track`); the symplectic scheme
+(`exclude_if_out`), the grid-reuse tracking (`neighbours.reset_track`, `track`); the symplectic scheme
 calls its `compute_forces` callback at the half step.
 """
 import taichi as ti
@@ -56,7 +56,7 @@ class Verlet:
     def _update(self, dt: float, euler: ti.i32, xp: float, up: float):
         s = self.s
         pf = self.s.fields
-        s.reset_track()
+        s.neighbours.reset_track()
         for i in range(s.n):
             d = pf.drho[i]
             base = d if euler else self.drho_prev[i]
@@ -72,7 +72,7 @@ class Verlet:
             else:
                 pf.drho[i] = s.boundary.density(i, new_d, (1.0 if euler else 2.0) * dt)  # DBC: never below rho0
                 s.move_solid(i, xp, up)
-            s.track(i)
+            s.neighbours.track(i)
 
 
 @ti.data_oriented
@@ -132,7 +132,7 @@ class Symplectic:
         """The corrector: v+ = v + dt a(t_n+1/2), r+ = r + dt (v + v+)/2, rho+ = rho + dt D."""
         s = self.s
         pf = self.s.fields
-        s.reset_track()
+        s.neighbours.reset_track()
         for i in range(s.n):
             d = self.drho0[i] + dt * pf.drho_dt[i]
             if pf.kind[i] == FLUID:
@@ -144,7 +144,7 @@ class Symplectic:
             else:
                 pf.drho[i] = s.boundary.density(i, d, dt)
                 s.move_solid(i, xp, up)
-            s.track(i)
+            s.neighbours.track(i)
 
 
 def integrator_for(case, solver):

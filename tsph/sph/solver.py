@@ -2,7 +2,8 @@
 
 One step (docs/method.md: the three stages the paper times):
   I.   neighbours: bin particles into cells and reorder all particle data by cell, or, while
-       no particle has moved a fraction of the skin since, keep the grid (grid reuse);
+       no particle has moved a fraction of the skin since, keep the grid (grid reuse;
+       `tsph.sph.neighbours`);
   II.  forces: one fused neighbour walk computing d rho/dt and dv/dt together (`tsph.sph.forces`);
   III. update: the CFL time step and the integrator (`tsph.sph.integrators`).
 Fluid and boundary particles share the arrays; a wall particle's pressure is the boundary
@@ -19,27 +20,20 @@ import time
 import numpy as np
 import taichi as ti
 
-from ..arch import current_arch, host_real
+from ..arch import host_real
 from ..eos import pressure as tait_pressure, tait_b
-from ..guard import BlowUp
 from ..particles import EXCLUDED, FLUID, PISTON, Particles
 from . import equations as eq
 from .boundary import boundary_for
 from .forces import ForcePass
 from .friction import FrictionBeds, FrictionField, no_friction
-from .grid import NeighbourGrid, NeighbourList
 from .integrators import integrator_for
+from .neighbours import Neighbours
 from .kernel import alpha_d
-from .state import ParticleFields, ParticleState, like
+from .state import ParticleFields, ParticleState
 from .limits import NO_WATER, TIME_EPS, TINY_ACCELERATION
 
 STAGES = ("neighbours", "forces", "update")
-# The CPU pair loops run over row ranges padded to a multiple of this many candidates: on a
-# disordered state (run-up case 1 at t = 30 s) the force pass took 1.5-1.8x its time on the
-# starting lattice, likely from the varying trip counts of the vectorised loop and its scalar
-# remainder (mispredicted exits: inferred, not counted); padded, the trip counts are regular
-ROW_PAD = 16
-REBUILD_AT = 0.45  # grid reuse: rebuild once a particle moved this fraction of the skin
 SETTLE_DAMPING = 0.25  # settling (`Solver.settle`) damps the fluid's velocities over this fraction of it
 
 
@@ -51,8 +45,9 @@ class Solver:
     (`tsph.sph.integrators`).  The particles' fields are one object, `fields`
     (`tsph.sph.state.ParticleFields`), which every part reads and writes; the parts read the
     solver's constants and call its public functions - `derive`, `acceleration`, `move_solid`,
-    `exclude_if_out`, `reset_track`, `track`, `paddle`, `lap`, `compute_forces` - never its
-    private ones."""
+    `exclude_if_out`, `paddle`, `lap`, `compute_forces` - never its private ones.  The
+    neighbours are one object too (`neighbours`, a `tsph.sph.neighbours.Neighbours`: the grid,
+    its named lists and the reuse tracking the integrators call, `neighbours.track`)."""
 
     def __init__(self, case, particles: Particles, motion=None):
         """`motion`: the wave maker's PistonMotion (tsph.wavemaker), None without a paddle."""
@@ -77,10 +72,7 @@ class Solver:
         self.kernel_fac = -5.0 * alpha_d(self.h) / (self.h * self.h)
         self.kernel_ad = alpha_d(self.h)
 
-        # Grid reuse (a Verlet skin on the cells): cells of (2h + skin) / reach, binned by the
-        # positions at the last build; rebuilt once a particle has moved REBUILD_AT * skin since.
-        self.skin = nu.neighbour_skin * self.h
-        self._grid_built = False
+        self.skin = nu.neighbour_skin * self.h  # grid reuse (tsph.sph.neighbours)
         # piston wave maker: its particles sit at their rest position + (x_p(t), 0), exactly
         self.motion = motion
         self.use_piston = motion is not None and bool(np.any(particles.kind == PISTON))
@@ -94,7 +86,6 @@ class Solver:
         self.integrator = integrator_for(case, self)
         # maxima for the time step: |a|^2 over fluid, |mu_ab| over pairs
         self.max_acc2, self.max_mu = ti.field(float, ()), ti.field(float, ())
-        self.row_pad = ROW_PAD if current_arch() in ("x64", "arm64") else 1
         self.real_bits = ti.i64 if host_real() == np.float64 else ti.i32  # the float's bits, for bit_cast
 
         # bed friction (compiled in only when some wall has a friction method)
@@ -107,26 +98,13 @@ class Solver:
         self.pair_friction = self.use_friction and self.friction.pair_terms
         self.state_decl = ParticleState(self.fields.slots + self.integrator.slots() + self.boundary.slots()
                                         + (self.friction.slots() if self.use_friction else []))
-        self._moved = self.state_decl.moved  # what the reorder gathers, and its buffers
-        self._moved_tmp = [like(f, n) for f in self._moved]
 
         self.drho_band = nu.density_band * self.rho0
         self.domain_lo = ti.Vector([float(v) for v in particles.domain_lo])
         self.domain_hi = ti.Vector([float(v) for v in particles.domain_hi])
-        self.grid = NeighbourGrid(n, particles.domain_lo, particles.domain_hi, 2.0 * self.h + self.skin,
-                                  nu.cells_per_support, self.fields.pos_built, self.fields.pid, self.fields.kind)
-        self.use_list = nu.neighbour_list
-        self.neighbour_list = self.ghost_list = None
-        if self.use_list:
-            reach = 2.0 * self.h + self.skin
-            self.neighbour_list = NeighbourList(self.grid, n, reach, self.dp,
-                                                "particles" if self.boundary.walks_walls else "fluid")
-            if self.boundary.ghost_nodes:
-                self.ghost_list = NeighbourList(self.grid, n, reach, self.dp, "ghosts", self.boundary.ghost,
-                                                rows=n - self.n_fluid)  # a row per wall particle
-        self.rebuild_limit2 = (REBUILD_AT * self.skin) ** 2
-        self.moved2, self.n_excluded = ti.field(float, ()), ti.field(ti.i32, ())
-        self.rebuilds = 0
+        self.neighbours = Neighbours(self.fields, particles, 2.0 * self.h + self.skin, self.skin, self.dp,
+                                     nu.cells_per_support, nu.neighbour_list, self.boundary, self.state_decl.moved,
+                                     self.derive)  # stage I
 
         self.fields.pos.from_numpy(particles.pos.astype(host_real()))
         self.fields.drho.from_numpy(particles.drho.astype(host_real()))
@@ -142,83 +120,13 @@ class Solver:
         self.time = 0.0  # simulated time [s], accumulated in double precision on the host
         self.stage_time = dict.fromkeys(STAGES, 0.0)
 
-    # ------------------------------------------------------------------ stage I: neighbours
+    # ------------------------------------------------------------------ the equation of state
     @ti.func
     def derive(self, i):
         """Per-particle P/rho^2 (EOS) and 1/rho, so the pair loop evaluates no pow() and no division."""
         rho = self.rho0 + self.fields.drho[i]
         self.fields.pr[i] = eq.tait_pressure(self.fields.drho[i], self.rho0, self.b_coef, self.gamma) / (rho * rho)
         self.fields.inv_rho[i] = 1.0 / rho
-
-    @ti.kernel
-    def _reorder(self):
-        """Gather all particle data into cell order (two passes: into the buffers, back)."""
-        for j in range(self.n):
-            i = self.grid.order[j]
-            for k in ti.static(range(len(self._moved))):
-                self._moved_tmp[k][j] = self._moved[k][i]
-        for j in range(self.n):
-            for k in ti.static(range(len(self._moved))):
-                self._moved[k][j] = self._moved_tmp[k][j]
-            self.derive(j)
-
-    @ti.func
-    def reset_track(self):
-        if ti.static(self.skin > 0):
-            self.moved2[None] = 0.0
-            self.n_excluded[None] = 0
-
-    @ti.func
-    def track(self, i):
-        """Grid reuse, at the end of the update of particle i: P/rho^2 and 1/rho for the next
-        force pass (the reorder derives them on a rebuild), and what decides the rebuild."""
-        if ti.static(self.skin > 0):
-            self.derive(i)
-            if self.fields.kind[i] == EXCLUDED:
-                ti.atomic_add(self.n_excluded[None], 1)
-            else:
-                d = self.fields.pos[i] - self.fields.pos_built[i]
-                ti.atomic_max(self.moved2[None], d.dot(d))
-
-    @ti.kernel
-    def _derive_and_track(self):
-        """`track` of every particle without an update (the first step, a restored state)."""
-        self.reset_track()
-        for i in range(self.n):
-            self.track(i)
-
-    @ti.kernel
-    def _grid_stale(self) -> ti.i32:
-        """1 when the grid must be rebuilt: a particle has moved REBUILD_AT * skin since the last
-        build (two particles then approached by at most 2 REBUILD_AT skin < skin, which the
-        enlarged cells cover), or one was excluded since (it must leave its cell)."""
-        in_bucket = self.grid.cell_start[self.grid.nbuckets] - self.grid.cell_start[self.grid.ncells]
-        return ti.select(self.moved2[None] > self.rebuild_limit2 or self.n_excluded[None] != in_bucket, 1, 0)
-
-    def neighbours(self):
-        """Stage I: rebuild the grid and reorder the particles when needed (always without a
-        skin), else only re-derive P/rho^2 and 1/rho."""
-        if self.skin > 0:
-            if not self._grid_built:  # the start, or a restored state: the grid of its last build
-                self._build_grid()
-                self._derive_and_track()
-                self._grid_built = True
-            if not self._grid_stale():
-                return
-            self.fields.pos_built.copy_from(self.fields.pos)
-        self._build_grid()
-        self.rebuilds += 1
-
-    def _build_grid(self):
-        """Bin, reorder, and list each particle's neighbours (numerics.neighbour_list)."""
-        self.grid.build()
-        self._reorder()
-        for nl in (self.neighbour_list, self.ghost_list):
-            if nl is not None:
-                largest = nl.build()
-                if largest:
-                    raise BlowUp(f"a particle has {largest} others within 2h + skin, more than the neighbour list's "
-                                 f"{nl.capacity} (twice the lattice's): the particles have clumped")
 
     # ------------------------------------------------------------------ stage III: update
     @ti.func
@@ -270,7 +178,7 @@ class Solver:
     def step(self) -> float:
         """Advance one time step; returns dt.  Stage times accumulate in `stage_time`."""
         t = time.perf_counter()
-        self.neighbours()
+        self.neighbours.update()
         t = self.lap("neighbours", t)
         self.compute_forces()
         t = self.lap("forces", t)
@@ -291,7 +199,7 @@ class Solver:
         where they were (settling is reported apart); returns the steps taken."""
         motion, absorbing = self.motion, self.absorbing
         self.motion, self.absorbing = None, False  # `paddle`: the face at its rest position
-        tau, steps, rebuilds, stages = SETTLE_DAMPING * duration, self.steps, self.rebuilds, dict(self.stage_time)
+        tau, steps, rebuilds, stages = SETTLE_DAMPING * duration, self.steps, self.neighbours.rebuilds, dict(self.stage_time)
         try:
             while self.time < duration - TIME_EPS:
                 dt = self.step()
@@ -299,7 +207,7 @@ class Solver:
         finally:
             self.motion, self.absorbing = motion, absorbing
         taken, self.steps, self.time = self.steps - steps, steps, 0.0
-        self.rebuilds, self.stage_time = rebuilds, stages
+        self.neighbours.rebuilds, self.stage_time = rebuilds, stages
         return taken
 
     @ti.kernel
@@ -361,7 +269,7 @@ class Solver:
         self.time, self.steps = float(state["time"]), int(state["steps"])
         if self.absorbing:
             self.motion.state = np.array(state["absorber"], dtype=float)
-        self._grid_built = False
+        self.neighbours.built = False
 
     # ------------------------------------------------------------------ host views
     def snapshot(self) -> dict[str, np.ndarray]:

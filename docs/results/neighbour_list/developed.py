@@ -30,7 +30,7 @@ def measure(folder: Path, threads: int, steps: int, repeats: int, sets: list[str
     solver = sim.solver
     for _ in range(20):  # compilation and the first grid build
         solver.step()
-    t0, rebuilt = solver.time, solver.rebuilds
+    t0, rebuilt = solver.time, solver.neighbours.rebuilds
     rates, splits = zip(*(time_steps(solver, steps) for _ in range(repeats)))
     r = bench_result(sim, case, list(rates), list(splits), steps, t0)  # what `tsph bench` reports
     ps, pairs = r["particle_steps_per_s"], r["pairs_per_fluid_particle"]
@@ -38,7 +38,7 @@ def measure(folder: Path, threads: int, steps: int, repeats: int, sets: list[str
             "from_t": round(t0, 3), "M_particle_steps_per_s": round(ps["median"] / 1e6, 3),
             "min": round(ps["min"] / 1e6, 3), "max": round(ps["max"] / 1e6, 3),
             **{f"{k}_ms": round(v, 3) for k, v in r["stage_ms_per_step"].items()},
-            "rebuilds_per_100_steps": round(100 * (solver.rebuilds - rebuilt) / (steps * repeats), 2),
+            "rebuilds_per_100_steps": round(100 * (solver.neighbours.rebuilds - rebuilt) / (steps * repeats), 2),
             "candidates": round(pairs["candidates"], 1), "neighbours": round(pairs["neighbours"], 1)}
 
 
