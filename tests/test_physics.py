@@ -143,7 +143,7 @@ def test_results_bitwise_identical_across_runs_and_thread_counts(tmp_path):
     """Two runs on two threads are bitwise the same on any CPU, and a run on one thread is too,
     except on an AVX-512 CPU: there, with fast math (tsph.arch), LLVM's 16-wide loop bodies and
     their scalar remainders round differently, and how the threads split a loop moves particles
-    between the two (fast_math=False makes them bitwise again, measured 2026-12-20; it costs
+    between the two (fast_math=False makes them bitwise again, measured on an AMD EPYC with AVX-512; it costs
     1.3x). There the one-thread run must agree to float32 rounding (measured: 5e-8 of the largest
     value in pos, 6e-6 in drho)."""
     outs = []

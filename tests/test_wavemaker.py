@@ -66,7 +66,7 @@ def test_solitary_and_tabulated_motions():
 
 def test_solitary_paddle_starts_at_rest_and_only_moves_forward():
     """Goring's path from the rest position: x(0) = 0, u(0) ~ 0 (the crest is far away), then
-    forward only, by the stroke 2H/(Kd) (it used to start half a stroke behind the rest position)."""
+    forward only, by the stroke 2H/(Kd), never behind the rest position."""
     m = solitary_motion(height=0.3, depth=1.0, duration=12.0)
     assert m.position(0.0) == 0.0 and abs(m.velocity(0.0)) < 0.01 * math.sqrt(9.81 * 1.3) * 0.3
     assert np.all(np.diff(m.x) >= -1e-12) and m.x.min() == 0.0

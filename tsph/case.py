@@ -364,10 +364,10 @@ def case_from_dict(raw: dict, overrides: list[str] | tuple[str, ...] = (), defau
         if 0 < every < case.output.interval - 1e-12:
             raise CaseError(f"output.{key} = {every:g}: must be 0 or >= output.interval "
                             f"({case.output.interval:g}); the particles are saved at outputs")
-    ph = case.physics
-    if ph.wall_relaxation > 0 and ph.boundary != "dbc":
-        raise CaseError(f"physics.wall_relaxation = {ph.wall_relaxation:g}: only with physics.boundary = 'dbc' "
-                        f"(here {ph.boundary!r}); set it to 0")
+    physics = case.physics
+    if physics.wall_relaxation > 0 and physics.boundary != "dbc":
+        raise CaseError(f"physics.wall_relaxation = {physics.wall_relaxation:g}: only with physics.boundary = 'dbc' "
+                        f"(here {physics.boundary!r}); set it to 0")
     wm = case.wavemaker
     if wm.kind == "csv" and not Path(wm.csv).is_file():
         raise CaseError(f"wavemaker.csv = {wm.csv!r}: no such file")

@@ -41,10 +41,10 @@ def memory_bytes(case: Case) -> int:
     with numerics.neighbour_list, a list row per particle and, on mDBC walls, one per wall
     particle for the ghost nodes (`tsph.sph.grid.NeighbourList`)."""
     fluid, walls = _estimate_kinds(case)
-    nu = case.numerics
-    total = (fluid + walls) * BYTES_PER_PARTICLE * (2 if nu.precision == "f64" else 1)
-    if nu.neighbour_list:
-        row = 4 * list_capacity(nu.h_over_dp * (2.0 + nu.neighbour_skin), 1.0)  # i32 indices
+    numerics = case.numerics
+    total = (fluid + walls) * BYTES_PER_PARTICLE * (2 if numerics.precision == "f64" else 1)
+    if numerics.neighbour_list:
+        row = 4 * list_capacity(numerics.h_over_dp * (2.0 + numerics.neighbour_skin), 1.0)  # i32 indices
         total += (fluid + walls) * row + (walls * row if case.physics.boundary == "mdbc" else 0)
     return int(total)
 
@@ -171,8 +171,8 @@ def build_particles(case: Case, stroke: tuple[float, float] = (0.0, 0.0)) -> Par
     """The initial particles; `stroke` (how far the paddle goes behind and ahead of its rest
     position, `PistonMotion.stroke_range`) widens the domain."""
     check_capacity(case)
-    dp, ph = case.numerics.dp, case.physics
-    b_coef = tait_b(case.c0, ph.rho0, ph.gamma)
+    dp, physics = case.numerics.dp, case.physics
+    b_coef = tait_b(case.c0, physics.rho0, physics.gamma)
 
     walls = [(w.points, w.layers) for w in case.geometry.walls]
     wall_xy = wall_layout(walls, dp) if walls else np.zeros((0, 2))
@@ -201,8 +201,8 @@ def build_particles(case: Case, stroke: tuple[float, float] = (0.0, 0.0)) -> Par
         _check_stroke(case, stroke, wall_xy, fluid_xy)
 
     def hydrostatic_drho(depth):
-        p = ph.rho0 * ph.gravity * np.clip(depth, 0.0, None)
-        return density_deviation(p, ph.rho0, b_coef, ph.gamma)
+        p = physics.rho0 * physics.gravity * np.clip(depth, 0.0, None)
+        return density_deviation(p, physics.rho0, b_coef, physics.gamma)
 
     # boundary particles under water start at the pressure of the water above them
     solid_xy = np.concatenate([wall_xy, piston_xy])
@@ -230,8 +230,8 @@ def build_particles(case: Case, stroke: tuple[float, float] = (0.0, 0.0)) -> Par
                         f"[{lo[0]:.4g}, {hi[0]:.4g}] x [{lo[1]:.4g}, {hi[1]:.4g}]")
     keep = ~outside  # boundary particles outside an explicit domain are simply not needed
     pos, kind = pos[keep], kind[keep]
-    ghost = ghost_offsets(case, pos, kind) if ph.boundary == "mdbc" else None
-    return Particles(pos, kind, drho[keep], ph.rho0 * dp * dp, lo, hi, ghost)
+    ghost = ghost_offsets(case, pos, kind) if physics.boundary == "mdbc" else None
+    return Particles(pos, kind, drho[keep], physics.rho0 * dp * dp, lo, hi, ghost)
 
 
 def _domain(case: Case, pos: np.ndarray, stroke: tuple[float, float] = (0.0, 0.0)) -> tuple[tuple[float, float], tuple[float, float]]:

@@ -203,9 +203,9 @@ class RunupGauge(Probe):
     wall (NaN while there is none).  Two definitions (`method`):
 
     * `top_particle` (default): the highest fluid particle within `layer` dp of the slope with at
-      least `min_neighbours` fluid particles within 2h (y + dp/2 minus the still level): the
-      definition the issue asks for and, as far as the paper says, the one it read.  It ignores
-      drops but reads the backwash sheet: its record cannot fall below the sheet's top.
+      least `min_neighbours` fluid particles within 2h (y + dp/2 minus the still level): as far
+      as the paper says, the definition it read.  It ignores drops but reads the backwash
+      sheet: its record cannot fall below the sheet's top.
     * `edge`: the up-slope end of the water body at least `wet_depth` metres deep, as a lab's
       run-up wire at a fixed height above the bed reads it: a physical threshold, the same at
       every dp (in units of dp it measured a different depth at each resolution).  The fluid

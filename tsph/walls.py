@@ -142,7 +142,7 @@ def _lattice_near(seg: Segment, corner: np.ndarray, across: np.ndarray, reach: f
 
 def _strip(seg: Segment, layers: int, dp: float) -> np.ndarray:
     """The segment's own rows.  Horizontal and vertical segments: the lattice nodes of the band
-    (they fit the water's lattice, as a flat bed and a tank always did); any other slope: rows
+    (they fit the water's lattice); any other slope: rows
     along the segment itself, at spacing L/m as close to dp as the length allows, row k at
     (k + 1/2) dp from the line, so a slope is as smooth as a flat bed."""
     reach, eps = layers * dp, 1e-9 * dp

@@ -101,7 +101,7 @@ GAUGE_DEPTHS = 0.5  # the surface is read this many depths ahead of the face (th
                     # decayed to exp(-pi / 2) = 0.2 there)
 CORRECTION_LIMIT = 1.25  # ... and held within this fraction of the target's half stroke.  Absorbing a
                          # reflection K_r takes about K_r of it: case 4's frictionless 1:3 beach (K_r 0.97)
-                         # peaked at 1.0, and the earlier limit of 0.75 let its waves grow period by period
+                         # peaked at 1.0, and a limit of 0.75 let its waves grow period by period
                          # (docs/waves.md)
 
 

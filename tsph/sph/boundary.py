@@ -227,12 +227,12 @@ class ModifiedDynamicBoundary(DynamicBoundary):
 
 def boundary_for(case, solver, particles):
     """The boundary model the case asks for (`physics.boundary`, `physics.wall_relaxation`)."""
-    ph = case.physics
-    if ph.boundary == "adami":
+    physics = case.physics
+    if physics.boundary == "adami":
         return AdamiBoundary(solver)
-    if ph.boundary == "mdbc":
+    if physics.boundary == "mdbc":
         from ..arch import host_real
 
         return ModifiedDynamicBoundary(solver, particles.ghost.astype(host_real()))
-    relax_time = ph.wall_relaxation * case.h / case.c0  # the case allows it only with dbc
+    relax_time = physics.wall_relaxation * case.h / case.c0  # the case allows it only with dbc
     return RelaxedDynamicBoundary(solver, relax_time) if relax_time > 0.0 else DynamicBoundary(solver)

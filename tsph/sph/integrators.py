@@ -148,5 +148,5 @@ class Symplectic:
 
 
 def integrator_for(case, solver):
-    nu = case.numerics
-    return Verlet(solver, nu.verlet_euler_every) if nu.integrator == "verlet" else Symplectic(solver, solver.compute_forces)
+    numerics = case.numerics
+    return Verlet(solver, numerics.verlet_euler_every) if numerics.integrator == "verlet" else Symplectic(solver, solver.compute_forces)

@@ -51,28 +51,28 @@ class Solver:
 
     def __init__(self, case, particles: Particles, motion=None):
         """`motion`: the wave maker's PistonMotion (tsph.wavemaker), None without a paddle."""
-        ph, nu = case.physics, case.numerics
+        physics, numerics = case.physics, case.numerics
         self.n = n = particles.n
         self.n_fluid = particles.n_fluid
-        self.dp, self.h = nu.dp, case.h
-        self.rho0, self.c0, self.gamma = ph.rho0, case.c0, ph.gamma
+        self.dp, self.h = numerics.dp, case.h
+        self.rho0, self.c0, self.gamma = physics.rho0, case.c0, physics.gamma
         self.b_coef = tait_b(self.c0, self.rho0, self.gamma)
         self.mass = particles.mass
-        self.alpha = ph.alpha
-        self.use_viscosity = ph.alpha > 0.0
-        self.wall_viscosity = ph.wall_viscosity
-        self.use_diffusion = ph.density_diffusion and ph.delta > 0.0
-        self.diffusion_coef = 2.0 * ph.delta * self.h * self.c0
-        self.gravity = ti.Vector([0.0, -ph.gravity])
+        self.alpha = physics.alpha
+        self.use_viscosity = physics.alpha > 0.0
+        self.wall_viscosity = physics.wall_viscosity
+        self.use_diffusion = physics.density_diffusion and physics.delta > 0.0
+        self.diffusion_coef = 2.0 * physics.delta * self.h * self.c0
+        self.gravity = ti.Vector([0.0, -physics.gravity])
         self.hydro_coef = self.rho0 / self.c0**2  # (rho_a - rho_b)^H = rho0 g.r_ab / c0^2
-        self.cfl = nu.cfl
+        self.cfl = numerics.cfl
         self.support2 = (2.0 * self.h) ** 2
         self.inv_h = 1.0 / self.h
         self.eta2 = 0.01 * self.h * self.h
         self.kernel_fac = -5.0 * alpha_d(self.h) / (self.h * self.h)
         self.kernel_ad = alpha_d(self.h)
 
-        self.skin = nu.neighbour_skin * self.h  # grid reuse (tsph.sph.neighbours)
+        self.skin = numerics.neighbour_skin * self.h  # grid reuse (tsph.sph.neighbours)
         # piston wave maker: its particles sit at their rest position + (x_p(t), 0), exactly
         self.motion = motion
         self.use_piston = motion is not None and bool(np.any(particles.kind == PISTON))
@@ -99,11 +99,11 @@ class Solver:
         self.state_decl = ParticleState(self.fields.slots + self.integrator.slots() + self.boundary.slots()
                                         + (self.friction.slots() if self.use_friction else []))
 
-        self.drho_band = nu.density_band * self.rho0
+        self.drho_band = numerics.density_band * self.rho0
         self.domain_lo = ti.Vector([float(v) for v in particles.domain_lo])
         self.domain_hi = ti.Vector([float(v) for v in particles.domain_hi])
         self.neighbours = Neighbours(self.fields, particles, 2.0 * self.h + self.skin, self.skin, self.dp,
-                                     nu.cells_per_support, nu.neighbour_list, self.boundary, self.state_decl.moved,
+                                     numerics.cells_per_support, numerics.neighbour_list, self.boundary, self.state_decl.moved,
                                      self.derive)  # stage I
 
         self.fields.pos.from_numpy(particles.pos.astype(host_real()))
