@@ -129,3 +129,42 @@ def test_a_bad_line_of_a_paddle_record_is_named_by_its_line(tmp_path):
     path.write_text("# a record\nt [s],x [m]\n0,0\n1,x\n")
     with pytest.raises(ValueError, match=r"line 4: '1,x' is not a row of numbers"):
         read_record(path)
+
+
+def test_a_case_file_extends_a_base_and_its_own_tables_win(tmp_path):
+    """`extends`: the bundled base by name or a file beside the case; tables merged key by key,
+    arrays replaced whole; a missing base or a loop is one line naming `extends`."""
+    from tsph.case import merged
+
+    assert merged({"a": {"x": 1, "y": 2}, "l": [1, 2]}, {"a": {"y": 3}, "l": [9]}) == {"a": {"x": 1, "y": 3}, "l": [9]}
+    own = tmp_path / "flume.toml"
+    own.write_text('''extends = "runup_flume"
+name = "my_flume"
+end_time = 5.0
+[numerics]
+dp = 0.1
+[wavemaker]
+height = 2
+wave_height = 0.2
+period = 3
+[[geometry.walls]]
+name = "bed"
+points = [[-1.0, 0.0], [6, 0.0], [6, 2.0]]
+[[geometry.water]]
+box = [0.0, 0.0, 6, 1]
+''')
+    case = load_case(own)
+    assert case.physics.boundary == "mdbc" and case.numerics.cfl == 0.2 and case.numerics.dp == 0.1  # base, own
+    assert case.output.interval == 0.05 and case.output.probes == () and case.name == "my_flume"
+    local = tmp_path / "local_base.toml"
+    local.write_text('extends = "runup_flume"\n[numerics]\ncfl = 0.1\n')
+    own.write_text(own.read_text().replace('extends = "runup_flume"', 'extends = "local_base.toml"'))
+    assert load_case(own).numerics.cfl == 0.1 and load_case(own).physics.boundary == "mdbc"  # two deep
+    for bad, says in (('"nowhere.toml"', "neither a bundled base"), ("3", "must name a TOML file")):
+        own.write_text(own.read_text().replace('extends = "local_base.toml"', f"extends = {bad}"))
+        with pytest.raises(CaseError, match=says):
+            load_case(own)
+        own.write_text(own.read_text().replace(f"extends = {bad}", 'extends = "local_base.toml"'))
+    local.write_text('extends = "flume.toml"\n')  # a loop
+    with pytest.raises(CaseError, match="at most 4 deep"):
+        load_case(own)

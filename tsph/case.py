@@ -280,6 +280,11 @@ def bundled_cases() -> dict[str, Path]:
     return {p.stem: p for p in sorted(CASES_DIR.glob("*.toml"))}
 
 
+def bundled_bases() -> list[str]:
+    """The names of the shipped bases a case file may extend (tsph/cases/base/)."""
+    return sorted(p.stem for p in (CASES_DIR / "base").glob("*.toml"))
+
+
 def resolve_case_path(name_or_path: str | Path) -> Path:
     p = Path(name_or_path)
     if p.suffix == ".toml" or p.is_file() or (p.exists() and str(name_or_path) not in bundled_cases()):
@@ -321,17 +326,50 @@ def ignored_fields(case: Case) -> list[str]:
     return lines
 
 
-def load_case(name_or_path: str | Path, overrides: list[str] | tuple[str, ...] = ()) -> Case:
-    """Load, override and validate a case: a bundled name (`dambreak`) or a TOML path."""
-    path = resolve_case_path(name_or_path)
+def _read_tables(path: Path) -> dict:
     try:
-        raw = tomllib.loads(path.read_text(encoding="utf-8"))
+        return tomllib.loads(path.read_text(encoding="utf-8"))
     except tomllib.TOMLDecodeError as err:
         raise CaseError(f"{path.name}: not valid TOML: {err}") from None
     except UnicodeDecodeError:
         raise CaseError(f"{path.name}: not a text (UTF-8) file") from None
     except OSError as err:
         raise CaseError(f"case file {str(path)!r}: cannot be read ({err.strerror or err})") from None
+
+
+EXTENDS_DEPTH = 4  # a case may extend a base that extends another, this deep at most
+
+
+def merged(base: dict, own: dict) -> dict:
+    """`own` over `base`: tables merged key by key, any other value (an array of tables too)
+    replaced whole."""
+    out = dict(base)
+    for key, value in own.items():
+        out[key] = merged(base[key], value) if isinstance(value, dict) and isinstance(base.get(key), dict) else value
+    return out
+
+
+def _with_base(raw: dict, path: Path, depth: int = 0) -> dict:
+    """The tables of a file that says `extends = BASE` (a bundled base's name, `runup_flume`, or a
+    TOML path relative to the file): its own over its base's (`merged`)."""
+    base = raw.pop("extends", None)
+    if base is None:
+        return raw
+    if not isinstance(base, str) or depth >= EXTENDS_DEPTH:
+        raise CaseError(f"{path.name}: extends = {base!r}: must name a TOML file, at most {EXTENDS_DEPTH} deep")
+    bundled = CASES_DIR / "base" / f"{base}.toml"
+    base_path = bundled if bundled.is_file() else (path.parent / base).resolve()
+    if not base_path.is_file():
+        raise CaseError(f"{path.name}: extends = {base!r}: neither a bundled base ({', '.join(bundled_bases())}) "
+                        f"nor a file beside it ({base_path})")
+    return merged(_with_base(_read_tables(base_path), base_path, depth + 1), raw)
+
+
+def load_case(name_or_path: str | Path, overrides: list[str] | tuple[str, ...] = ()) -> Case:
+    """Load, override and validate a case: a bundled name (`dambreak`) or a TOML path.  A file
+    may extend a base file (`extends`): its tables over the base's."""
+    path = resolve_case_path(name_or_path)
+    raw = _with_base(_read_tables(path), path)
     wm = raw.get("wavemaker")
     if isinstance(wm, dict) and isinstance(wm.get("csv"), str) and wm["csv"] and not Path(wm["csv"]).is_absolute():
         wm["csv"] = str((path.parent / wm["csv"]).resolve())  # a motion file lives beside its case file

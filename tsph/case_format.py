@@ -26,6 +26,11 @@ can be overridden on the command line: `--set numerics.dp=0.02`, `--set geometry
 (arrays are indexed from 0). The bundled cases (`tsph cases`; `tsph/cases/*.toml`) are worked
 examples. Checks that involve several fields (the water inside the tank, a paddle stroke that
 fits the bed, Miche's breaking limit) are listed after the tables.
+
+A file may start from another: `extends = "runup_flume"` (a bundled base in `tsph/cases/base/`)
+or `extends = "my_base.toml"` (a path relative to the file). Its own tables are merged over the
+base's key by key; any other value, an array of tables too, replaces the base's whole. The run's
+`case.json` holds the resolved case.
 """
 
 FOOTER = """
