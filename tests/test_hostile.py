@@ -225,3 +225,4 @@ def test_the_bundled_cases_are_package_data():
     shipped = {p for g in globs for p in package.glob(g)}
     assert set(bundled_cases().values()) <= shipped
     assert set((package / "data").rglob("*.csv")) <= shipped  # the benchmarks' data in their folders too
+    assert set((package / "cases" / "base").glob("*.toml")) <= shipped  # the bases the cases extend
