@@ -1,4 +1,4 @@
-"""The shallow-water second opinion (tsph.studies.shallow_water) against exact solutions: Thacker's
+"""The shallow-water second opinion (tsph.models.shallow_water) against exact solutions: Thacker's
 planar oscillation in a parabolic basin (a moving shoreline on both sides), still water on a
 slope, and the offshore boundary generating a wave of the height asked and letting a reflected
 one out."""
@@ -7,7 +7,7 @@ import math
 import numpy as np
 import pytest
 
-from tsph.studies.shallow_water import G, ShallowWater, incident_left, plane_beach, regular_waves
+from tsph.models.shallow_water import G, ShallowWater, incident_left, plane_beach, regular_waves
 
 
 def thacker(x, t, a=1.0, h0=0.5, b=0.5, centre=2.0):

@@ -1,4 +1,4 @@
-"""The seven run-up cases in the nonlinear shallow-water model (tsph.studies.shallow_water), beside
+"""The seven run-up cases in the nonlinear shallow-water model (tsph.models.shallow_water), beside
 the SPH runs at column friction f = 0.05: is the developed waves' deficit on the mild slopes in
 the waves or in the SPH swash?
 
@@ -21,7 +21,7 @@ import numpy as np
 
 from tsph.case import load_case
 from tsph.runup import references, wave_maxima
-from tsph.studies.shallow_water import runup_record
+from tsph.models.shallow_water import runup_record
 from tsph.validation import wall_slope
 
 HERE = Path(__file__).parent
