@@ -27,7 +27,7 @@ from pathlib import Path
 
 from ..case import load_case
 from ..errors import CaseError
-from ..folders import free_folder
+from ..folders import free_folder, new_folder
 from ..schema import tomllib
 
 BLOCK_NAME = re.compile(r"^[A-Za-z0-9_.-]+$")  # a folder name on every file system
@@ -111,7 +111,6 @@ def run_plan(path: Path, out: Path | None = None, reuse: list[Path] = (), only: 
              scheduler: str | None = None, report=lambda line: print(line, flush=True)) -> Path:
     """Run the plan's sweeps (those named in `only`, else all) into `out` (new or empty; default
     renders/study/<plan name>-<stamp>/); returns the folder, which holds a copy of the plan."""
-    from ..folders import new_folder
     from .sweep import run_sweep
 
     plan = read_plan(path)
