@@ -7,10 +7,10 @@ import math
 import numpy as np
 import pytest
 
-from tsph import benchmarks as bm
-from tsph.case import CaseError, load_case
-from tsph.geometry import build_particles
-from tsph.particles import FLUID, PISTON
+from tsph.analysis import benchmarks as bm
+from tsph.case.sections import CaseError, load_case
+from tsph.layout.geometry import build_particles
+from tsph.sph.particles import FLUID, PISTON
 from tsph.wavemaker import motion_for
 
 

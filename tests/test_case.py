@@ -3,8 +3,8 @@ import math
 
 import pytest
 
-from tsph.case import CaseError, bundled_cases, case_from_dict, load_case
-from tsph.geometry import build_particles, check_capacity, memory_bytes
+from tsph.case.sections import CaseError, bundled_cases, case_from_dict, load_case
+from tsph.layout.geometry import build_particles, check_capacity, memory_bytes
 
 from conftest import tank_case
 
@@ -104,7 +104,7 @@ def test_unknown_case_and_bad_toml(tmp_path):
 
 
 def test_a_field_the_mode_does_not_read_is_named():
-    from tsph.case import ignored_fields
+    from tsph.case.sections import ignored_fields
 
     assert ignored_fields(load_case("runup_case2")) == []
     lines = ignored_fields(load_case("runup_case2", ["wavemaker.kind=solitary", "wavemaker.wave_height=0.3"]))
@@ -134,7 +134,7 @@ def test_a_bad_line_of_a_paddle_record_is_named_by_its_line(tmp_path):
 def test_a_case_file_extends_a_base_and_its_own_tables_win(tmp_path):
     """`extends`: the bundled base by name or a file beside the case; tables merged key by key,
     arrays replaced whole; a missing base or a loop is one line naming `extends`."""
-    from tsph.case import merged
+    from tsph.case.sections import merged
 
     assert merged({"a": {"x": 1, "y": 2}, "l": [1, 2]}, {"a": {"y": 3}, "l": [9]}) == {"a": {"x": 1, "y": 3}, "l": [9]}
     own = tmp_path / "flume.toml"

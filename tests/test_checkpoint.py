@@ -10,7 +10,7 @@ import numpy as np
 import pytest
 
 from conftest import ROOT
-from tsph.case import case_from_dict, case_to_dict, load_case
+from tsph.case.sections import case_from_dict, case_to_dict, load_case
 from tsph.cli import main
 
 SETS = ["numerics.dp=0.0073", "end_time=0.4", "output.interval=0.01"]

@@ -3,9 +3,11 @@ and of a run-up case (paddle, absorption, packing, mDBC, friction), must give th
 as when they were recorded, checked two ways:
 
 * bitwise: a digest of the final state and the probe records.  Floating-point bits depend on the
-  instruction set and the Taichi version, so digests are kept per platform key (Taichi version,
-  OS, CPU model and SIMD flags) and compared where this machine's key is recorded; elsewhere
-  that test skips and names the key to record.
+  instruction set, the CPU generation LLVM compiles for and the Taichi version, so digests are
+  kept per platform key (Taichi version, OS, CPU model name, family and model number, SIMD
+  flags: two AMD EPYC of one name and the same flags, a Zen 1 and a Zen 3, gave other bits) and
+  compared where this machine's key is recorded; elsewhere that test skips and names the key to
+  record.
 * everywhere: a few observables of each run (the fluid's centre of mass and kinetic energy, each
   probe record's mean) against the recorded values within GOLDEN_RTOL, which the last bits of
   another instruction set or thread count cannot reach and a changed result does.
@@ -26,7 +28,7 @@ import numpy as np
 import pytest
 
 from conftest import cpu_info
-from tsph.particles import FLUID
+from tsph.sph.particles import FLUID
 
 DIGESTS = Path(__file__).parent / "data" / "digests.json"
 
@@ -52,12 +54,14 @@ def platform_key() -> str:
 
     info = cpu_info()
     simd = " ".join(f for f in info.get("flags", "").split() if f.startswith(("avx", "fma", "sse4")))
-    return f"taichi {ti.__version__} {platform.system()} {platform.machine()} {info.get('model name', '')} [{simd}]"
+    family = f" (family {info['cpu family']} model {info['model']})" if "cpu family" in info and "model" in info else ""
+    return (f"taichi {ti.__version__} {platform.system()} {platform.machine()} {info.get('model name', '')}{family} "
+            f"[{simd}]")
 
 
 def measure(name: str) -> tuple[str, dict[str, float]]:
     """The run's digest and observables, read before the next run re-initialises Taichi."""
-    from tsph.case import load_case
+    from tsph.case.sections import load_case
     from tsph.simulation import Simulation
 
     case_name, sets = RUNS[name]

@@ -6,7 +6,7 @@ from pathlib import Path
 
 import pytest
 
-from tsph.case_format import render
+from tsph.case.format import render
 
 ROOT = Path(__file__).resolve().parent.parent
 PAGES = [ROOT / "README.md", *sorted((ROOT / "docs").rglob("*.md"))]
@@ -65,7 +65,7 @@ def test_evidence_lives_in_the_repository(page):
 
 def test_the_case_format_page_is_current():
     page = ROOT / "docs" / "case-format.md"
-    assert page.read_text() == render(), "docs/case-format.md is stale: python -m tsph.case_format > docs/case-format.md"
+    assert page.read_text() == render(), "docs/case-format.md is stale: python -m tsph.case.format > docs/case-format.md"
 
 
 def test_every_committed_study_plan_loads():

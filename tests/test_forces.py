@@ -6,8 +6,8 @@ the equations written out plainly, on a disordered, moving state."""
 import numpy as np
 import pytest
 
-from tsph.case import case_from_dict
-from tsph.particles import FLUID
+from tsph.case.sections import case_from_dict
+from tsph.sph.particles import FLUID
 from tsph.sph.boundary import AdamiBoundary
 from tsph.simulation import Simulation
 from tsph.sph.kernel import alpha_d

@@ -5,8 +5,8 @@ import numpy as np
 import pytest
 import taichi as ti
 
-from tsph.case import case_from_dict, load_case
-from tsph.particles import FLUID
+from tsph.case.sections import case_from_dict, load_case
+from tsph.sph.particles import FLUID
 from tsph.simulation import Simulation
 from tsph.sph.friction import METHOD_IDS, FrictionBeds, FrictionField, weights
 

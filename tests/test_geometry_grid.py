@@ -3,10 +3,10 @@ import numpy as np
 import pytest
 import taichi as ti
 
-from tsph.case import case_from_dict
-from tsph.geometry import build_particles
-from tsph.particles import EXCLUDED, FLUID, WALL
-from tsph.walls import polyline_distance, wall_particles
+from tsph.case.sections import case_from_dict
+from tsph.layout.geometry import build_particles
+from tsph.sph.particles import EXCLUDED, FLUID, WALL
+from tsph.layout.walls import polyline_distance, wall_particles
 from tsph.sph.grid import NeighbourGrid
 
 from conftest import tank_case
@@ -129,7 +129,7 @@ def test_neighbour_list_holds_every_pair_within_2h_while_the_grid_serves():
     """Dam break, mDBC walls (whose walls list nothing), steps 300-420 across several grid
     rebuilds: at every step each fluid particle's list holds every particle within 2h of it (a
     brute-force search over all pairs), and a DBC wall's list every fluid particle within 2h."""
-    from tsph.case import load_case
+    from tsph.case.sections import load_case
     from tsph.simulation import Simulation
 
     for boundary in ("mdbc", "dbc"):
@@ -171,7 +171,7 @@ def test_neighbour_list_and_row_ranges_give_the_same_flow_and_an_overfull_list_s
     """The force pass over the list and over every padded row candidate sums the same terms in
     another order: the same dam break to f32 rounding after 400 steps.  A list too small for the
     particles around one (here: capacity 8 of the lattice's ~30) stops the run with the reason."""
-    from tsph.case import load_case
+    from tsph.case.sections import load_case
     from tsph.simulation import Simulation
 
     snaps = []

@@ -8,9 +8,10 @@ import numpy as np
 import pytest
 
 from tsph.cli import main
-from tsph.particles import EXCLUDED, FLUID
+from tsph.sph.particles import EXCLUDED, FLUID
 from tsph.result import FrontError, RunResult, Validation
-from tsph.guard import BlowUp, check_state
+from tsph.errors import BlowUp
+from tsph.observe.guard import check_state
 from tsph.simulation import Simulation
 from tsph import load_case
 

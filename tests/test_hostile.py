@@ -14,9 +14,9 @@ from hypothesis import strategies as st
 
 import tsph
 from conftest import tank_case
-from tsph.case import Case, CaseError, case_from_dict, load_case
+from tsph.case.sections import Case, CaseError, case_from_dict, load_case
 from tsph.cli import main
-from tsph.geometry import build_particles
+from tsph.layout.geometry import build_particles
 from tsph.wavemaker import motion_for
 
 TANK = ("name = 'x'\nend_time = 0.1\n[numerics]\ndp = 0.02\n[[geometry.walls]]\n"
@@ -217,7 +217,7 @@ def test_the_bundled_cases_are_package_data():
     declares them (and the reference data) as package data."""
     import tomllib
 
-    from tsph.case import CASES_DIR, bundled_cases
+    from tsph.case.sections import CASES_DIR, bundled_cases
 
     package = Path(tsph.__file__).resolve().parent
     assert CASES_DIR.parent == package and len(bundled_cases()) == 12

@@ -1,5 +1,5 @@
-"""The house's rules, checked on the source: imports run one way (no circle; the core never
-imports the studies), no module imports another's private names, no function is longer than
+"""The house's rules, checked on the source: imports run one way (no circle; each stage of a
+run imports only the stages before it, and the core never imports the studies), no module imports another's private names, no function is longer than
 one reads at once, and nothing cites a file the repository does not have."""
 import ast
 import re
@@ -51,6 +51,33 @@ def test_no_import_circle_and_the_core_never_imports_the_studies():
             visit(m, [m])
     core = [m for m in graph if not m.startswith(("tsph.studies", "tsph.cli"))]
     assert not [(m, d) for m in core for d in graph[m] if d.startswith("tsph.studies")]
+
+
+# The package's rooms in the order a run flows through them (case -> particles -> solver ->
+# observers -> analysis -> outputs, then the run that ties them, the studies and the command):
+# a module imports its own room and the rooms before it, never one after.  The first row holds
+# what every stage may read: the errors, the arch switch, the output folders, the wave maker's
+# motion and wave theory, the typed result records.
+STAGE_ORDER = [
+    {"version", "errors", "arch", "folders", "wavemaker", "result"},
+    {"case"}, {"sph"}, {"layout"}, {"observe"}, {"analysis"}, {"output"}, {"estimate", "models"},
+    {"simulation"}, {"studies"}, {"cli"}, {"tsph"},
+]
+
+
+def _room(module: str) -> str:
+    parts = module.split(".")
+    return parts[1] if len(parts) > 1 else parts[0]
+
+
+def test_each_stage_imports_only_the_stages_before_it():
+    rank = {room: k for k, rooms in enumerate(STAGE_ORDER) for room in rooms}
+    graph = import_graph()
+    unplaced = sorted({_room(m) for m in graph} - set(rank))
+    assert not unplaced, f"rooms not in STAGE_ORDER: {unplaced}"
+    backwards = [(m, d) for m, deps in graph.items() for d in deps
+                 if _room(m) != _room(d) and rank[_room(d)] >= rank[_room(m)] and rank[_room(m)] > 0]
+    assert not backwards
 
 
 def test_no_private_name_is_imported_from_another_module():

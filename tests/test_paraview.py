@@ -1,4 +1,4 @@
-"""ParaView output (tsph.paraview), read back with a reader of its own: the standard library's XML
+"""ParaView output (tsph.output.paraview), read back with a reader of its own: the standard library's XML
 parser and zlib, not meshio, which writes the files."""
 import base64
 import struct
@@ -10,8 +10,8 @@ import pytest
 
 from tsph import load_case
 from tsph.cli import main
-from tsph.eos import pressure, tait_b
-from tsph.particles import FLUID
+from tsph.sph.eos import pressure, tait_b
+from tsph.sph.particles import FLUID
 from tsph.simulation import Simulation
 
 SETS = ["numerics.dp=0.0146", "end_time=0.04", "output.interval=0.01", "output.vtu_interval=0.02",

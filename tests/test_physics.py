@@ -6,11 +6,11 @@ import numpy as np
 import pytest
 
 from tsph.studies import stress
-from tsph.case import case_from_dict, load_case
-from tsph.particles import FLUID
+from tsph.case.sections import case_from_dict, load_case
+from tsph.sph.particles import FLUID
 from tsph.simulation import Simulation
 
-from conftest import ROOT, cpu_info, tank_case
+from conftest import ROOT, tank_case
 
 
 @pytest.mark.parametrize("boundary", [{"boundary": "dbc"}, {"boundary": "adami"},
@@ -139,13 +139,12 @@ np.savez(sys.argv[2], pos=snap["pos"], vel=snap["vel"], drho=snap["drho"], steps
 """
 
 
-def test_results_bitwise_identical_across_runs_and_thread_counts(tmp_path):
-    """Two runs on two threads are bitwise the same on any CPU, and a run on one thread is too,
-    except on an AVX-512 CPU: there, with fast math (tsph.arch), LLVM's 16-wide loop bodies and
-    their scalar remainders round differently, and how the threads split a loop moves particles
-    between the two (fast_math=False makes them bitwise again, measured on an AMD EPYC with AVX-512; it costs
-    1.3x). There the one-thread run must agree to float32 rounding (measured: 5e-8 of the largest
-    value in pos, 6e-6 in drho)."""
+def test_results_bitwise_identical_across_runs_and_within_rounding_across_thread_counts(tmp_path):
+    """Two runs on two threads are bitwise the same on any CPU.  One thread and two are bitwise
+    the same on some CPUs and agree to float32 rounding on others (the AVX-512 VMs, a Zen 3): with
+    fast math (tsph.arch) a few particles' values round one float32 step apart depending on how
+    the threads split a loop (docs/design.md, stage I).  Measured there: 5e-8 of the largest value
+    in pos, 6e-6 in drho; the bound is 1e-4 of it."""
     outs = []
     for threads, tag in ((1, "a"), (2, "b"), (2, "c")):
         path = tmp_path / f"{tag}.npz"
@@ -157,11 +156,8 @@ def test_results_bitwise_identical_across_runs_and_thread_counts(tmp_path):
         assert int(other["steps"]) == int(one["steps"])
     for key in ("pos", "vel", "drho"):
         assert np.array_equal(two[key], again[key]), key
-        if "avx512f" in cpu_info().get("flags", "").split():
-            scale = np.abs(one[key]).max()
-            assert np.abs(one[key] - two[key]).max() <= 1e-4 * scale, key
-        else:
-            assert np.array_equal(one[key], two[key]), key
+        scale = np.abs(one[key]).max()
+        assert np.abs(one[key] - two[key]).max() <= 1e-4 * scale, key
 
 
 @pytest.mark.parametrize("overrides", [["numerics.integrator=symplectic"], ["numerics.precision=f64"],

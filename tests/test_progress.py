@@ -56,7 +56,7 @@ def test_the_estimate_before_a_run_is_near_what_the_run_takes(tmp_path):
 
 
 def test_a_preview_coarsens_first_and_says_what_it_changed(tmp_path, monkeypatch):
-    from tsph.case import load_case
+    from tsph.case.sections import load_case
     from tsph.estimate import PREVIEW_ROWS, PREVIEW_S, estimate_run, preview_overrides
 
     monkeypatch.setenv("TSPH_CACHE", str(tmp_path))  # the default rate, whatever this machine measured

@@ -4,7 +4,7 @@ import math
 import numpy as np
 import pytest
 
-from tsph.reflection import separate
+from tsph.analysis.reflection import separate
 from tsph.wavemaker import wavenumber
 
 

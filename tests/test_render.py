@@ -8,12 +8,12 @@ import pytest
 import taichi as ti
 
 from tsph.arch import init_taichi
-from tsph.case import load_case
+from tsph.case.sections import load_case
 from tsph.cli import main
-from tsph.particles import FLUID, PISTON, WALL
-from tsph.drawing import compose, layout, legend
-from tsph.render import PADDLE_GREY, WALL_GREY, Raster, colormap
-from tsph.plots import plot_run
+from tsph.sph.particles import FLUID, PISTON, WALL
+from tsph.output.drawing import compose, layout, legend
+from tsph.output.render import PADDLE_GREY, WALL_GREY, Raster, colormap
+from tsph.output.plots import plot_run
 from tsph.simulation import Simulation
 
 SMALL = ["numerics.dp=0.0073", "end_time=0.05", "output.interval=0.01", "render.interval=0.01",
@@ -142,10 +142,10 @@ def test_window_without_a_display_is_one_line(tmp_path, monkeypatch, capsys):
 
 
 def test_run_up_frames_zoom_into_the_swash_at_two_pixels_a_particle_or_more():
-    from tsph.case import load_case
-    from tsph.geometry import build_particles
-    from tsph.drawing import layout
-    from tsph.render import scene_view, swash_view
+    from tsph.case.sections import load_case
+    from tsph.layout.geometry import build_particles
+    from tsph.output.drawing import layout
+    from tsph.output.render import scene_view, swash_view
     from tsph.wavemaker import motion_for
 
     case = load_case("runup_case2")
@@ -165,7 +165,7 @@ def test_frames_carry_axes_in_metres_and_the_run_up_marks():
     """A 10 m x 5 m view at 40 px/m: a tick every 2 m on the panel's edges (about six fit along
     x, four up its 200 px); the still level and the highest run-up so far as lines at their
     elevations, one outside the view left out."""
-    from tsph.drawing import RUNUP_RED, STILL_BLUE, axes, levels, round_step
+    from tsph.output.drawing import RUNUP_RED, STILL_BLUE, axes, levels, round_step
 
     assert [round_step(s) for s in (10.0, 5.0, 0.3, 45.0)] == [2.0, 1.0, 0.05, 10.0]
     view, px = (10.0, 0.0, 20.0, 5.0), 40.0

@@ -4,11 +4,11 @@ import math
 import numpy as np
 import pytest
 
-from tsph.case import CaseError, case_from_dict, load_case
-from tsph.geometry import build_particles
-from tsph.particles import FLUID, PISTON
-from tsph.probes import RunupGauge, wave_height
-from tsph.runup import hunt, iribarren, references, runup_summary, slope_travel_time, spm, travel_time, wave_maxima
+from tsph.case.sections import CaseError, case_from_dict, load_case
+from tsph.layout.geometry import build_particles
+from tsph.sph.particles import FLUID, PISTON
+from tsph.observe.probes import RunupGauge, wave_height
+from tsph.analysis.runup import hunt, iribarren, references, runup_summary, slope_travel_time, spm, travel_time, wave_maxima
 from tsph.simulation import Simulation
 from tsph.wavemaker import make_motion
 
@@ -148,7 +148,7 @@ def test_csv_paddle_motion_and_a_bad_series(tmp_path):
     case = load_case(case_file)
     motion = make_motion(case.wavemaker, case.depth, 9.81, case.end_time)
     assert motion.position(0.5) == pytest.approx(0.05) and motion.stroke_range == pytest.approx((0.0, 0.1))  # forward only
-    from tsph.case import CaseError
+    from tsph.case.sections import CaseError
     with pytest.raises(CaseError, match="wavemaker.csv = .*bad.csv.*not a 't, x' time series"):
         make_motion(load_case(case_file, [f"wavemaker.csv={bad}"]).wavemaker, 0.5, 9.81, 1.0)
     with pytest.raises(CaseError, match="wavemaker.csv = .*: no such file"):
@@ -218,7 +218,7 @@ def test_wet_depth_is_in_metres_and_old_min_depth_loads_as_the_same_depth():
 
 # (T, H, d, tan beta) of the seven cases and their references computed by hand (linear shoaling
 # Ks = sqrt(c_g0 / c_g), H0 = H / Ks, xi0 = tan beta / sqrt(H0 / L0), Hunt R = xi0 H0, Miche's
-# non-breaking limit sqrt(pi / (2 beta)) H), independently of tsph.runup
+# non-breaking limit sqrt(pi / (2 beta)) H), independently of tsph.analysis.runup
 SEVEN = {1: ((4, 0.5, 2, 0.1), 0.9547, 0.691, 0.3617, 1.9850, "hunt"),
          2: ((8, 1.0, 2, 0.1), 1.2256, 1.107, 0.9029, 3.9699, "hunt"),
          3: ((8, 1.0, 2, 0.2), 1.2256, 2.213, 1.8059, 2.8209, "hunt"),
@@ -288,7 +288,7 @@ def test_run_up_is_also_given_above_the_mean_level_at_the_toe_gauge():
     nearest the beach; each gauge's own mean level is in its wave-height block."""
     from types import SimpleNamespace
 
-    from tsph.validation import validate
+    from tsph.analysis.validation import validate
 
     case = load_case("runup_case2")
     t = np.arange(0.0, case.end_time, 0.05)
@@ -329,7 +329,7 @@ def test_still_water_gauges_read_zero_whatever_the_depth_and_dp(tmp_path):
     the edge has crept up the slope by over half a dp at 0.5 s.  Settled for 2 s first
     (numerics.settle) and zeroed on the settled water, the wave gauges stay within 1 mm and both
     run-up gauges within 0.1 dp over the 0.5 s after it.  A wet depth below dp is warned of."""
-    from tsph.case import case_from_dict, ignored_fields
+    from tsph.case.sections import case_from_dict, ignored_fields
     from tsph.simulation import Simulation
 
     dp = 0.04
@@ -367,7 +367,7 @@ def test_still_water_gauges_read_zero_whatever_the_depth_and_dp(tmp_path):
 
 
 def test_the_reference_band_takes_both_branches_near_the_breaking_switch():
-    from tsph.runup import HUNT_XI0_MAX, band_error, reference_band
+    from tsph.analysis.runup import HUNT_XI0_MAX, band_error, reference_band
 
     breaking = reference_band(1.0, 8.0, 2.0, 0.1)  # case 2: xi0 = 1.11
     assert set(breaking["candidates"]) == {"ACES (SPM 1984)", "Hunt on H0", "Hunt on H"}

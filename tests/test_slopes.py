@@ -6,11 +6,11 @@ import numpy as np
 import pytest
 
 from tsph.arch import init_taichi
-from tsph.case import case_from_dict
-from tsph.geometry import build_particles
-from tsph.particles import FLUID, WALL, Particles
-from tsph.walls import ghost_offsets, polyline_distance, wall_layout
-from tsph.packing import pairs_within
+from tsph.case.sections import case_from_dict
+from tsph.layout.geometry import build_particles
+from tsph.sph.particles import FLUID, WALL, Particles
+from tsph.layout.walls import ghost_offsets, polyline_distance, wall_layout
+from tsph.layout.packing import pairs_within
 from tsph.sph.kernel import dwdr_numpy, w_numpy
 from tsph.simulation import Simulation
 from tsph.sph.solver import Solver
@@ -155,7 +155,7 @@ def _wall_force(snap, sim) -> np.ndarray:
 @pytest.mark.parametrize("slope", [1 / 3, 1 / 10], ids=["1:3", "1:10"])
 def test_water_at_rest_over_a_slope(slope):
     """A tank whose right side is a beach (mDBC, as the run-up cases), H = 10 dp, packed start
-    (tsph.packing): no particle inside a wall; the walls carry the water's weight (within 2 %,
+    (tsph.layout.packing): no particle inside a wall; the walls carry the water's weight (within 2 %,
     averaged over the residual acoustic oscillation); the motion left from the start decays.
     Measured (docs/smooth-walls.md), in % of sqrt(g H) over t = 2-3 s: 99th-percentile speed
     0.6-0.9 on 1:10, 1.0-1.6 on 1:3 (a slosh of the short tank, largest over its flat part; 0.6

@@ -6,8 +6,9 @@ import numpy as np
 import pytest
 
 from tsph.cli import main
-from tsph.eos import tait_b
-from tsph.snapshots import reanalyse, snapshot_files
+from tsph.sph.eos import tait_b
+from tsph.analysis.reanalysis import reanalyse
+from tsph.observe.snapshots import snapshot_files
 
 SMALL = ["numerics.dp=0.0073", "end_time=0.06", "output.interval=0.01", "output.snapshot_interval=0.02"]
 
@@ -24,7 +25,7 @@ def test_reanalysis_reproduces_the_live_probes_and_takes_new_settings(tmp_path, 
     assert len(files) == 4  # t = 0, 0.02, 0.04, 0.06: every second output
     with np.load(files[1]) as snap:
         assert snap["pos"].dtype == np.float32 and float(snap["t"]) == pytest.approx(0.02, abs=0.005)
-        # the pressure column is the Tait equation of the density deviation (tsph.eos), as documented
+        # the pressure column is the Tait equation of the density deviation (tsph.sph.eos), as documented
         rho0, c0, gamma = 1000.0, 10 * (9.81 * 0.292) ** 0.5, 7.0  # dambreak: c0 = 10 sqrt(g H)
         tait = tait_b(c0, rho0, gamma) * ((1 + snap["drho"].astype(np.float64) / rho0) ** gamma - 1)
         assert np.abs(snap["p"]).max() > 100.0 and snap["p"] == pytest.approx(tait, rel=2e-3, abs=0.5)

@@ -4,7 +4,7 @@ import math
 import numpy as np
 import pytest
 
-from tsph.case import case_from_dict
+from tsph.case.sections import case_from_dict
 from tsph.simulation import Simulation
 from tsph.studies import absorption as absorption_flume
 from tsph.wavemaker import (AbsorbingMotion, RegularMotion, TabulatedMotion, biesel_height_to_stroke, solitary_motion,

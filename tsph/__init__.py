@@ -4,7 +4,7 @@ import os
 from .version import __version__  # noqa: E402  (first: no Taichi)
 os.environ.setdefault("ENABLE_TAICHI_HEADER_PRINT", "0")  # tsph prints the arch it got instead
 
-from .case import Case, load_case  # noqa: E402
+from .case.sections import Case, load_case  # noqa: E402
 from .errors import CaseError  # noqa: E402
 from .result import RunResult  # noqa: E402
 

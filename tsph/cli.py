@@ -12,11 +12,11 @@ import sys
 from pathlib import Path
 
 from .arch import ARCHES
-from .case import Render, bundled_cases, ignored_fields, load_case
+from .case.sections import Render, bundled_cases, ignored_fields, load_case
 from .errors import CaseError, TsphError
-from .console import print_summary, print_validation
+from .output.console import print_summary, print_validation
 from .version import __version__
-from .schema import check_option
+from .case.schema import check_option
 
 DEFAULT_CASE = "dambreak"
 
@@ -241,9 +241,9 @@ def _cmd_cases() -> int:
 
 
 def _cmd_run(args) -> int:
-    from .plots import plot_run
+    from .output.plots import plot_run
     from .estimate import estimate_run, record_rate
-    from .progress import PROGRESS_EVERY_S
+    from .output.progress import PROGRESS_EVERY_S
     from .simulation import Simulation
 
     if args.progress_every is not None and not args.progress_every > 0:
@@ -387,7 +387,7 @@ def _cmd_validate(args) -> int:
 
 
 def _cmd_reanalyse(args) -> int:
-    from .snapshots import reanalyse
+    from .analysis.reanalysis import reanalyse
 
     if (args.run_dir / "sweep.json").is_file():  # a sweep: every run, then the tables again
         from .studies.sweep import reanalyse_sweep
@@ -445,7 +445,7 @@ def main(argv: list[str] | None = None) -> int:
         if args.command == "reanalyse":
             return _cmd_reanalyse(args)
         if args.command == "export":
-            from .paraview import export_snapshots
+            from .output.paraview import export_snapshots
 
             pvd, count = export_snapshots(args.run_dir, args.out)
             print(f"tsph: {count} snapshots of {args.run_dir} written as VTU; open {pvd} in ParaView (a time series)")

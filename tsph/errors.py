@@ -1,5 +1,6 @@
-"""What can go wrong that a user fixes: each error's `str` is the one line `tsph` prints
-(`tsph: error: <line>`), never a traceback.  The kind says what to fix."""
+"""What can go wrong: the errors a user fixes, whose `str` is the one line `tsph` prints
+(`tsph: error: <line>`), never a traceback, and the kind says what to fix; and `BlowUp`, a run
+whose state stopped being physical (exit code 1, with the last state's snapshot)."""
 
 
 class TsphError(Exception):
@@ -24,3 +25,7 @@ class SchedulerError(TsphError, RuntimeError):
 
 class DisplayError(TsphError, RuntimeError):
     """A live window asked for where there is no display or no Vulkan."""
+
+
+class BlowUp(RuntimeError):
+    """The simulation state is no longer physical; `str()` says what and where."""

@@ -1,4 +1,4 @@
-"""Before a run: how big and how long.  Particles and memory from the case (tsph.geometry), steps
+"""Before a run: how big and how long.  Particles and memory from the case (tsph.layout.geometry), steps
 from the time step at rest, wall time from the particle-steps/s this machine measured on its
 last runs (kept per arch and thread count in ~/.cache/tsph/rates.json; `TSPH_CACHE` moves it),
 else a cautious default.  The progress lines refine the ETA once the run goes.
@@ -15,7 +15,7 @@ import platform
 from dataclasses import dataclass
 from pathlib import Path
 
-from .geometry import estimate_particles, memory_bytes
+from .layout.geometry import estimate_particles, memory_bytes
 
 FLOW_SPEED = 0.1  # U / c0 of the steps' estimate: sqrt(g d) / c0 at the default coefsound 10
 DEFAULT_RATE = 1.0e6  # particle-steps/s per CPU thread when this machine has measured none (2-vCPU VMs: 0.8-4)
@@ -115,7 +115,7 @@ def preview_overrides(case, arch: str = "cpu", threads: int | None = None) -> li
     over the depth) until the run's estimate is PREVIEW_S, then, if it must, end_time shortened,
     and an `edge` run-up gauge's wet_depth raised to the coarse dp (a thinner depth is one
     particle row it cannot tell).  Empty when the case is that quick already."""
-    from .case import case_from_dict, case_to_dict
+    from .case.sections import case_from_dict, case_to_dict
 
     est = estimate_run(case, arch, threads)
     if est.wall_s <= PREVIEW_S:

@@ -54,7 +54,7 @@ class Record:
 # ---------------------------------------------------------------------------- validation blocks
 @dataclass
 class FrontFit(Record):
-    """The surge front against the data with one time shift (tsph.validation)."""
+    """The surge front against the data with one time shift (tsph.analysis.validation)."""
     rms_Z: Number = None
     points: int = 0
     shift_T: float = 0.0
@@ -83,7 +83,7 @@ class WaveHeight(Record):
 
 @dataclass
 class Reflection(Record):
-    """Incident and reflected waves from the gauge array (tsph.reflection.separate)."""
+    """Incident and reflected waves from the gauge array (tsph.analysis.reflection.separate)."""
     periods: int = 0
     H_incident: float = float("nan")
     H_reflected: float = float("nan")
@@ -99,7 +99,7 @@ class Reflection(Record):
 
 @dataclass
 class References(Record):
-    """The reference run-ups of one wave height (tsph.runup.references); `reference` names the
+    """The reference run-ups of one wave height (tsph.analysis.runup.references); `reference` names the
     valid one ("hunt" or "nonbreaking")."""
     H: Number = None
     T: Number = None
@@ -177,7 +177,7 @@ class ParticleCounts(Record):
 
 @dataclass
 class Excluded(Record):
-    """Fluid particles taken out (tsph.guard): how many, the allowed fraction, the first ten."""
+    """Fluid particles taken out (tsph.observe.guard): how many, the allowed fraction, the first ten."""
     count: int = 0
     allowed_fraction: float = 0.0
     first: list[dict] = field(default_factory=list)
@@ -228,7 +228,7 @@ class RunResult(Record):
     outputs: list[str] = field(default_factory=list)
     absorber: AbsorberReport | None = None
     settled: dict | None = None  # numerics.settle before t = 0: time_s, steps, wall_time_s (not in the above)
-    render: dict | None = None  # tsph.render.FrameRenderer.close: files, frames, size, fps, ...
+    render: dict | None = None  # tsph.output.render.FrameRenderer.close: files, frames, size, fps, ...
     units: dict[str, str] = field(default_factory=lambda: dict(UNITS))  # what the numbers above are in
     _nested: ClassVar[dict] = {"particles": ParticleCounts, "excluded": Excluded, "validation": Validation,
                                "absorber": AbsorberReport}
@@ -237,7 +237,7 @@ class RunResult(Record):
 
 @dataclass
 class Reanalysis(Record):
-    """A finished run's probes run again over its snapshots (tsph.snapshots.reanalyse)."""
+    """A finished run's probes run again over its snapshots (tsph.observe.snapshots.reanalyse)."""
     case: str = ""
     run: str = ""
     out_dir: str = ""  # where this reanalysis was written

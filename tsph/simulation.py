@@ -2,7 +2,7 @@
 
     sim = Simulation(load_case("dambreak"), arch="cpu")
     summary = sim.run()            # writes renders/dambreak/<run>/summary.json + probe CSVs
-    plot_run(sim.case, sim.probes, summary, sim.out_dir)   # tsph.plots: the PNGs
+    plot_run(sim.case, sim.probes, summary, sim.out_dir)   # tsph.output.plots: the PNGs
 """
 from __future__ import annotations
 
@@ -19,18 +19,19 @@ import numpy as np
 
 from .version import __version__
 from .arch import cpu_threads, current_arch, init_taichi
-from .case import Case, case_from_dict, case_to_dict
+from .case.sections import Case, case_from_dict, case_to_dict
 from .errors import CaseError
-from .schema import parse_override
-from .geometry import build_particles
-from .particles import EXCLUDED
+from .case.schema import parse_override
+from .layout.geometry import build_particles
+from .sph.particles import EXCLUDED
 from .folders import new_folder
-from .guard import BlowUp, check_state
-from .probes import make_probes, primary_runup
-from .progress import PROGRESS_EVERY_S, progress_for
+from .errors import BlowUp
+from .observe.guard import check_state
+from .observe.probes import make_probes, primary_runup
+from .output.progress import PROGRESS_EVERY_S, progress_for
 from .result import AbsorberReport, Excluded, ParticleCounts, RunResult, Validation
-from .snapshots import SnapshotWriter
-from .validation import validate
+from .observe.snapshots import SnapshotWriter
+from .analysis.validation import validate
 from .wavemaker import motion_for
 
 RENDERS = Path("renders")
@@ -105,7 +106,7 @@ class Simulation:
         self._stop_signal: str | None = None
         self.watchers: list = []  # more observers: f(t, snapshot) at every output
         self.snapshots = None
-        self.excluded = np.zeros((0, 4))  # fluid particles taken out (tsph.guard): id, t, x, y (as seen)
+        self.excluded = np.zeros((0, 4))  # fluid particles taken out (tsph.observe.guard): id, t, x, y (as seen)
         if _checkpoint is not None:
             try:
                 self._restore(_checkpoint)
@@ -120,12 +121,12 @@ class Simulation:
                                             eos=(s.rho0, s.b_coef, s.gamma))
         self.vtu = None
         if self.out_dir and case.output.vtu_interval > 0:
-            from .paraview import VtuWriter
+            from .output.paraview import VtuWriter
 
             self.vtu = VtuWriter(self.out_dir, case.output.vtu_interval, case, self.t)
         self.renderer = None
         if render and self.out_dir and case.render.enabled:
-            from .render import FrameRenderer, scene_view, swash_view
+            from .output.render import FrameRenderer, scene_view, swash_view
 
             options = render if isinstance(render, dict) else {}
             part = len(list(self.out_dir.glob("animation*.mp4"))) if _checkpoint is not None else 0
@@ -339,7 +340,7 @@ class Simulation:
 
     def finish(self) -> RunResult:
         """Close the probes and the animation, write summary.json.  The plots are drawn from the
-        records by the caller (`tsph.plots.plot_run`), not here."""
+        records by the caller (`tsph.output.plots.plot_run`), not here."""
         for probe in self.probes:
             probe.close()
         if self.checkpoint_every is not None and self.status == "ok":

@@ -9,7 +9,7 @@ on plane slopes (Hibberd & Peregrine 1979; Kobayashi, Otta & Roy 1987).  It has 
 structure, no dispersion and breaks as a bore, so it is a reference of its own kind, not a
 laboratory: it says whether a wave train of the flumes' height and period runs up less on a
 wet, draining beach than Hunt's formula, with the same analysis as the SPH runs
-(`tsph.runup.wave_maxima`).
+(`tsph.analysis.runup.wave_maxima`).
 
 Numerics: finite volumes, first order, HLL fluxes (Harten, Lax & van Leer 1983) on the
 hydrostatic reconstruction of Audusse et al. (2004), which keeps still water still and depths

@@ -30,7 +30,7 @@ and Taichi functions, so each run compiles exactly the code of its model:
 """
 import taichi as ti
 
-from ..particles import EXCLUDED, FLUID, WALL
+from .particles import EXCLUDED, FLUID, WALL
 from . import equations as eq
 from .kernel import wendland_f, wendland_w
 from .state import REAL, VEC, PerParticle, allocate

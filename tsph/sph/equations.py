@@ -5,10 +5,10 @@ F_ab = grad_a W_ab / r_ab (kernel.wendland_f), m the particle mass, rho = rho0 +
 """
 import taichi as ti
 
-from .. import eos
+from . import eos
 
 
-# The Tait equation of state and its inverse (tsph.eos, the one place they are written)
+# The Tait equation of state and its inverse (tsph.sph.eos, the one place they are written)
 tait_pressure = ti.func(eos.pressure)
 tait_density_deviation = ti.func(eos.density_deviation)
 

@@ -6,7 +6,7 @@ is one part of `tsph.sph.solver.Solver`; it reads the solver's fields and writes
 dv/dt and the time step's maxima."""
 import taichi as ti
 
-from ..particles import EXCLUDED, FLUID
+from .particles import EXCLUDED, FLUID
 from . import equations as eq
 from .kernel import wendland_f, wendland_w
 from .limits import FAR

@@ -51,7 +51,7 @@ import numpy as np
 import taichi as ti
 
 from ..arch import host_real
-from ..particles import FLUID
+from .particles import FLUID
 from .kernel import alpha_d, w_numpy, wendland_w
 from .state import INT, REAL, VEC, PerParticle, allocate
 from .limits import FAR

@@ -27,7 +27,7 @@ import math
 
 import taichi as ti
 
-from ..particles import EXCLUDED, FLUID, list_capacity
+from .particles import EXCLUDED, FLUID, list_capacity
 
 SCAN_BLOCK = 512
 

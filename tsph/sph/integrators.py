@@ -8,7 +8,7 @@ calls its `compute_forces` callback at the half step.
 """
 import taichi as ti
 
-from ..particles import FLUID
+from .particles import FLUID
 from .state import REAL, VEC, PerParticle, allocate
 
 

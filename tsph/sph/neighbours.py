@@ -12,8 +12,8 @@ field of the particle state into cell order and derives P/rho^2 and 1/rho.
 import taichi as ti
 
 from ..arch import current_arch
-from ..guard import BlowUp
-from ..particles import EXCLUDED
+from ..errors import BlowUp
+from .particles import EXCLUDED
 from .grid import NeighbourGrid, NeighbourList
 from .state import like
 

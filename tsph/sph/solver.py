@@ -11,7 +11,7 @@ model's (`tsph.sph.boundary`), the per-particle state is declared in `tsph.sph.s
 Density is stored as drho = rho - rho0 so f32 keeps its increments (rho's f32 ULP is 6e-5).
 A fluid particle that leaves the domain or the density band (|rho/rho0 - 1| > density_band,
 as DualSPHysics' RhopOut) is excluded (kind EXCLUDED): at rest, out of the neighbour grid and
-the physics from then on; the run counts them (tsph.guard).
+the physics from then on; the run counts them (tsph.observe.guard).
 """
 
 import math
@@ -21,8 +21,8 @@ import numpy as np
 import taichi as ti
 
 from ..arch import host_real
-from ..eos import pressure as tait_pressure, tait_b
-from ..particles import EXCLUDED, FLUID, PISTON, Particles
+from .eos import pressure as tait_pressure, tait_b
+from .particles import EXCLUDED, FLUID, PISTON, Particles
 from . import equations as eq
 from .boundary import boundary_for
 from .forces import ForcePass

@@ -80,7 +80,7 @@ class ParticleFields:
             PerParticle("pos", VEC, "position [m]", snapshot=True),
             PerParticle("vel", VEC, "velocity [m/s]", snapshot=True),
             PerParticle("drho", REAL, "rho - rho0 [kg/m^3]", snapshot=True),
-            PerParticle("kind", INT, "FLUID, WALL, PISTON or EXCLUDED (tsph.particles)", snapshot=True),
+            PerParticle("kind", INT, "FLUID, WALL, PISTON or EXCLUDED (tsph.sph.particles)", snapshot=True),
             PerParticle("pid", INT, "persistent particle id (the index in Particles)"),
             *([PerParticle("pos_rest", VEC, "the paddle's particles at rest")] if piston else []),
             # the grid is rebuilt from it on restoring, as it was at its last build

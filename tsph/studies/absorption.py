@@ -10,7 +10,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from ..reflection import separate
+from ..analysis.reflection import separate
 
 DEPTH, PERIOD, GAUGES_X = 0.3, 2.5, (1.2, 1.6, 2.2)
 
@@ -27,7 +27,7 @@ def wall_flume_dict(end_time: float = 14.0, absorption: bool = True, dp: float =
 
 
 def incident_and_reflected(sim, t_from: float, periods: int = 2) -> dict:
-    """Mansard & Funke's separation (tsph.reflection.separate) at the flume's gauges over
+    """Mansard & Funke's separation (tsph.analysis.reflection.separate) at the flume's gauges over
     `periods` periods from t_from, on a simulation of the flume that has run past them."""
     t = sim.probes[0].table()[:, 0]
     eta = np.array([p.table()[:, 1] for p in sim.probes])

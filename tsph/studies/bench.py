@@ -10,7 +10,7 @@ import math
 import statistics
 import time
 
-from ..case import case_from_dict
+from ..case.sections import case_from_dict
 from ..sph.solver import STAGES
 
 

@@ -10,10 +10,10 @@ import json
 from pathlib import Path
 
 from ..arch import init_taichi
-from ..case import load_case
+from ..case.sections import load_case
 from ..errors import CaseError
-from ..guard import BlowUp
-from ..probes import primary_runup
+from ..errors import BlowUp
+from ..observe.probes import primary_runup
 from ..folders import free_folder, new_folder
 
 
@@ -23,7 +23,7 @@ def run_compare(case_name: str, param: str, values: list[str], overrides: tuple[
                 progress: bool = True, out: Path | None = None) -> tuple[Path, list[dict]]:
     """Run every variant to the end; returns the folder (comparison.mp4, poster.png, one
     sub-folder per variant with its own probes and summary) and the variants' summaries."""
-    from ..render import FrameRenderer, check_view, scene_view, swash_view
+    from ..output.render import FrameRenderer, check_view, scene_view, swash_view
     from ..simulation import Simulation
 
     if len(values) < 2:
@@ -69,7 +69,7 @@ def run_compare(case_name: str, param: str, values: list[str], overrides: tuple[
     profiles = {f"{param} = {v}": p.table() for sim, v in zip(sims, values)
                 for p in sim.probes if p.spec.kind == "velocity_profile" and len(p.rows)}
     if profiles:
-        from ..plots import plot_velocity_profiles
+        from ..output.plots import plot_velocity_profiles
 
         outputs.append(plot_velocity_profiles(profiles, folder / "velocity_profiles.png",
                                               f"{cases[0].name}: u over height, {param}"))

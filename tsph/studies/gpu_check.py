@@ -69,7 +69,7 @@ def main(argv: list[str] | None = None) -> int:
                       "largest": max(report["scaling"], key=lambda r: r["particles"])["particles"]}
 
     # 3. run-up case 1 at the paper's resolution on the device
-    from ..case import load_case
+    from ..case.sections import load_case
     from ..simulation import Simulation
 
     sets = ["numerics.dp=0.2", "end_time=0.5"] if args.quick else ["numerics.dp=0.02"]

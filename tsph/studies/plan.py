@@ -25,10 +25,10 @@ import shutil
 from dataclasses import dataclass, field
 from pathlib import Path
 
-from ..case import load_case
+from ..case.sections import load_case
 from ..errors import CaseError
 from ..folders import free_folder, new_folder
-from ..schema import tomllib
+from ..case.schema import tomllib
 
 BLOCK_NAME = re.compile(r"^[A-Za-z0-9_.-]+$")  # a folder name on every file system
 BLOCK_KEYS = {"name", "cases", "param", "values", "set", "per_case"}

@@ -6,7 +6,7 @@ from pathlib import Path
 
 import numpy as np
 
-from ..plots import label_axes, pyplot, save_figure
+from ..output.plots import label_axes, pyplot, save_figure
 
 
 def plot_sweep(rows: list[dict], param: str, path: Path) -> str | None:

@@ -23,7 +23,7 @@ from contextlib import closing, nullcontext
 from pathlib import Path
 
 from .bench import bench_case_dict, run_bench
-from ..case import case_from_dict, load_case
+from ..case.sections import case_from_dict, load_case
 from ..folders import free_folder, new_folder
 from ..result import FrontError
 from .dispatch import ChildDied, run_jobs, scheduler_client

@@ -24,8 +24,8 @@ from pathlib import Path
 
 import numpy as np
 
-from ..case import case_from_dict, load_case
-from ..particles import FLUID
+from ..case.sections import case_from_dict, load_case
+from ..sph.particles import FLUID
 from ..sph.kernel import dwdr_numpy
 from ..folders import free_folder, new_folder
 from .dispatch import ChildDied, run_jobs, scheduler_client

@@ -16,7 +16,7 @@ from contextlib import closing, contextmanager
 from datetime import datetime
 from pathlib import Path
 
-from ..case import case_from_dict, case_to_dict, load_case
+from ..case.sections import case_from_dict, case_to_dict, load_case
 from ..errors import CaseError
 from ..folders import free_folder, new_folder
 from ..result import FrontError, RunResult, Validation
@@ -35,7 +35,7 @@ def _run_one(job: dict) -> dict:
     or failed), so a sweep folder holds whole runs only.  A retry (its worker was lost) resumes
     from the staged checkpoint where one exists, and takes the run as done when an earlier try
     had already moved it."""
-    from ..plots import plot_run
+    from ..output.plots import plot_run
     from ..simulation import Simulation
 
     row = {"case": job["case"], "param": job["param"], "value": job["value"]}
@@ -123,7 +123,7 @@ def summary_row(s: RunResult, run_dir: Path) -> dict:
 
 
 def validation_columns(validation: Validation) -> dict:
-    """A run's table columns from its validation (tsph.validation.validate)."""
+    """A run's table columns from its validation (tsph.analysis.validation.validate)."""
     out = {}
     runup = validation.first_runup
     if runup and runup.R is not None:
@@ -259,10 +259,11 @@ def write_tables(folder: Path, rows: list[dict], info: dict) -> None:
 
 
 def reanalyse_sweep(folder: Path, overrides: tuple[str, ...] = (), out: Path | None = None) -> Path:
-    """Every run of a sweep measured again on its snapshots (tsph.snapshots.reanalyse), and the
+    """Every run of a sweep measured again on its snapshots (tsph.observe.snapshots.reanalyse), and the
     sweep's tables and plots rebuilt from them, into `out` (default folder/reanalysis/, or
     reanalysis-2/, ... after an earlier one)."""
-    from ..snapshots import reanalyse, snapshot_files
+    from ..analysis.reanalysis import reanalyse
+    from ..observe.snapshots import snapshot_files
 
     folder = Path(folder)
     try:

@@ -1,5 +1,5 @@
 """`tsph validate [NAME ...]`: run the laboratory benchmarks, compare each with its measurements
-(tsph.benchmarks) and write one report: report.md (tables and plots), report.json and
+(tsph.analysis.benchmarks) and write one report: report.md (tables and plots), report.json and
 report.csv (the same numbers), beside the runs' own folders.
 
     tsph validate                          # the dam break and composite beach B and C
@@ -21,8 +21,8 @@ from pathlib import Path
 
 import numpy as np
 
-from .. import benchmarks as bm
-from ..case import load_case
+from ..analysis import benchmarks as bm
+from ..case.sections import load_case
 from ..errors import CaseError
 from ..estimate import estimate_run
 from ..folders import free_folder, new_folder
@@ -147,8 +147,8 @@ def paper_cases(table: Path, friction: str, f: float) -> list[dict]:
     docs/results/seven_cases/table_long.csv: case, friction, f, dp, waves, R the developed waves'
     mean, ramp_R the first wave's): each run-up against its `reference_band` on the target height.
     The run at the case file's own dp is taken, the table's last where it holds several."""
-    from ..runup import band_error, reference_band
-    from ..validation import wall_slope
+    from ..analysis.runup import band_error, reference_band
+    from ..analysis.validation import wall_slope
 
     try:
         rows = list(csv.DictReader(open(table)))
@@ -265,9 +265,9 @@ def write_report(folder: Path, results: list[dict], failed: dict | None = None, 
     md = ["# tsph validate: laboratory benchmarks", "", f"Made by `{command}`." if command else "", "",
           f"Resolution: {'--quick (coarse)' if quick else 'the bundled cases’ defaults, unless a run says otherwise'}. "
           f"Bed friction: the composite beach and Synolakis run on column friction f = {bm.SMOOTH_BED_F:g}, the "
-          "smooth bed's (tsph.benchmarks.SMOOTH_BED_F: Manning's n of glass and coated steel at the flumes' "
+          "smooth bed's (tsph.analysis.benchmarks.SMOOTH_BED_F: Manning's n of glass and coated steel at the flumes' "
           "depth). "
-          "Errors are simulated against measured; no measured record is shifted or scaled (tsph.benchmarks; the "
+          "Errors are simulated against measured; no measured record is shifted or scaled (tsph.analysis.benchmarks; the "
           "dam break's customary gate shift is given beside its unshifted error).", ""]
     for r in results:
         plot = plot_benchmark(folder, r)

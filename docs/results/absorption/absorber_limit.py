@@ -13,7 +13,7 @@ import numpy as np
 import tsph.wavemaker as wavemaker
 
 wavemaker.CORRECTION_LIMIT = float(os.environ.get("LIMIT", wavemaker.CORRECTION_LIMIT))
-from tsph.case import load_case  # noqa: E402
+from tsph.case.sections import load_case  # noqa: E402
 from tsph.simulation import Simulation  # noqa: E402
 
 case = load_case(sys.argv[1], sys.argv[2:])

@@ -14,7 +14,7 @@ import numpy as np
 import tsph.wavemaker as wavemaker
 
 wavemaker.DRIFT_PERIODS = float(os.environ.get("DRIFT", wavemaker.DRIFT_PERIODS))
-from tsph.case import case_from_dict  # noqa: E402
+from tsph.case.sections import case_from_dict  # noqa: E402
 from tsph.simulation import Simulation  # noqa: E402
 from tsph.studies.absorption import PERIOD as period, incident_and_reflected, wall_flume_dict  # noqa: E402
 

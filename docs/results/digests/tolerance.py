@@ -14,7 +14,7 @@ sys.path.insert(0, str(ROOT / "tests"))
 sys.path.insert(0, str(ROOT))
 
 import test_digests as td  # noqa: E402
-from tsph.case import load_case  # noqa: E402
+from tsph.case.sections import load_case  # noqa: E402
 from tsph.simulation import Simulation  # noqa: E402
 
 recorded = json.loads(td.DIGESTS.read_text())["observables"]

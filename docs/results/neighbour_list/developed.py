@@ -17,7 +17,7 @@ from pathlib import Path
 
 import numpy as np
 
-from tsph.case import case_from_dict
+from tsph.case.sections import case_from_dict
 from tsph.simulation import Simulation
 from tsph.studies.bench import bench_result, time_steps
 

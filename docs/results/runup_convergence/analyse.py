@@ -3,9 +3,9 @@
     python docs/results/runup_convergence/analyse.py renders/i17 renders/i17_prelim > docs/results/runup_convergence/runup.csv
 
 Each run folder (written by `tsph run ... --set output.snapshot_interval=0.1`) is measured again
-on its snapshots (tsph.snapshots) by: the `edge` gauge at wet_depth = 0.025, 0.05 and 0.10 m
+on its snapshots (tsph.observe.snapshots) by: the `edge` gauge at wet_depth = 0.025, 0.05 and 0.10 m
 (2.5, 5 and 10 % of H in cases 2 and 4), and `top_particle`.  Each wave's run-up is a maximum of
-the record (`tsph.runup.wave_maxima`); wave 0 is the paddle's ramp wave, wave 1 the first developed one.
+the record (`tsph.analysis.runup.wave_maxima`); wave 0 is the paddle's ramp wave, wave 1 the first developed one.
 (Fixed windows from linear celerity, t0 + k T, missed them: case 2's wave-1 window 18.5-26.5 s
 opens on the ramp wave's backwash and closes before the developed wave's peak, at 26-28 s.)
 A run continued by a warm restart (RUN_DIR.cont, as case 2's were) is read on after its own snapshots.  References: SPM (ACES) on the target height H, and Hunt's formula in its
@@ -19,11 +19,11 @@ from pathlib import Path
 
 import numpy as np
 
-from tsph.case import case_from_dict
-from tsph.probes import make_probes
-from tsph.runup import wave_maxima
-from tsph.snapshots import load_snapshot, snapshot_files
-from tsph.validation import validate
+from tsph.case.sections import case_from_dict
+from tsph.observe.probes import make_probes
+from tsph.analysis.runup import wave_maxima
+from tsph.observe.snapshots import load_snapshot, snapshot_files
+from tsph.analysis.validation import validate
 
 GAUGES = {"edge_0.025": {"method": "edge", "wet_depth": 0.025}, "edge_0.05": {"method": "edge", "wet_depth": 0.05},
           "edge_0.10": {"method": "edge", "wet_depth": 0.10}, "top": {"method": "top_particle"}}

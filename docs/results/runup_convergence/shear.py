@@ -21,7 +21,7 @@ from pathlib import Path
 
 import numpy as np
 
-from tsph.snapshots import load_snapshot, snapshot_files
+from tsph.observe.snapshots import load_snapshot, snapshot_files
 
 TOE, SLOPE, SHORE_S = np.array([6.0, 0.0]), 0.1, 20.1  # case 2: the beach from (6, 0); still shoreline 20.1 m along it
 CLASSES = ((0.1, 0.2), (0.2, 0.4), (0.4, 1.0))

@@ -12,8 +12,8 @@ import sys
 
 import numpy as np
 
-from tsph.case import case_from_dict
-from tsph.particles import PISTON
+from tsph.case.sections import case_from_dict
+from tsph.sph.particles import PISTON
 from tsph.wavemaker import make_motion
 
 WINDOW = 4.0

@@ -1,6 +1,6 @@
 """Run-down before each wave: the lowest elevation of the water's edge (the `edge` run-up gauge,
 runup.csv) between a wave's peak and the one before it, the first wave's measured from the start
-of the run; the peaks are the summary's (tsph.runup.wave_maxima: the first wave, then the
+of the run; the peaks are the summary's (tsph.analysis.runup.wave_maxima: the first wave, then the
 developed waves).  NaN (no edge on the slope) counts as lowest.
 
     python docs/results/seven_cases/rundown.py renders/i18L/c[125]_* > docs/results/seven_cases/rundown.csv

@@ -13,7 +13,7 @@ from pathlib import Path
 
 import numpy as np
 
-from tsph.reflection import SAMPLES_PER_PERIOD, conditioning
+from tsph.analysis.reflection import SAMPLES_PER_PERIOD, conditioning
 from tsph.wavemaker import wavenumber
 
 

@@ -35,7 +35,7 @@ from pathlib import Path
 
 import numpy as np
 
-from tsph.probes import zero_upcrossing_waves
+from tsph.observe.probes import zero_upcrossing_waves
 
 VARIANTS = ("none", "stepped", "smoothed", "column")
 BEST_F = 0.05  # the table's one f for column friction: of 0.04, 0.05 and 0.06, the smallest worst error

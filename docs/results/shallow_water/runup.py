@@ -19,10 +19,10 @@ from pathlib import Path
 
 import numpy as np
 
-from tsph.case import load_case
-from tsph.runup import references, wave_maxima
+from tsph.case.sections import load_case
+from tsph.analysis.runup import references, wave_maxima
 from tsph.models.shallow_water import runup_record
-from tsph.validation import wall_slope
+from tsph.analysis.validation import wall_slope
 
 HERE = Path(__file__).parent
 SPH = HERE.parent / "seven_cases" / "table_long.csv"

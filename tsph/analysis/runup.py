@@ -19,7 +19,7 @@ import math
 
 import numpy as np
 
-from .wavemaker import wavenumber
+from ..wavemaker import wavenumber
 
 
 def iribarren(height: float, period: float, slope: float, g: float = 9.81) -> float:

@@ -6,9 +6,9 @@ from importlib import resources
 
 import numpy as np
 
-from .probes import wave_height
+from ..observe.probes import wave_height
 from .reflection import SAMPLES_PER_PERIOD, separate
-from .result import Validation
+from ..result import Validation
 from .runup import references, runup_summary, travel_time
 
 
@@ -79,9 +79,9 @@ def validate(case, probes) -> Validation:
 def _runup_validation(case, probes) -> dict:
     """Run-up against its references for regular waves, the gauges' measured wave heights and,
     from three or more gauges over the paddle's flat bed, the incident and reflected waves
-    (tsph.reflection); the references then take the measured incident height (the target's
+    (tsph.analysis.reflection); the references then take the measured incident height (the target's
     stay beside them, `on_target`).  Run-up is read per wave, from the record's own maxima,
-    the ramp waves left out (tsph.runup.runup_summary).  A gauge's record is analysed from when
+    the ramp waves left out (tsph.analysis.runup.runup_summary).  A gauge's record is analysed from when
     fully developed waves can be there: the ramp-in and the travel from the paddle at the group
     velocity, and one more period, for the first full wave to pass it whole."""
     wm, out = case.wavemaker, {}

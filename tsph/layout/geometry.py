@@ -1,10 +1,10 @@
 """Particles from shapes: a validated `Case` -> the initial particle set (NumPy, host side).
 
-* Water blocks are filled on the lattice (`tsph.particles.lattice`) and start hydrostatic:
+* Water blocks are filled on the lattice (`tsph.sph.particles.lattice`) and start hydrostatic:
   P = rho0 g (y_surface - y), rho = rho0 (1 + P/B)^(1/gamma) (Tait inverted), so there is no
   settling transient.  Next to a slope one row is laid along it and the water near it is packed
-  (`tsph.packing`).
-* The walls' particles and the mDBC ghost nodes come from `tsph.walls`; the paddle's from
+  (`tsph.layout.packing`).
+* The walls' particles and the mDBC ghost nodes come from `tsph.layout.walls`; the paddle's from
   `piston_particles`.
 """
 from __future__ import annotations
@@ -13,11 +13,11 @@ import os
 
 import numpy as np
 
-from .case import Case
-from .errors import CaseError
-from .eos import density_deviation, tait_b
+from ..case.sections import Case
+from ..errors import CaseError
+from ..sph.eos import density_deviation, tait_b
 from .packing import BAND, pack
-from .particles import BYTES_PER_PARTICLE, FLUID, PISTON, WALL, Particles, lattice, list_capacity
+from ..sph.particles import BYTES_PER_PARTICLE, FLUID, PISTON, WALL, Particles, lattice, list_capacity
 from .walls import segment_spacing, Segment, near_any, ghost_offsets, polyline_distance, wall_layout
 
 # ----------------------------------------------------------------------------- the particle set

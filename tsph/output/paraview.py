@@ -5,8 +5,8 @@ The `.vtu` files are written by meshio (a maintained writer of the VTK formats, 
 no hand-written VTK XML); the `.pvd` index, which meshio does not write, is a few XML elements
 built with the standard library.  Every particle is a vertex cell at (x, y, 0) carrying:
 
-    velocity [m/s] (3 components, z = 0)   speed [m/s]   pressure [Pa] (Tait, tsph.eos)
-    density [kg/m^3]   kind (0 fluid, 1 wall, 2 paddle, 3 taken out; tsph.particles)   id
+    velocity [m/s] (3 components, z = 0)   speed [m/s]   pressure [Pa] (Tait, tsph.sph.eos)
+    density [kg/m^3]   kind (0 fluid, 1 wall, 2 paddle, 3 taken out; tsph.sph.particles)   id
 
 A run writes them live with `output.vtu_interval = S` (into vtu/, with run.pvd beside it);
 `tsph export DIR --format vtu` writes them from a finished run's snapshots.
@@ -18,7 +18,7 @@ from pathlib import Path
 
 import numpy as np
 
-from .eos import pressure, tait_b
+from ..sph.eos import pressure, tait_b
 
 FOLDER = "vtu"
 COLLECTION = "run.pvd"
@@ -86,13 +86,13 @@ def read_pvd(path: Path) -> list[tuple[float, str]]:
 
 
 def export_snapshots(folder: Path, out: Path | None = None) -> tuple[Path, int]:
-    """A finished run's snapshots (tsph.snapshots) as a .vtu series with its .pvd, into
+    """A finished run's snapshots (tsph.observe.snapshots) as a .vtu series with its .pvd, into
     `out` (default: the run's own folder, vtu/ and run.pvd).  Returns (the .pvd, files written)."""
     import json
 
-    from .case import case_from_dict
-    from .errors import CaseError
-    from .snapshots import load_snapshot, snapshot_files
+    from ..case.sections import case_from_dict
+    from ..errors import CaseError
+    from ..observe.snapshots import load_snapshot, snapshot_files
 
     folder = Path(folder)
     try:

@@ -15,7 +15,7 @@ import typing
 from dataclasses import field
 from typing import Any
 
-from .errors import CaseError
+from ..errors import CaseError
 
 if sys.version_info >= (3, 11):
     import tomllib

@@ -12,7 +12,7 @@ arrival time, the normalised RMS over the record).
 * Synolakis (1987), non-breaking solitary wave on 1:19.85: the run-up against the measured R/d
   and the analytical law R/d = 2.831 sqrt(cot beta) (H/d)^(5/4); the profiles' clock is matched
   through Goring's paddle (`solitary_clock`).
-* The dam break against Martin & Moyce (1952): `tsph.validation.martin_moyce_front_error`.
+* The dam break against Martin & Moyce (1952): `tsph.analysis.validation.martin_moyce_front_error`.
 
 The module reads run folders (their CSVs and summary.json) and never runs anything itself: the
 runs are `tsph.studies.validate`'s.
@@ -150,7 +150,7 @@ def composite_beach(run_dir: Path, which: str) -> dict:
 
 
 def zeroed_runup(r: np.ndarray) -> np.ndarray:
-    """A run-up record less its first sample, the water at rest (tsph.probes zeroes a run-up
+    """A run-up record less its first sample, the water at rest (tsph.observe.probes zeroes a run-up
     gauge so; a run recorded before that reads its offset at rest in the first sample)."""
     r = np.asarray(r, float)
     return r - r[0] if len(r) and math.isfinite(r[0]) else r

@@ -9,7 +9,7 @@ from pathlib import Path
 import numpy as np
 import taichi as ti
 
-from .errors import DisplayError
+from ..errors import DisplayError
 
 
 class VideoSink:
@@ -85,7 +85,7 @@ class LiveWindow:
     """Frames shown as they are made in a Taichi GGUI window (needs Vulkan and a display)."""
 
     def __init__(self, width: int, height: int, title: str):
-        from .arch import missing_driver
+        from ..arch import missing_driver
 
         if not (os.environ.get("DISPLAY") or os.environ.get("WAYLAND_DISPLAY")):
             raise DisplayError("--window: no display here (DISPLAY is not set); the MP4 is written without it")

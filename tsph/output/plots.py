@@ -12,7 +12,7 @@ from pathlib import Path
 
 import numpy as np
 
-from .result import FrontError, RunResult
+from ..result import FrontError, RunResult
 
 
 def pyplot():
@@ -72,7 +72,7 @@ def _front(case, summary, probes, folder) -> str:
         else:
             ax.plot(tab[:, 0], tab[:, 1], label=probe.name)
     if v.reference == "martin_moyce_1952":
-        from .validation import load_reference
+        from ..analysis.validation import load_reference
 
         ref = load_reference("martin_moyce_1952_front")
         t_end = max((float(p.table()[-1, 0]) for p in probes if len(p.table())), default=0.0)
@@ -127,7 +127,7 @@ def _gauges(case, summary, probes, folder) -> str:
 def _runup(case, summary, probes, folder) -> str:
     plt = pyplot()
     fig, ax = plt.subplots(figsize=(8, 3.5))
-    from .runup import reference_band
+    from ..analysis.runup import reference_band
 
     info_all = summary.validation.runup
     band_drawn = False

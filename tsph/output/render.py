@@ -8,8 +8,8 @@ solver's own arch, composed into labelled frames and encoded to H.264 MP4 beside
 Only the finished panel images leave the device (one `to_numpy` of a u8 image per panel);
 the particle arrays never do.  Per pixel the fastest fluid particle wins (an atomic max on
 a colour code), so a frame does not depend on the order threads draw particles in.
-No Vulkan and no display are needed (tsph.video encodes; its `LiveWindow` shows frames in GGUI
-where both exist); tsph.drawing draws the axes, marks and legend and composes the frame.
+No Vulkan and no display are needed (tsph.output.video encodes; its `LiveWindow` shows frames in GGUI
+where both exist); tsph.output.drawing draws the axes, marks and legend and composes the frame.
 """
 
 import math
@@ -19,9 +19,9 @@ from pathlib import Path
 import numpy as np
 import taichi as ti
 
-from .errors import CaseError
+from ..errors import CaseError
 from .drawing import BACKGROUND, RUNUP_RED, STILL_BLUE, axes, compose, label, layout, legend, levels
-from .particles import EXCLUDED, FLUID, PISTON
+from ..sph.particles import EXCLUDED, FLUID, PISTON
 from .video import LiveWindow, VideoSink
 
 WALL_GREY = (150, 150, 150)

@@ -1,10 +1,10 @@
 """Case files: TOML on disk -> one validated, typed, immutable `Case`.
 
 Every field of a case is declared once, below, as a dataclass field with its default and its
-allowed range; the generic builder of `tsph.schema` walks a TOML table against those
+allowed range; the generic builder of `tsph.case.schema` walks a TOML table against those
 declarations, so unknown keys, wrong types and out-of-range values all give the same kind of
 one-line error naming the dotted field path (`numerics.dp = -1: must be > 0`).  Cross-field checks (water inside the
-tank, the machine's memory) live in `tsph.geometry`, which is where they can be answered.
+tank, the machine's memory) live in `tsph.layout.geometry`, which is where they can be answered.
 """
 from __future__ import annotations
 
@@ -19,7 +19,7 @@ if sys.version_info >= (3, 11):
 else:  # pragma: no cover
     import tomli as tomllib
 
-from .errors import CaseError
+from ..errors import CaseError
 from .schema import Point, copy_tables, option, apply_override, build, parse_override
 from .schema import case_to_dict  # noqa: F401  (part of this module's interface: a case as tables)
 
@@ -63,7 +63,7 @@ class Numerics:
                                      "rebuilt only when a particle has moved 0.45 skin h since the last build "
                                      "(0: rebuilt every step)")
     packing: bool = option(True, doc="relax the water next to sloped walls to an even arrangement before t = 0 "
-                                   "(tsph.packing): the water at rest stays at rest")
+                                   "(tsph.layout.packing): the water at rest stays at rest")
     settle: float = option(0.0, lo=0.0, hi=1e3,
                          doc="let the water settle this many simulated seconds before t = 0, the paddle held "
                              "and the velocities damped (tsph.sph.solver.Solver.settle); the gauges are zeroed "
@@ -187,13 +187,13 @@ class Output:
     snapshot_interval: float = option(0.0, lo=0.0, hi=1e4, doc="save the particles every this many simulated "
                                     "seconds (snapshots/, for tsph reanalyse); 0: never")
     vtu_interval: float = option(0.0, lo=0.0, hi=1e4, doc="write the particles for ParaView every this many "
-                               "simulated seconds (vtu/*.vtu and run.pvd, tsph.paraview); 0: never")
+                               "simulated seconds (vtu/*.vtu and run.pvd, tsph.output.paraview); 0: never")
     probes: tuple[Probe, ...] = option(factory=tuple, doc="the gauges: [[output.probes]]")
 
 
 @dataclass(frozen=True)
 class Render:
-    """The run's animation (tsph.render): fluid coloured by speed, walls and paddle grey."""
+    """The run's animation (tsph.output.render): fluid coloured by speed, walls and paddle grey."""
     enabled: bool = option(True, doc="write animation.mp4 and poster.png of the run")
     width: int = option(1920, lo=64, hi=7680, doc="largest frame width [px] (rounded up to 16): 1080p players' 1920")
     height: int = option(1080, lo=64, hi=4320, doc="largest frame height [px]; the views keep their aspect")
@@ -203,7 +203,7 @@ class Render:
     colormap: str = option("viridis", choices=("viridis", "turbo"), doc="colours of the speed scale")
     view: Optional[tuple[float, float, float, float]] = option(None, doc="[x0, y0, x1, y1] shown; default: every particle")
     zoom: Optional[tuple[float, float, float, float]] = option(None, doc="a zoomed window [x0, y0, x1, y1] drawn under the whole "
-                                                              "scene; default for run-up cases: the swash zone (tsph.render.swash_view)")
+                                                              "scene; default for run-up cases: the swash zone (tsph.output.render.swash_view)")
     png_frames: bool = option(False, doc="also write every frame as PNG under frames/")
 
 
@@ -249,7 +249,7 @@ class Case:
     @property
     def paddle_face(self) -> float:
         """Where the paddle's face stands at t = 0: x0, plus a csv record's displacement at its start."""
-        from .wavemaker import start_displacement
+        from ..wavemaker import start_displacement
 
         return self.wavemaker.x0 + start_displacement(self.wavemaker)
 
@@ -272,7 +272,7 @@ class Case:
 
 
 # ----------------------------------------------------------------------------- entry points
-CASES_DIR = Path(__file__).resolve().parent / "cases"  # package data: installed with tsph (pyproject.toml)
+CASES_DIR = Path(__file__).resolve().parents[1] / "cases"  # package data: installed with tsph (pyproject.toml)
 
 
 def bundled_cases() -> dict[str, Path]:

@@ -6,7 +6,7 @@ import math
 import sys
 from pathlib import Path
 
-from .result import FrontError, RunResult, Validation
+from ..result import FrontError, RunResult, Validation
 
 
 def print_summary(s: RunResult, out_dir: Path | None, plots: list[str] = ()) -> None:

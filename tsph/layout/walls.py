@@ -17,9 +17,9 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .case import Case
-from .errors import CaseError
-from .particles import PISTON, WALL, lattice
+from ..case.sections import Case
+from ..errors import CaseError
+from ..sph.particles import PISTON, WALL, lattice
 
 # ----------------------------------------------------------------------------- polylines
 def _segments(points) -> tuple[np.ndarray, np.ndarray]:

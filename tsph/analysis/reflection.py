@@ -23,7 +23,7 @@ import math
 
 import numpy as np
 
-from .wavemaker import wavenumber
+from ..wavemaker import wavenumber
 
 SAMPLES_PER_PERIOD = 64
 HARMONICS = 3

@@ -8,11 +8,8 @@ from __future__ import annotations
 
 import numpy as np
 
-from .particles import EXCLUDED, FLUID
-
-
-class BlowUp(RuntimeError):
-    """The simulation state is no longer physical; `str()` says what and where."""
+from ..errors import BlowUp
+from ..sph.particles import EXCLUDED, FLUID
 
 
 def check_state(snap: dict, rho0: float, band: float, lo, hi, max_excluded: float = 1.0) -> int:

@@ -14,9 +14,9 @@ from pathlib import Path
 
 import numpy as np
 
-from .errors import CaseError
-from .particles import FLUID
-from .walls import polyline_distance, polyline_point, polyline_projection
+from ..errors import CaseError
+from ..sph.particles import FLUID
+from ..layout.walls import polyline_distance, polyline_point, polyline_projection
 
 
 def coherent_max(values: np.ndarray, gap: float) -> float:

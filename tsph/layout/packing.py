@@ -61,7 +61,7 @@ def pack(fluid: np.ndarray, surface: np.ndarray, solid: np.ndarray, solid_surfac
     symmetry and no particle is drawn out of the water."""
     if not np.any(mobile):
         return fluid
-    from .sph.kernel import dwdr_numpy  # here: importing Taichi waits until the case is valid
+    from ..sph.kernel import dwdr_numpy  # here: importing Taichi waits until the case is valid
 
     fluid = fluid.copy()
     reach, skin = 2.0 * h, 0.5 * dp
