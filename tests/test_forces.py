@@ -92,3 +92,33 @@ def test_force_pass_matches_brute_force_pairs(physics):
     else:
         assert np.abs(ddt[walls]).max() > 1.0
         assert got_ddt[walls] == pytest.approx(ddt[walls], abs=1e-4 * np.abs(ddt[walls]).max())
+
+
+def _term_classes():
+    from tsph.sph import boundary, friction, terms
+
+    return [c for m in (terms, boundary, friction) for c in vars(m).values()
+            if isinstance(c, type) and c.__module__ == m.__name__ and hasattr(c, "adds")]
+
+
+def test_each_term_declares_what_it_reads_of_its_neighbour_and_what_it_adds():
+    """A term's `adds` are the members of the contribution its `add` writes, and its `reads` the
+    fields it reads at the neighbour (`...[pair.j]`), in any of its methods: the declarations a
+    reader (and the force pass's composition) trusts are the code's."""
+    import ast
+    import inspect
+    import textwrap
+
+    classes = _term_classes()
+    assert {c.__name__ for c in classes} >= {"Continuity", "Momentum", "DensityDiffusion", "ColumnWeights",
+                                             "AdamiPressureSums"}
+    for cls in classes:
+        tree = ast.parse(textwrap.dedent(inspect.getsource(cls)))
+        written = {t.attr for node in ast.walk(tree) if isinstance(node, (ast.Assign, ast.AugAssign))
+                   for target in (node.targets if isinstance(node, ast.Assign) else [node.target])
+                   for t in ([*target.elts] if isinstance(target, ast.Tuple) else [target])
+                   if isinstance(t, ast.Attribute) and isinstance(t.value, ast.Name) and t.value.id == "out"}
+        read = {node.value.attr for node in ast.walk(tree) if isinstance(node, ast.Subscript)
+                and ast.unparse(node.slice) == "pair.j" and isinstance(node.value, ast.Attribute)}
+        assert written == set(cls.adds), cls.__name__
+        assert read == set(vars(cls).get("reads", ())), cls.__name__

@@ -21,8 +21,9 @@ density through the equation of state.  The models differ in where that density 
 The solver's force pass and update call a model through compile-time (`ti.static`) attributes
 and Taichi functions, so each run compiles exactly the code of its model:
 
-* `walks_walls`: the force pass walks the fluid around each wall particle (continuity sum);
-* `wall_pressure`: that walk also sums Adami's pressure estimate;
+* `walks_walls`: the force pass walks the fluid around each wall particle, with the terms of
+  `wall_scheme()` (`tsph.sph.terms`): the continuity sum, and where `wall_pressure`, Adami's
+  pressure estimate (`AdamiPressureSums`);
 * `after_walk(i, wall, ddt)`: a wall particle's d rho/dt slot after its walk;
 * `density(i, new_d, step)`: the density deviation a boundary particle moves to in the update;
 * `before_forces()`: host call before each force pass (mDBC's ghost densities);
@@ -33,12 +34,32 @@ import taichi as ti
 from .particles import EXCLUDED, FLUID, WALL
 from . import equations as eq
 from .kernel import wendland_f, wendland_w
+from .terms import Continuity
 from .state import REAL, VEC, PerParticle, allocate
 
 # mDBC's fallbacks to the Shepard density (DualSPHysics' MdbcThreshold and determinant limit):
 MDBC_THIN_SUPPORT = 0.1        # sum V W at the ghost node below this: too little fluid for the correction
 MDBC_DETERMINANT_LIMIT = 1e-3  # |det A| below this: the corrected interpolation is near-singular
 MDBC_CONDITION_LIMIT = 50.0    # dp^2 |A|_inf |A^-1|_inf above this: ill-conditioned
+
+
+@ti.data_oriented
+class AdamiPressureSums:
+    """A wall particle's pair term (`tsph.sph.terms`) for Adami et al. (2012), eq. 27: the sums
+    (sum_j W_ij, sum_j (P_j + rho_j g.r_ij) W_ij) over its fluid neighbours j, into `wall`."""
+    reads = ("pr", "inv_rho")
+    adds = ("wall",)
+
+    def __init__(self, fields, kernel_ad: float, gravity):
+        self.fields, self.kernel_ad, self.gravity = fields, kernel_ad, gravity
+
+    @ti.func
+    def add(self, own, pair, out):
+        w_ij = ti.select(pair.fluid, wendland_w(pair.q, self.kernel_ad), 0.0)
+        rho_j = 1.0 / self.fields.inv_rho[pair.j]
+        p_j = self.fields.pr[pair.j] * rho_j * rho_j
+        out.wall += ti.Vector([w_ij, eq.wall_pressure_term(p_j, rho_j, self.gravity, pair.r, w_ij)])
+        return out
 
 
 @ti.func
@@ -62,6 +83,12 @@ class DynamicBoundary:
     def slots(self) -> list:
         """The model's part of the particle state (tsph.sph.state)."""
         return []
+
+    def wall_scheme(self) -> list:
+        """The terms of a wall particle's pairs with the fluid (`walks_walls`), in the order they add."""
+        s = self.s
+        return [Continuity(s.mass, fluid_only=True)] + (
+            [AdamiPressureSums(s.fields, s.kernel_ad, s.gravity)] if self.wall_pressure else [])
 
     def before_forces(self) -> None:
         pass

@@ -131,6 +131,27 @@ def no_friction():
 
 
 @ti.data_oriented
+class ColumnWeights:
+    """The force pass's friction term (stepped, smoothed; a `tsph.sph.terms` term): the weight
+    of fluid neighbour j in the column of fluid particle i over its bed (`FrictionField.
+    column_weight`), summed into `column`, and j's distance from the bed, its minimum into `low`
+    (FAR outside the column or beyond the support)."""
+    reads = ()
+    adds = ("column", "low")
+
+    def __init__(self, friction, support2: float):
+        self.friction, self.support2 = friction, support2
+
+    @ti.func
+    def add(self, own, pair, out):
+        w, d_j = self.friction.column_weight(own.bed, -pair.r)
+        member = pair.fluid and pair.r2 < self.support2
+        out.column = ti.select(member, w, 0.0)
+        out.low = ti.select(member, d_j, FAR)
+        return out
+
+
+@ti.data_oriented
 class FrictionField:
     """Friction segments on the device and the per-particle friction acceleration and rate."""
 
@@ -179,6 +200,10 @@ class FrictionField:
     def slots(self) -> list:
         """Friction's part of the particle state (tsph.sph.state)."""
         return self._slots
+
+    def column_term(self, support2: float) -> ColumnWeights:
+        """The term the force pass adds to a fluid particle's pairs (`pair_terms` only)."""
+        return ColumnWeights(self, support2)
 
     @ti.func
     def nearest(self, p):

@@ -68,7 +68,6 @@ class Solver:
         self.cfl = numerics.cfl
         self.support2 = (2.0 * self.h) ** 2
         self.inv_h = 1.0 / self.h
-        self.eta2 = 0.01 * self.h * self.h
         self.kernel_fac = -5.0 * alpha_d(self.h) / (self.h * self.h)
         self.kernel_ad = alpha_d(self.h)
 
