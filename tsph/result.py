@@ -143,6 +143,7 @@ class Runup(References):
     error_reference_above_mean_level: Number = None
     height_from: str | None = None
     on_target: References | None = None
+    error_on_target: Number = None  # R against the reference on the target height
     R_first: Number = None  # the first wave's maximum (the first ramp wave's: on a dry beach, no reflection yet)
     error_first_on_target: Number = None  # ... against the reference on the target height (the paper's Figs 6-8)
     t_max: Number = None

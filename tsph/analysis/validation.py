@@ -127,7 +127,9 @@ def _runup_validation(case, probes) -> dict:
             first = run["ramp_waves"][0] if run["ramp_waves"] else None
             out.setdefault("runup", {})[probe.name] = {
                 **run, "height_from": "incident (measured)" if height != wm.wave_height else "target",
-                "on_target": on_target, "R_first": first,  # the first wave: on a dry beach, free of reflections
+                "on_target": on_target,
+                "error_on_target": run["R"] / on_target["R_reference"] - 1.0 if run["R"] is not None else None,
+                "R_first": first,  # the first wave: on a dry beach, free of reflections
                 "error_first_on_target": first / on_target["R_reference"] - 1.0 if first is not None else None}
     return out
 

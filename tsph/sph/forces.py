@@ -29,15 +29,19 @@ class ForcePass:
         self.pair_totals = ti.field(ti.i64, 3)  # pair_counts: candidates, neighbours, fluid particles
 
     @ti.func
+    def _nothing(self):
+        """A pair's contribution before its terms add: zero, the lowest column distance at FAR."""
+        return self.Contribution(acc=ti.Vector([0.0, 0.0]), ddt=0.0, neg_mu=0.0, column=0.0, low=FAR,
+                                 wall=ti.Vector([0.0, 0.0]))
+
+    @ti.func
     def _fluid_pair(self, own, j, sums):
         """Fluid particle i's sums with candidate j (any kind) added: its scheme's contributions.
         The largest approach rate -mu_ij >= 0 and the lowest column distance are reduced as the
         integer maximum and minimum of their bits (monotonic for non-negative floats): a float
         maximum does not vectorise without the no-NaN flag Taichi leaves off.  The pair j == i
         contributes zero (r_ij = v_ij = 0)."""
-        pair = self.pairs.of(own, j)
-        out = self.Contribution(acc=ti.Vector([0.0, 0.0]), ddt=0.0, neg_mu=0.0, column=0.0, low=FAR,
-                                wall=ti.Vector([0.0, 0.0]))
+        pair, out = self.pairs.of(own, j), self._nothing()
         for term in ti.static(self.fluid_terms):
             out = term.add(own, pair, out)
         sums.acc += out.acc
@@ -51,9 +55,7 @@ class ForcePass:
     @ti.func
     def _wall_pair(self, own, j, sums):
         """Boundary particle i's sums with candidate j added (DBC: it interacts with fluid only)."""
-        pair = self.pairs.of(own, j)
-        out = self.Contribution(acc=ti.Vector([0.0, 0.0]), ddt=0.0, neg_mu=0.0, column=0.0, low=FAR,
-                                wall=ti.Vector([0.0, 0.0]))
+        pair, out = self.pairs.of(own, j), self._nothing()
         for term in ti.static(self.wall_terms):
             out = term.add(own, pair, out)
         sums.ddt += out.ddt

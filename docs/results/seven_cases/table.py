@@ -1,11 +1,11 @@
 """The seven run-up cases with no friction, stepped, smoothed and column friction: one row per run.
 
-    bash docs/results/seven_cases/queue.sh            # the runs (d/40, the case files' defaults)
-    bash docs/results/seven_cases/queue_column.sh     # column friction and the sweep of cases 1, 2
-    python docs/results/seven_cases/table.py renders/i18t/c*_* renders/i18c/c*_* > docs/results/seven_cases/table.csv
-    python docs/results/seven_cases/table.py --plot docs/results/seven_cases/table.png renders/i18c/c*_*
-    python docs/results/seven_cases/table.py --sweep docs/results/seven_cases/sweep.png renders/i18c/c[12]_*
-    python docs/results/absorption/collect.py renders/i18t/c*_* > docs/results/seven_cases/waves.csv
+    tsph study docs/results/seven_cases/short_beds.toml --workers 2 --threads 1 --out renders/i18t
+    tsph study docs/results/seven_cases/column.toml --workers 2 --threads 1 --out renders/i18c
+    python docs/results/seven_cases/table.py renders/i18t/*/* renders/i18c/*/* > docs/results/seven_cases/table.csv
+    python docs/results/seven_cases/table.py --plot docs/results/seven_cases/table.png renders/i18c/*/*
+    python docs/results/seven_cases/table.py --sweep docs/results/seven_cases/sweep.png renders/i18c/*/runup_case[12]_*
+    python docs/results/absorption/collect.py renders/i18t/*/* > docs/results/seven_cases/waves.csv
 
 Columns: the incident and reflected heights and K_r of the gauge array (Mansard & Funke), the
 run-up R of the `edge` gauge (5 % H) per developed wave and their mean, the `top_particle`
@@ -18,7 +18,7 @@ against that same reference (the first wave, on a dry beach and free of reflecti
 height at the gauges is the target's), and that first full wave's height at the gauge two depths
 from the paddle (H_first_2d).  A run still going
 (no summary.json) is left out.  The long-bed runs (the study plan long_beds.toml):
-    python docs/results/seven_cases/table.py renders/i18L/c*_* > docs/results/seven_cases/table_long.csv
+    python docs/results/seven_cases/table.py renders/i18L/*/*/* > docs/results/seven_cases/table_long.csv
 `--markdown` prints the runs as the docs' table, `--errors` the per-case summary of both readings
 (the README's and validation.md's table), `--paper` the first wave with the paper's stepped and
 smoothed variants beside column friction (Figs 7-8), `--paper-plot PNG` those with the sweep,
@@ -35,7 +35,9 @@ from pathlib import Path
 
 import numpy as np
 
+from tsph.case import case_from_dict
 from tsph.observe.probes import zero_upcrossing_waves
+from tsph.result import Reflection, RunResult, Runup
 
 VARIANTS = ("none", "stepped", "smoothed", "column")
 BEST_F = 0.05  # the table's one f for column friction: of 0.04, 0.05 and 0.06, the smallest worst error
@@ -74,41 +76,36 @@ def swash_ratio(runup: float, slope: float, period: float, g: float = 9.81) -> f
 
 
 def row(run: Path) -> dict | None:
+    """A finished run's row, from its typed result (tsph.result.RunResult) and case."""
     try:
-        summary = json.loads((run / "summary.json").read_text())
-        case = json.loads((run / "case.json").read_text())
+        summary = RunResult.from_dict(json.loads((run / "summary.json").read_text()))
+        case = case_from_dict(json.loads((run / "case.json").read_text()))
     except OSError:
         return None
-    val = summary["validation"]
-    ref = val.get("reflection", {})
-    edge = val.get("runup", {}).get("runup", {})
-    top = val.get("runup", {}).get("runup_top", {})
-    fr = case["friction"]
-    method = fr["method"] if fr["f"] > 0 else "none"
+    val = summary.validation
+    ref = val.reflection or Reflection()
+    edge = val.runup.get("runup") or Runup()
+    top = val.runup.get("runup_top") or Runup()
+    method = case.friction.method if case.friction.f > 0 else "none"
     fmt = lambda v, n=4: "" if v is None else round(float(v), n)
-    return {"case": int(case["name"][-1]), "friction": method, "f": fr["f"], "dp": case["numerics"]["dp"],
-            "status": summary["status"], "H_I": fmt(ref.get("H_incident")), "H_R": fmt(ref.get("H_reflected")),
-            "K_r": fmt(ref.get("K_r"), 3), "height_from": edge.get("height_from", ""),
-            "ramp_R": fmt((edge.get("ramp_waves") or [None])[0]),
-            "waves": edge.get("waves", 0), "R_per_wave": " ".join(f"{r:.3f}" for r in edge.get("per_wave") or []),
-            "R": fmt(edge.get("R")), "spread": fmt(edge.get("spread"), 3), "R_top": fmt(top.get("R")),
-            "reference": edge.get("reference", ""), "R_reference": fmt(edge.get("R_reference")),
-            "error_reference": fmt(edge.get("error_reference"), 4), "R_spm": fmt(edge.get("R_spm")),
-            "error_spm": fmt(edge.get("error_spm"), 4),
-            "particles": summary["particles"]["total"], "wall_s": round(summary["wall_time_s"]),
-            "flat_bed": next(w["points"][0][0] for w in case["geometry"]["walls"] if w["name"] == "beach"),
-            "conditioning": fmt(ref.get("conditioning"), 2), "mean_level_toe": fmt(edge.get("mean_level_toe")),
-            "R_above_mean_level": fmt(edge.get("R_above_mean_level")),
-            "error_above_mean_level": fmt(edge.get("error_reference_above_mean_level"), 4),
-            "R_reference_on_target": fmt((edge.get("on_target") or {}).get("R_reference")),
-            "error_on_target": fmt(edge["R"] / edge["on_target"]["R_reference"] - 1.0, 4)
-            if edge.get("R") is not None and edge.get("on_target") else "",
-            "H_first_2d": fmt(first_wave_height(run, case["wavemaker"]["period"])),
-            "ramp_error_on_target": fmt(edge.get("error_first_on_target"), 4) if "error_first_on_target" in edge
-            else fmt(edge["ramp_waves"][0] / edge["on_target"]["R_reference"] - 1.0, 4)  # a summary from before the field
-            if edge.get("ramp_waves") and edge.get("on_target") else "",
-            "swash_ratio": fmt(swash_ratio(edge["R_reference"], edge["slope"], edge["T"]), 2)
-            if edge.get("R_reference") else "",
+    return {"case": int(case.name[-1]), "friction": method, "f": case.friction.f, "dp": case.numerics.dp,
+            "status": summary.status, "H_I": fmt(ref.H_incident), "H_R": fmt(ref.H_reflected),
+            "K_r": fmt(ref.K_r, 3), "height_from": edge.height_from or "", "ramp_R": fmt(edge.R_first),
+            "waves": edge.waves, "R_per_wave": " ".join(f"{r:.3f}" for r in edge.per_wave or []),
+            "R": fmt(edge.R), "spread": fmt(edge.spread, 3), "R_top": fmt(top.R),
+            "reference": edge.reference or "", "R_reference": fmt(edge.R_reference),
+            "error_reference": fmt(edge.error_reference, 4), "R_spm": fmt(edge.R_spm),
+            "error_spm": fmt(edge.error_spm, 4),
+            "particles": summary.particles.total, "wall_s": round(summary.wall_time_s),
+            "flat_bed": next(w.points[0][0] for w in case.geometry.walls if w.name == "beach"),
+            "conditioning": fmt(ref.conditioning, 2), "mean_level_toe": fmt(edge.mean_level_toe),
+            "R_above_mean_level": fmt(edge.R_above_mean_level),
+            "error_above_mean_level": fmt(edge.error_reference_above_mean_level, 4),
+            "R_reference_on_target": fmt(edge.on_target.R_reference if edge.on_target else None),
+            "error_on_target": fmt(edge.error_on_target, 4),
+            "H_first_2d": fmt(first_wave_height(run, case.wavemaker.period)),
+            "ramp_error_on_target": fmt(edge.error_first_on_target, 4),
+            "swash_ratio": fmt(swash_ratio(edge.R_reference, edge.slope, edge.T), 2) if edge.R_reference else "",
             "run": run.name}
 
 
