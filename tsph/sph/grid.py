@@ -166,8 +166,9 @@ class NeighbourList:
       ghost moves with its particle, so the rebuild rule holds for it too): mDBC's ghost walk.
 
     An excluded particle lists none.  The order is the row ranges' (rows bottom up, each in
-    cell order), so the sums are the same for any thread count and run.  The capacity holds
-    twice the lattice's count in the disc of radius R; more means the particles have clumped,
+    cell order), so the sums are the same for any thread count and run.  A row holds twice the
+    lattice's count in the disc of radius R (its last column a spare the branch-free build
+    writes into); more than the capacity, one less, means the particles have clumped,
     which `build` reports as its largest count (0: none over).
 
     A list is one contiguous row of `index`, read through `neighbour(i, k)`.  The particles'
@@ -181,11 +182,12 @@ class NeighbourList:
                  offset=None, rows: int | None = None):
         self.grid, self.n, self.who, self.offset = grid, n, who, offset
         self.radius2 = float(radius) ** 2
-        self.capacity = list_capacity(radius, dp)
+        columns = list_capacity(radius, dp)
+        self.capacity = columns - 1  # the last column is `build`'s spare
         self.compact = who == "ghosts"
         self.rows = max(int(rows if self.compact else n), 1)
         self.count = ti.field(ti.i32, n)
-        self.index = ti.field(ti.i32, (self.rows, self.capacity))
+        self.index = ti.field(ti.i32, (self.rows, columns))
         if self.compact:
             self.row_of = ti.field(ti.i32, n)  # a walking wall's row of `index`
             self.next_row = ti.field(ti.i32, ())
@@ -193,8 +195,7 @@ class NeighbourList:
 
     @ti.func
     def neighbour(self, i, k):
-        """The k-th entry (k < count[i]) of particle i's list (the particles' lists: row i, read
-        as directly as before the ghosts' rows were compacted)."""
+        """The k-th entry (k < count[i]) of particle i's list (the particles' lists: row i)."""
         if ti.static(self.compact):
             return self.index[self.row_of[i], k]
         else:
@@ -227,14 +228,19 @@ class NeighbourList:
                     if 0 <= row < g.ncy:
                         begin, end = g.row_range(cc[0], row)
                         for j in range(begin, end):
+                            # branch-free: j is written at the next free slot whether it is in
+                            # reach or not, and the count moves on only if it is (a slot is
+                            # overwritten by the next candidate; the spare column past the
+                            # capacity takes what overflows), so no branch mispredicts on the
+                            # distance test, true for about half the candidates
                             r = centre - g.pos[j]
-                            if r.dot(r) < self.radius2 and (fluid_i or g.kind[j] == FLUID):
-                                if found < self.capacity:
-                                    if ti.static(self.compact):
-                                        self.index[self.row_of[i], found] = j
-                                    else:
-                                        self.index[i, found] = j
-                                found += 1
+                            listed = r.dot(r) < self.radius2 and (fluid_i or g.kind[j] == FLUID)
+                            slot = ti.min(found, self.capacity)
+                            if ti.static(self.compact):
+                                self.index[self.row_of[i], slot] = j
+                            else:
+                                self.index[i, slot] = j
+                            found += ti.cast(listed, ti.i32)
             self.count[i] = ti.min(found, self.capacity)
             if found > self.capacity:
                 ti.atomic_max(self.largest[None], found)
