@@ -76,7 +76,7 @@ def reference(s):
                          ids=["dbc", "dbc-no-wall-viscosity", "adami"])
 def test_force_pass_matches_brute_force_pairs(physics):
     s = disordered_state(physics)
-    s.force_pass.forces()
+    s.force_pass.forces(0)
     ddt, acc, max_mu, wall_drho = reference(s)
     fluid = s.fields.kind.to_numpy() == FLUID
     got_ddt, got_acc = s.fields.drho_dt.to_numpy(), s.fields.acc.to_numpy()

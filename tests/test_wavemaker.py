@@ -6,6 +6,7 @@ import pytest
 
 from tsph.case.sections import case_from_dict
 from tsph.simulation import Simulation
+from tsph.sph.particles import FLUID
 from tsph.studies import absorption as absorption_flume
 from tsph.wavemaker import (AbsorbingMotion, RegularMotion, TabulatedMotion, biesel_height_to_stroke, solitary_motion,
                             wavenumber)
@@ -150,6 +151,27 @@ def test_an_absorbing_run_restored_from_its_state_continues_bitwise():
     b = again.solver.snapshot()
     for key in ("pos", "vel", "drho"):
         assert a[key].tobytes() == b[key].tobytes(), key
+
+
+def test_the_paddle_gauge_read_from_the_grid_is_the_highest_water_in_its_window():
+    """The absorber's surface gauge scans only the grid cells within the drift since the last
+    build; it reads what a maximum over every fluid particle reads, for windows along the flume."""
+    raw = {"name": "flume", "end_time": 3.0, "numerics": {"dp": 0.03},
+           "wavemaker": {"kind": "regular", "height": 0.6, "wave_height": 0.06, "period": 2.5, "ramp_periods": 0.5},
+           "geometry": {"walls": [{"name": "tank", "points": [[-0.4, 0.0], [2.0, 0.0], [2.0, 0.6]]}],
+                        "water": [{"box": [0.0, 0.0, 2.0, 0.3]}]}}
+    sim = Simulation(case_from_dict(raw), threads=2, out_dir=False)
+    s, drifted = sim.solver, 0
+    for _ in range(6):
+        for _ in range(37):
+            s.step()
+        drifted += float(s.neighbours.moved2[None]) > 0.0
+        snap = s.snapshot()
+        water = snap["pos"][snap["kind"] == FLUID]
+        for x in np.linspace(0.05, 1.95, 9):
+            inside = water[(water[:, 0] >= x - s.dp) & (water[:, 0] < x + s.dp), 1]
+            assert s.highest_water(x - s.dp, x + s.dp) == inside.max()
+    assert drifted >= 5  # read between builds, not only right after one
 
 
 def _absorb_reflection(k_r: float, offset: float = 0.0) -> tuple[AbsorbingMotion, np.ndarray]:

@@ -64,7 +64,7 @@ class ForcePass:
         return sums
 
     @ti.kernel
-    def forces(self):
+    def forces(self, take_time_step: ti.i32) -> float:
         """One neighbour walk per particle computing d rho/dt and dv/dt together, with
         branch-free pair code (every term exactly zero beyond 2h), over i's neighbour list
         (default: ~30 candidates per fluid particle, 3.7x the row ranges on an AMD EPYC Zen 1,
@@ -128,6 +128,11 @@ class ForcePass:
             # 1-D field they stayed global compare-and-swap loops: ~40 % of this pass)
             ti.atomic_max(s.max_acc2[None], acc.dot(acc))
             ti.atomic_max(s.max_mu[None], ti.bit_cast(sums.mu_bits, float))
+        # the time step from the maxima, in this launch (a kernel of its own cost a launch a step)
+        dt = 0.0
+        if take_time_step:
+            dt = s.time_step()
+        return dt
 
     def pair_counts(self) -> dict:
         """Per fluid particle, the mean number of candidates the force pass evaluates (list: its

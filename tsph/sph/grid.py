@@ -74,6 +74,15 @@ class NeighbourGrid:
                 self.cell_start[base + ti.min(cx + self.reach, self.ncx - 1) + 1])
 
     @ti.func
+    def columns_range(self, row, x_lo, x_hi):
+        """Index range [begin, end) of grid row `row`'s cells that overlap x_lo <= x <= x_hi,
+        one more cell on each side for the floats' rounding (clamped)."""
+        lo = self.cell_coords(ti.Vector([x_lo, self.lo[1]]))[0]
+        hi = self.cell_coords(ti.Vector([x_hi, self.lo[1]]))[0]
+        base = row * self.ncx
+        return self.cell_start[base + ti.max(lo - 1, 0)], self.cell_start[base + ti.min(hi + 1, self.ncx - 1) + 1]
+
+    @ti.func
     def padded_row_range(self, cx, row, pad: ti.template()):
         """`row_range` lengthened to a multiple of `pad` (where the grid row holds that many)
         with particles of the same grid row's other cells.  Those were binned more than

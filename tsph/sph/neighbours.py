@@ -82,6 +82,11 @@ class Neighbours:
                 d = self.fields.pos[i] - self.fields.pos_built[i]
                 ti.atomic_max(self.moved2[None], d.dot(d))
 
+    @ti.func
+    def drift(self):
+        """The farthest any particle has moved since the build (after an update's `track`)."""
+        return ti.sqrt(self.moved2[None])
+
     @ti.kernel
     def _derive_and_track(self):
         """`track` of every particle without an update (the first step, a restored state)."""

@@ -137,10 +137,11 @@ class Solver:
             a += self.friction.applied(i, step)
         return a
 
-    @ti.kernel
-    def time_step(self) -> float:
+    @ti.func
+    def time_step(self):
         """Variable time step (Monaghan & Kos 1999, as in DualSPHysics):
-        dt = CFL min( min_a sqrt(h/|f_a|), h / (c0 + max_ab |mu_ab|) ); resets the maxima."""
+        dt = CFL min( min_a sqrt(h/|f_a|), h / (c0 + max_ab |mu_ab|) ) from the maxima the force
+        pass took; resets them (the force kernel's tail, `ForcePass.forces`)."""
         a_max = ti.sqrt(self.max_acc2[None])
         dt_force = ti.sqrt(self.h / ti.max(a_max, TINY_ACCELERATION))
         dt_cv = self.h / (self.c0 + self.max_mu[None])
@@ -179,9 +180,8 @@ class Solver:
         t = time.perf_counter()
         self.neighbours.update()
         t = self.lap("neighbours", t)
-        self.compute_forces()
+        dt = self.compute_forces(take_time_step=True)
         t = self.lap("forces", t)
-        dt = self.time_step()
         self.integrator.advance(dt, t)  # stage III (symplectic: with a second force pass)
         self.steps += 1
         self.time += dt
@@ -220,25 +220,44 @@ class Solver:
         """Surface elevation above the still level in front of the paddle (tsph.wavemaker's
         AbsorbingMotion): the highest water particle within dp of its gauge, + dp/2; NaN if none."""
         at = self.paddle_x0 + self.motion.position(self.time) + self.motion.gauge_distance
-        self._highest_in(at - self.dp, at + self.dp)
-        top = float(self.face_top[None])
+        top = self.highest_water(at - self.dp, at + self.dp)
         return top + 0.5 * self.dp - self.still_level if top > 0.5 * NO_WATER else math.nan
 
     @ti.kernel
-    def _highest_in(self, x_lo: float, x_hi: float):
+    def highest_water(self, x_lo: float, x_hi: float) -> float:
+        """The highest fluid particle with x_lo <= x < x_hi (a maximum: the same whatever the
+        order).  With grid reuse only the grid's cells that can hold one are read: those within
+        the largest drift since the build (`Neighbours.drift`) of the window, in every grid row;
+        without, every particle."""
         self.face_top[None] = NO_WATER
-        for i in range(self.n):  # a maximum: the same whatever the order
-            if self.fields.kind[i] == FLUID and x_lo <= self.fields.pos[i][0] < x_hi:
-                ti.atomic_max(self.face_top[None], self.fields.pos[i][1])
+        if ti.static(self.skin > 0):
+            grid = self.neighbours.grid
+            ti.loop_config(serialize=True)  # a few cells a row: less than waking the threads costs
+            for row in range(grid.ncy):
+                drift = self.neighbours.drift()
+                begin, end = grid.columns_range(row, x_lo - drift, x_hi + drift)
+                for i in range(begin, end):
+                    self._raise_top(i, x_lo, x_hi)
+        else:
+            for i in range(self.n):
+                self._raise_top(i, x_lo, x_hi)
+        return self.face_top[None]
 
-    def compute_forces(self):
+    @ti.func
+    def _raise_top(self, i, x_lo, x_hi):
+        if self.fields.kind[i] == FLUID and x_lo <= self.fields.pos[i][0] < x_hi:
+            ti.atomic_max(self.face_top[None], self.fields.pos[i][1])
+
+    def compute_forces(self, take_time_step: bool = False) -> float:
         """Stage II: the boundary model's work before the force pass (mDBC: the ghost nodes'
-        densities), then the force pass."""
+        densities), then the force pass; with `take_time_step`, the step's dt from it (and the
+        maxima reset), else 0 (the symplectic half step's pass: its maxima count towards the next
+        step's dt)."""
         self.boundary.before_forces()
         if self.use_friction and self.friction.use_column:
             self.friction.clear_bins()
             self.friction.bin_columns(self.fields.pos, self.fields.vel, self.fields.kind)
-        self.force_pass.forces()
+        return self.force_pass.forces(int(take_time_step))
 
     def pair_counts(self) -> dict:
         """Candidates and true neighbours per fluid particle of the force pass (`ForcePass.pair_counts`)."""
