@@ -139,6 +139,8 @@ def test_cases_lists_the_dam_break(capsys):
     (["run", "--arch", "cuda", "--set", "end_time=0.01"], "tsph: error: --arch cuda: no CUDA device available"),
     (["bench", "--particles", "5"], "tsph: error: --particles 5: must be >= 100"),
     (["bench", "--spinup", "-1"], "tsph: error: --spinup -1: must be >= 0"),
+    (["bench", "--only", "flume", "--spinup", "1"],
+     "tsph: error: --spinup: times the dambreak scene, which --only flume leaves out"),
 ])
 def test_bad_input_exits_2_with_one_line(argv, expected, capsys):
     assert main(argv) == 2
@@ -155,17 +157,31 @@ def test_console_script_reports_bad_input_without_traceback():
 
 
 def test_bench_prints_rate_and_stage_split(capsys):
-    assert main(["bench", "--particles", "2000", "--steps", "20", "--repeats", "3", "--threads", "2"]) == 0
+    assert main(["bench", "--only", "dambreak", "--particles", "2000", "--steps", "20", "--repeats", "3",
+                 "--threads", "2"]) == 0
     text = capsys.readouterr().out
     assert "particle-steps/s: median" in text and "forces" in text and "neighbours" in text
+    assert "CPU use:" in text and "runup_case2" not in text
 
 
 def test_bench_spinup_times_a_developed_flow(tmp_path, capsys):
     out = tmp_path / "bench.json"
-    assert main(["bench", "--particles", "2000", "--steps", "10", "--repeats", "1", "--threads", "2",
-                 "--spinup", "0.01", "--json", str(out)]) == 0
+    assert main(["bench", "--only", "dambreak", "--particles", "2000", "--steps", "10", "--repeats", "1",
+                 "--threads", "2", "--spinup", "0.01", "--json", str(out)]) == 0
     r = json.loads(out.read_text())
-    assert r["from_time_s"] >= 0.01 and "from t = 0.01" in capsys.readouterr().out
+    assert r["dambreak"]["from_time_s"] >= 0.01 and "from t = 0.01" in capsys.readouterr().out
+
+
+def test_bench_times_the_runup_flume_with_its_rebuilds(tmp_path, capsys):
+    """The flume coarsened (dp = 0.2 m: ~1,500 particles) so the test is quick; the bench itself
+    times the case as bundled."""
+    out = tmp_path / "bench.json"
+    assert main(["bench", "--only", "flume", "--flume-spinup", "0.5", "--steps", "40", "--repeats", "2",
+                 "--threads", "2", "--set", "numerics.dp=0.2", "--json", str(out)]) == 0
+    r = json.loads(out.read_text())["flume"]
+    text = capsys.readouterr().out
+    assert r["case"] == "runup_case2" and r["from_time_s"] >= 0.5 and 0.0 <= r["rebuilds_per_step"] <= 1.0
+    assert "tsph bench: runup_case2" in text and "neighbour rebuilds" in text and r["cpu_use_median"] > 0.0
 
 
 def test_a_run_can_be_continued_and_keeps_writing_its_csv(tmp_path):

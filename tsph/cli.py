@@ -181,7 +181,12 @@ def _bench_command(sub) -> None:
     bench.add_argument("--repeats", type=int, default=5, help="repeats; the median is reported (default 5)")
     bench.add_argument("--h-over-dp", type=float, default=2**0.5, help="h/dp (default sqrt 2, as DualSPHysics)")
     bench.add_argument("--set", dest="overrides", action="append", default=[], metavar="KEY=VALUE",
-                       help="override a field of the benchmark's tank case (repeatable)")
+                       help="override a field of both benchmark cases, the tank's and the flume's (repeatable)")
+    bench.add_argument("--only", choices=("dambreak", "flume"), default=None,
+                       help="time one scene: the dam break or the run-up flume (default both)")
+    bench.add_argument("--flume-spinup", type=float, default=None, metavar="S",
+                       help="simulated seconds of the run-up flume before timing (default 1: the paddle under "
+                            "way; 14: the developed swash, ~4 min more here)")
     bench.add_argument("--spinup", type=float, default=0.0, metavar="S",
                        help="simulated seconds to run before timing, so the state is a developed flow "
                             "(with --report: the arch comparison's); default 0, the starting lattice")
@@ -308,10 +313,11 @@ def _cmd_run(args) -> int:
 
 
 def _cmd_bench(args) -> int:
-    from .studies.bench import format_bench, run_bench
+    from .studies.bench import FLUME_SPINUP, format_bench, run_bench, run_flume_bench
 
+    flume_spinup = FLUME_SPINUP if args.flume_spinup is None else args.flume_spinup
     for name, value, lo in (("--particles", args.particles, 100), ("--steps", args.steps, 1), ("--repeats", args.repeats, 1),
-                            ("--spinup", args.spinup, 0.0)):
+                            ("--spinup", args.spinup, 0.0), ("--flume-spinup", flume_spinup, 0.0)):
         if not value >= lo:
             raise CaseError(f"{name} {value:g}: must be >= {lo:g}")
     if args.report:
@@ -327,15 +333,26 @@ def _cmd_bench(args) -> int:
     for flag, given in (("--accuracy", args.accuracy), ("--out", args.out), ("--scheduler", args.scheduler)):
         if given:
             raise CaseError(f"{flag}: goes with --report")
+    for flag, given, scene in (("--spinup", args.spinup > 0, "dambreak"), ("--particles", args.particles != 21000, "dambreak"),
+                               ("--flume-spinup", args.flume_spinup is not None, "flume")):
+        if given and args.only not in (None, scene):
+            raise CaseError(f"{flag}: times the {scene} scene, which --only {args.only} leaves out")
     if args.json and args.json.exists():  # checked before the benchmark runs: no result is written over
         raise CaseError(f"--json {args.json}: exists already; choose another file")
-    result = run_bench(args.particles, args.steps, args.repeats, arch=args.arch, threads=args.threads,
-                       allow_fallback=args.allow_fallback, h_over_dp=args.h_over_dp, overrides=tuple(args.overrides),
-                       spinup=args.spinup)
-    print(format_bench(result))
+    common = dict(arch=args.arch, threads=args.threads, allow_fallback=args.allow_fallback, overrides=tuple(args.overrides))
+    results = {}
+    if args.only in (None, "dambreak"):
+        results["dambreak"] = run_bench(args.particles, args.steps, args.repeats, h_over_dp=args.h_over_dp,
+                                        spinup=args.spinup, **common)
+        print(format_bench(results["dambreak"]), flush=True)
+    if args.only in (None, "flume"):
+        results["flume"] = run_flume_bench(args.steps, args.repeats, spinup=flume_spinup, **common)
+        print(format_bench(results["flume"]))
+    print("(a rate is this machine's at this hour: compare only runs side by side; DualSPHysics against "
+          "tsph and each change's ratio: docs/performance.md)")
     if args.json:
         args.json.parent.mkdir(parents=True, exist_ok=True)
-        args.json.write_text(json.dumps(result, indent=2) + "\n")
+        args.json.write_text(json.dumps(results, indent=2) + "\n")
     return 0
 
 

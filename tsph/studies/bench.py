@@ -1,18 +1,28 @@
-"""`tsph bench`: solver speed on a fixed dam-break geometry at a chosen particle count.
+"""`tsph bench`: solver speed on two fixed scenes, each at the median of several repeats.
 
-The geometry is DualSPHysics 5.4's 2D dam-break example (a 1 m x 2 m column in a 4 m tank),
-the reference peer measured on this machine type: ~2.1 M particle-steps/s on 2 threads at
-dp = 0.01 m (21 k particles) with h = sqrt(2) dp.  Prints the median of several repeats.
+* The dam break: DualSPHysics 5.4's 2D dam-break example (a 1 m x 2 m column in a 4 m tank) at
+  a chosen particle count, the geometry the peer was timed on side by side
+  (docs/performance.md).
+* The run-up flume: the README's main job, `runup_case2` as bundled (its paddle, absorber, mDBC
+  walls and swash), timed from `spinup` simulated seconds into the run.
+
+Each reports particle-steps/s, the stage split, the neighbour rebuilds per step and the CPU use
+of the timed steps; a rate is the machine's at that hour, so compare only runs side by side.
 """
 from __future__ import annotations
 
 import math
+import os
 import statistics
 import time
+from typing import NamedTuple
 
+from ..case import load_case
 from ..case.sections import case_from_dict
 from ..sph.solver import STAGES
 
+FLUME_CASE = "runup_case2"  # the README's main job
+FLUME_SPINUP = 1.0  # [s] the paddle under way; the developed swash comes from t ~ 12 s (--flume-spinup 14)
 
 
 def bench_case_dict(particles: int, h_over_dp: float) -> dict:
@@ -41,8 +51,15 @@ def run_bench(particles: int = 21000, steps: int = 300, repeats: int = 5, warmup
     if case is None:
         case = case_from_dict(bench_case_dict(particles, h_over_dp), overrides)
     sim, t_start = warmed_up(case, arch, threads, allow_fallback, warmup, spinup)
-    rates, splits = zip(*(time_steps(sim.solver, steps) for _ in range(repeats)))
-    return bench_result(sim, case, list(rates), list(splits), steps, t_start)
+    return bench_result(sim, case, [time_steps(sim.solver, steps) for _ in range(repeats)], steps, t_start)
+
+
+def run_flume_bench(steps: int = 300, repeats: int = 5, warmup: int = 30, arch: str = "cpu",
+                    threads: int | None = None, allow_fallback: bool = False, overrides: tuple[str, ...] = (),
+                    spinup: float = FLUME_SPINUP) -> dict:
+    """`run_bench` of the run-up flume (FLUME_CASE), from `spinup` simulated seconds on."""
+    return run_bench(steps=steps, repeats=repeats, warmup=warmup, arch=arch, threads=threads,
+                     allow_fallback=allow_fallback, case=load_case(FLUME_CASE, overrides), spinup=spinup)
 
 
 def warmed_up(case, arch: str | None = "cpu", threads: int | None = None, allow_fallback: bool = False,
@@ -60,24 +77,35 @@ def warmed_up(case, arch: str | None = "cpu", threads: int | None = None, allow_
     return sim, sim.solver.time
 
 
-def time_steps(solver, steps: int) -> tuple[float, dict]:
-    """Particle-steps/s over `steps` steps, and the time per step of each stage [s]."""
-    before = dict(solver.stage_time)
-    t0 = time.perf_counter()
+class Timed(NamedTuple):
+    """One repeat of `time_steps`."""
+    rate: float  # particle-steps/s
+    split: dict  # seconds a step in each stage, and "other"
+    rebuilds: float  # neighbour rebuilds a step
+    cpu: float  # process CPU time over wall time (2.0: two cores busy throughout)
+
+
+def time_steps(solver, steps: int) -> Timed:
+    """Time `steps` steps: particle-steps/s, the time per step of each stage [s], rebuilds per
+    step and CPU use."""
+    before, rebuilds = dict(solver.stage_time), solver.neighbours.rebuilds
+    c0, t0 = os.times(), time.perf_counter()
     for _ in range(steps):
         solver.step()
-    wall = time.perf_counter() - t0
+    wall, c1 = time.perf_counter() - t0, os.times()
     split = {k: (solver.stage_time[k] - before[k]) / steps for k in STAGES}
     split["other"] = max(wall / steps - sum(split.values()), 0.0)  # launches, dt read-back
-    return solver.n * steps / wall, split
+    cpu = (c1.user - c0.user + c1.system - c0.system) / wall
+    return Timed(solver.n * steps / wall, split, (solver.neighbours.rebuilds - rebuilds) / steps, cpu)
 
 
-def bench_result(sim, case, rates: list[float], splits: list[dict], steps: int, t_start: float) -> dict:
+def bench_result(sim, case, timed: list[Timed], steps: int, t_start: float) -> dict:
     """The medians of repeated `time_steps` of one simulation, as `tsph bench` reports them."""
-    solver, repeats = sim.solver, len(rates)
+    solver, repeats = sim.solver, len(timed)
+    rates = [t.rate for t in timed]
     mean_dt = (solver.time - t_start) / (steps * repeats)
     median = statistics.median(rates)
-    median_split = splits[rates.index(sorted(rates)[len(rates) // 2])]
+    middle = timed[rates.index(sorted(rates)[len(rates) // 2])]
     return {
         "case": case.name, "arch": sim.arch, "cpu_threads": sim.threads, "particles": solver.n,
         "fluid": solver.n_fluid, "dp": case.numerics.dp, "h_over_dp": case.numerics.h_over_dp,
@@ -86,7 +114,9 @@ def bench_result(sim, case, rates: list[float], splits: list[dict], steps: int, 
         "ms_per_step_median": solver.n / median * 1e3,
         "mean_dt_s": mean_dt,
         "wall_s_per_simulated_s": solver.n / median / mean_dt,
-        "stage_ms_per_step": {k: v * 1e3 for k, v in median_split.items()},
+        "stage_ms_per_step": {k: v * 1e3 for k, v in middle.split.items()},
+        "rebuilds_per_step": statistics.mean(t.rebuilds for t in timed),
+        "cpu_use_median": statistics.median(t.cpu for t in timed),
         "pairs_per_fluid_particle": solver.pair_counts(),
         "neighbour_list": case.numerics.neighbour_list,
     }
@@ -107,7 +137,8 @@ def format_bench(r: dict) -> str:
         f"  pairs per fluid particle: {r['pairs_per_fluid_particle']['candidates']:.1f} candidates evaluated "
         f"({'neighbour list' if r['neighbour_list'] else 'padded row ranges'}), "
         f"{r['pairs_per_fluid_particle']['neighbours']:.1f} within 2h",
-        "  (a rate is this machine's at this hour: compare only with runs side by side; DualSPHysics "
-        "against tsph: docs/performance.md)",
+        f"  neighbour rebuilds: one every {1 / r['rebuilds_per_step']:.1f} steps" if r["rebuilds_per_step"] > 0
+        else "  neighbour rebuilds: none in the timed steps",
+        f"  CPU use: {100 * r['cpu_use_median']:.0f} % (median repeat; 100 % a core)",
     ]
     return "\n".join(lines)

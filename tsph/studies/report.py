@@ -113,8 +113,7 @@ def feature_costs(particles: int, steps: int, repeats: int, threads: int | None)
             timed[label].append(time_steps(sim.solver, steps))
     rows, base = [], None
     for label, case, sim, t_start in sims:
-        rates, splits = zip(*timed[label])
-        row = _row(label, bench_result(sim, case, list(rates), list(splits), steps, t_start))
+        row = _row(label, bench_result(sim, case, timed[label], steps, t_start))
         base = row if not label.startswith(" ") else base
         row["vs_default"] = row["msteps_per_s"] / base["msteps_per_s"]
         rows.append(row)
