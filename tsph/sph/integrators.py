@@ -3,8 +3,9 @@ fields it carries between steps.  The solver's step loop calls `advance(dt, sinc
 force pass; the update of each particle composes the solver's public parts: the acceleration
 with bed friction (`Solver.acceleration`), the boundary model's density (`tsph.sph.boundary`),
 the paddle's prescribed motion (`paddle`, `move_solid`), the exclusion of particles that left
-(`exclude_if_out`), the grid-reuse tracking (`neighbours.reset_track`, `track`); the symplectic scheme
-calls its `compute_forces` callback at the half step.
+(`exclude_if_out`), the grid-reuse tracking (`neighbours.reset_track`, `track`, and the
+`stale` verdict its update kernel returns to `neighbours.tracked`); the symplectic scheme calls
+its `compute_forces` callback at the half step.
 """
 import taichi as ti
 
@@ -49,11 +50,11 @@ class Verlet:
 
     def advance(self, dt: float, since: float) -> None:
         s = self.s
-        self._update(dt, int(s.steps % self.euler_every == 0), *s.paddle(s.time + dt))
+        s.neighbours.tracked(self._update(dt, int(s.steps % self.euler_every == 0), *s.paddle(s.time + dt)))
         s.lap("update", since)
 
     @ti.kernel
-    def _update(self, dt: float, euler: ti.i32, xp: float, up: float):
+    def _update(self, dt: float, euler: ti.i32, xp: float, up: float) -> ti.i32:
         s = self.s
         pf = self.s.fields
         s.neighbours.reset_track()
@@ -73,6 +74,7 @@ class Verlet:
                 pf.drho[i] = s.boundary.density(i, new_d, (1.0 if euler else 2.0) * dt)  # DBC: never below rho0
                 s.move_solid(i, xp, up)
             s.neighbours.track(i)
+        return s.neighbours.stale()
 
 
 @ti.data_oriented
@@ -107,7 +109,7 @@ class Symplectic:
         t = s.lap("update", since)
         self.compute_forces()
         t = s.lap("forces", t)
-        self._correct(dt, *s.paddle(s.time + dt))
+        s.neighbours.tracked(self._correct(dt, *s.paddle(s.time + dt)))
         s.lap("update", t)
 
     @ti.kernel
@@ -128,7 +130,7 @@ class Symplectic:
             s.derive(i)
 
     @ti.kernel
-    def _correct(self, dt: float, xp: float, up: float):
+    def _correct(self, dt: float, xp: float, up: float) -> ti.i32:
         """The corrector: v+ = v + dt a(t_n+1/2), r+ = r + dt (v + v+)/2, rho+ = rho + dt D."""
         s = self.s
         pf = self.s.fields
@@ -145,6 +147,7 @@ class Symplectic:
                 pf.drho[i] = s.boundary.density(i, d, dt)
                 s.move_solid(i, xp, up)
             s.neighbours.track(i)
+        return s.neighbours.stale()
 
 
 def integrator_for(case, solver):

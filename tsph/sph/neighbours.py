@@ -51,6 +51,7 @@ class Neighbours:
         self.moved2, self.n_excluded = ti.field(float, ()), ti.field(ti.i32, ())
         self.rebuilds = 0
         self.built = False  # False at the start and after a restored state: build before the first step
+        self._stale_now = True  # what the last `track` of every particle decided (`tracked`)
 
     @ti.kernel
     def _reorder(self):
@@ -94,11 +95,20 @@ class Neighbours:
         for i in range(self.n):
             self.track(i)
 
-    @ti.kernel
-    def _stale(self) -> ti.i32:
-        """1 when the grid must be rebuilt (the module's rule)."""
+    @ti.func
+    def stale(self):
+        """1 when the grid must be rebuilt (the module's rule), after every particle's `track`:
+        the integrator's update returns it (`tracked`), which saves the step a launch."""
         in_bucket = self.grid.cell_start[self.grid.nbuckets] - self.grid.cell_start[self.grid.ncells]
         return ti.select(self.moved2[None] > self.rebuild_limit2 or self.n_excluded[None] != in_bucket, 1, 0)
+
+    @ti.kernel
+    def _stale(self) -> ti.i32:
+        return self.stale()
+
+    def tracked(self, stale: int) -> None:
+        """The integrator's update has tracked every particle: `stale` is its `stale()`."""
+        self._stale_now = bool(stale)
 
     def update(self):
         """Stage I: rebuild the grid and reorder the particles when needed (always without a
@@ -108,7 +118,8 @@ class Neighbours:
                 self._build()
                 self._derive_and_track()
                 self.built = True
-            if not self._stale():
+                self._stale_now = bool(self._stale())
+            if not self._stale_now:
                 return
             self.fields.pos_built.copy_from(self.fields.pos)
         self._build()
