@@ -12,6 +12,14 @@ from tsph.wavemaker import (AbsorbingMotion, RegularMotion, TabulatedMotion, bie
                             wavenumber)
 
 
+# a small flume with an absorbing paddle: 2 m of water 0.3 m deep against a wall, dp = 0.03 m
+ABSORBING_FLUME = {"name": "flume", "end_time": 3.0, "numerics": {"dp": 0.03},
+                   "wavemaker": {"kind": "regular", "height": 0.6, "wave_height": 0.06, "period": 2.5,
+                                 "ramp_periods": 0.5},
+                   "geometry": {"walls": [{"name": "tank", "points": [[-0.4, 0.0], [2.0, 0.0], [2.0, 0.6]]}],
+                                "water": [{"box": [0.0, 0.0, 2.0, 0.3]}]}}
+
+
 @pytest.mark.parametrize("period, depth", [(4.0, 2.0), (8.0, 2.0), (10.0, 4.0), (1.0, 5.0)])
 def test_dispersion_relation(period, depth):
     omega = 2 * math.pi / period
@@ -132,11 +140,7 @@ def test_absorption_lets_the_wave_reflected_by_a_wall_leave_at_the_paddle():
 def test_an_absorbing_run_restored_from_its_state_continues_bitwise():
     """The absorber's correction carries from step to step, so the solver's state (and so a
     checkpoint) holds it."""
-    raw = {"name": "flume", "end_time": 3.0, "numerics": {"dp": 0.03},
-           "wavemaker": {"kind": "regular", "height": 0.6, "wave_height": 0.06, "period": 2.5, "ramp_periods": 0.5},
-           "geometry": {"walls": [{"name": "tank", "points": [[-0.4, 0.0], [2.0, 0.0], [2.0, 0.6]]}],
-                        "water": [{"box": [0.0, 0.0, 2.0, 0.3]}]}}
-    first = Simulation(case_from_dict(raw), threads=2, out_dir=False)
+    first = Simulation(case_from_dict(ABSORBING_FLUME), threads=2, out_dir=False)
     for _ in range(400):
         first.solver.step()
     state = first.solver.state()
@@ -144,7 +148,7 @@ def test_an_absorbing_run_restored_from_its_state_continues_bitwise():
     for _ in range(300):
         first.solver.step()
     a = first.solver.snapshot()
-    again = Simulation(case_from_dict(raw), threads=2, out_dir=False)
+    again = Simulation(case_from_dict(ABSORBING_FLUME), threads=2, out_dir=False)
     again.solver.load_state(state)
     for _ in range(300):
         again.solver.step()
@@ -156,11 +160,7 @@ def test_an_absorbing_run_restored_from_its_state_continues_bitwise():
 def test_the_paddle_gauge_read_from_the_grid_is_the_highest_water_in_its_window():
     """The absorber's surface gauge scans only the grid cells within the drift since the last
     build; it reads what a maximum over every fluid particle reads, for windows along the flume."""
-    raw = {"name": "flume", "end_time": 3.0, "numerics": {"dp": 0.03},
-           "wavemaker": {"kind": "regular", "height": 0.6, "wave_height": 0.06, "period": 2.5, "ramp_periods": 0.5},
-           "geometry": {"walls": [{"name": "tank", "points": [[-0.4, 0.0], [2.0, 0.0], [2.0, 0.6]]}],
-                        "water": [{"box": [0.0, 0.0, 2.0, 0.3]}]}}
-    sim = Simulation(case_from_dict(raw), threads=2, out_dir=False)
+    sim = Simulation(case_from_dict(ABSORBING_FLUME), threads=2, out_dir=False)
     s, drifted = sim.solver, 0
     for _ in range(6):
         for _ in range(37):
