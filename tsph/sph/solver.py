@@ -44,10 +44,10 @@ class Solver:
     (`tsph.sph.friction`), the force pass (`tsph.sph.forces.ForcePass`) and the integrator
     (`tsph.sph.integrators`).  The particles' fields are one object, `fields`
     (`tsph.sph.state.ParticleFields`), which every part reads and writes; the parts read the
-    solver's constants and call its public functions - `derive`, `acceleration`, `move_solid`,
-    `exclude_if_out`, `paddle`, `lap`, `compute_forces` - never its private ones.  The
-    neighbours are one object too (`neighbours`, a `tsph.sph.neighbours.Neighbours`: the grid,
-    its named lists and the reuse tracking the integrators call, `neighbours.track`)."""
+    solver's constants and call its public functions - `derive`, `acceleration`, `time_step`,
+    `move_solid`, `exclude_if_out`, `paddle`, `lap`, `compute_forces` - never its private ones.
+    The neighbours are one object too (`neighbours`, a `tsph.sph.neighbours.Neighbours`: the
+    grid, its named lists and the reuse tracking the integrators call, `neighbours.track`)."""
 
     def __init__(self, case, particles: Particles, motion=None):
         """`motion`: the wave maker's PistonMotion (tsph.wavemaker), None without a paddle."""
