@@ -176,7 +176,8 @@ def _validate_command(sub) -> None:
 
 def _bench_command(sub) -> None:
     bench = sub.add_parser("bench", help="solver speed: particle-steps/s and stage split")
-    bench.add_argument("--particles", type=int, default=21000, help="approximate particle count (default 21000)")
+    bench.add_argument("--particles", type=int, default=None,
+                       help="the dam break's approximate particle count (default 21000)")
     bench.add_argument("--steps", type=int, default=300, help="steps per repeat (default 300)")
     bench.add_argument("--repeats", type=int, default=5, help="repeats; the median is reported (default 5)")
     bench.add_argument("--h-over-dp", type=float, default=2**0.5, help="h/dp (default sqrt 2, as DualSPHysics)")
@@ -313,10 +314,11 @@ def _cmd_run(args) -> int:
 
 
 def _cmd_bench(args) -> int:
-    from .studies.bench import FLUME_SPINUP, format_bench, run_bench, run_flume_bench
+    from .studies.bench import DAMBREAK_PARTICLES, FLUME_SPINUP, format_bench, run_bench, run_flume_bench
 
+    particles = DAMBREAK_PARTICLES if args.particles is None else args.particles
     flume_spinup = FLUME_SPINUP if args.flume_spinup is None else args.flume_spinup
-    for name, value, lo in (("--particles", args.particles, 100), ("--steps", args.steps, 1), ("--repeats", args.repeats, 1),
+    for name, value, lo in (("--particles", particles, 100), ("--steps", args.steps, 1), ("--repeats", args.repeats, 1),
                             ("--spinup", args.spinup, 0.0), ("--flume-spinup", flume_spinup, 0.0)):
         if not value >= lo:
             raise CaseError(f"{name} {value:g}: must be >= {lo:g}")
@@ -326,14 +328,14 @@ def _cmd_bench(args) -> int:
         counts = [n for n in SCALING if n <= args.max_particles] or [args.max_particles]
         if args.scheduler and not args.accuracy:
             raise CaseError("--scheduler: goes with --report --accuracy (the benchmarks themselves run here)")
-        run_report(particles=args.particles, steps=args.steps, repeats=args.repeats, counts=counts,
+        run_report(particles=particles, steps=args.steps, repeats=args.repeats, counts=counts,
                    accuracy_study=args.accuracy, spinup=args.spinup, out=args.out, scheduler=args.scheduler,
                    threads=args.threads)
         return 0
     for flag, given in (("--accuracy", args.accuracy), ("--out", args.out), ("--scheduler", args.scheduler)):
         if given:
             raise CaseError(f"{flag}: goes with --report")
-    for flag, given, scene in (("--spinup", args.spinup > 0, "dambreak"), ("--particles", args.particles != 21000, "dambreak"),
+    for flag, given, scene in (("--spinup", args.spinup > 0, "dambreak"), ("--particles", args.particles is not None, "dambreak"),
                                ("--flume-spinup", args.flume_spinup is not None, "flume")):
         if given and args.only not in (None, scene):
             raise CaseError(f"{flag}: times the {scene} scene, which --only {args.only} leaves out")
@@ -342,7 +344,7 @@ def _cmd_bench(args) -> int:
     common = dict(arch=args.arch, threads=args.threads, allow_fallback=args.allow_fallback, overrides=tuple(args.overrides))
     results = {}
     if args.only in (None, "dambreak"):
-        results["dambreak"] = run_bench(args.particles, args.steps, args.repeats, h_over_dp=args.h_over_dp,
+        results["dambreak"] = run_bench(particles, args.steps, args.repeats, h_over_dp=args.h_over_dp,
                                         spinup=args.spinup, **common)
         print(format_bench(results["dambreak"]), flush=True)
     if args.only in (None, "flume"):

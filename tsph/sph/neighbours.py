@@ -89,11 +89,13 @@ class Neighbours:
         return ti.sqrt(self.moved2[None])
 
     @ti.kernel
-    def _derive_and_track(self):
-        """`track` of every particle without an update (the first step, a restored state)."""
+    def _derive_and_track(self) -> ti.i32:
+        """`track` of every particle without an update (the first step, a restored state);
+        returns `stale()`."""
         self.reset_track()
         for i in range(self.n):
             self.track(i)
+        return self.stale()
 
     @ti.func
     def stale(self):
@@ -101,10 +103,6 @@ class Neighbours:
         the integrator's update returns it (`tracked`), which saves the step a launch."""
         in_bucket = self.grid.cell_start[self.grid.nbuckets] - self.grid.cell_start[self.grid.ncells]
         return ti.select(self.moved2[None] > self.rebuild_limit2 or self.n_excluded[None] != in_bucket, 1, 0)
-
-    @ti.kernel
-    def _stale(self) -> ti.i32:
-        return self.stale()
 
     def tracked(self, stale: int) -> None:
         """The integrator's update has tracked every particle: `stale` is its `stale()`."""
@@ -116,9 +114,8 @@ class Neighbours:
         if self.skin > 0:
             if not self.built:  # the start, or a restored state: the grid of its last build
                 self._build()
-                self._derive_and_track()
+                self.tracked(self._derive_and_track())
                 self.built = True
-                self._stale_now = bool(self._stale())
             if not self._stale_now:
                 return
             self.fields.pos_built.copy_from(self.fields.pos)

@@ -13,7 +13,7 @@ declarations against the code.  Which terms a run has is decided once, from its 
 `tsph.sph.friction`), so a term a scene does not use is not compiled.
 
 The order of a scheme is the order of the arithmetic: terms that add to the same member add in
-the order listed (the results are bitwise those of the fused pass this replaced).
+the order listed.
 """
 import taichi as ti
 

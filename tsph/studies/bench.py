@@ -21,6 +21,7 @@ from ..case import load_case
 from ..case.sections import case_from_dict
 from ..sph.solver import STAGES
 
+DAMBREAK_PARTICLES = 21000  # the dam break's default size: DualSPHysics' example at dp = 0.01 m
 FLUME_CASE = "runup_case2"  # the README's main job
 FLUME_SPINUP = 1.0  # [s] the paddle under way; the developed swash comes from t ~ 12 s (--flume-spinup 14)
 
@@ -40,7 +41,7 @@ def bench_case_dict(particles: int, h_over_dp: float) -> dict:
     }
 
 
-def run_bench(particles: int = 21000, steps: int = 300, repeats: int = 5, warmup: int = 30,
+def run_bench(particles: int = DAMBREAK_PARTICLES, steps: int = 300, repeats: int = 5, warmup: int = 30,
               arch: str = "cpu", threads: int | None = None, allow_fallback: bool = False,
               h_over_dp: float = math.sqrt(2.0), overrides: tuple[str, ...] = (), case=None,
               spinup: float = 0.0) -> dict:

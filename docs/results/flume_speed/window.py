@@ -5,7 +5,8 @@ versions of the code can be timed side by side on the same developed swash.
     python docs/results/flume_speed/window.py time STATE.npz 2000 2      # time 2000 steps on 2 threads
     python docs/results/flume_speed/window.py time STATE.npz 1500 2 numerics.neighbour_skin=0.3   # a case field set
 
-`time` prints one line: wall, particle-steps/s, process CPU use, rebuilds per step, the host's
+It times the steps itself rather than through `tsph.studies.bench.time_steps`, so that it times
+the code before this round's changes too (its `time_steps` returned less).  `time` prints one line: wall, particle-steps/s, process CPU use, rebuilds per step, the host's
 steal time over the window (from /proc/stat) and the stage split per step.  The state holds only
 what the solver carries from step to step, so any version that reads the same fields restores it.
 """
