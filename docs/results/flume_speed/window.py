@@ -6,7 +6,15 @@ versions of the code can be timed side by side on the same developed swash.
     python docs/results/flume_speed/window.py time STATE.npz 1500 2 numerics.neighbour_skin=0.3   # a case field set
 
 It times the steps itself rather than through `tsph.studies.bench.time_steps`, so that it times
-the code before this round's changes too (its `time_steps` returned less).  `time` prints one line: wall, particle-steps/s, process CPU use, rebuilds per step, the host's
+the code before this round's changes too (its `time_steps` returned less).  `profile` prints Taichi's kernel profile of such a window, `lists` the time of each neighbour
+list's build (100 builds on the saved state), `threads` each thread's CPU use over 4 x 100
+back-to-back force passes.
+
+    python docs/results/flume_speed/window.py profile STATE.npz 2000 2
+    python docs/results/flume_speed/window.py lists STATE.npz 2
+    python docs/results/flume_speed/window.py threads STATE.npz 2
+
+`time` prints one line: wall, particle-steps/s, process CPU use, rebuilds per step, the host's
 steal time over the window (from /proc/stat) and the stage split per step.  The state holds only
 what the solver carries from step to step, so any version that reads the same fields restores it.
 """
@@ -24,10 +32,23 @@ CASE = "runup_case2"
 WARMUP = 20  # steps before timing: the compile and the first rebuild after the restore
 
 
-def _simulation(threads: int, overrides: list[str] = ()) -> Simulation:
+def _simulation(threads: int, overrides: list[str] = (), profile: bool = False) -> Simulation:
     case = load_case(CASE, overrides)
     init_taichi("cpu", threads, case.numerics.precision)
+    if profile:  # the same runtime with the kernel profiler on
+        import taichi as ti
+
+        ti.init(arch=ti.cpu, cpu_max_num_threads=threads, kernel_profiler=True, default_fp=ti.f32)
     return Simulation(case, arch=None, out_dir=False, render=False)
+
+
+def _restored(path: str, threads: int, overrides: list[str] = (), profile: bool = False):
+    """The solver at the saved state, after WARMUP steps."""
+    s = _simulation(threads, overrides, profile).solver
+    s.load_state(dict(np.load(path)))
+    for _ in range(WARMUP):
+        s.step()
+    return s
 
 
 def _cpu_ticks() -> tuple[int, int]:
@@ -44,11 +65,7 @@ def save(path: str, until: float, threads: int = 2) -> None:
 
 
 def window(path: str, steps: int, threads: int, overrides: list[str] = ()) -> None:
-    sim = _simulation(threads, overrides)
-    s = sim.solver
-    s.load_state(dict(np.load(path)))
-    for _ in range(WARMUP):
-        s.step()
+    s = _restored(path, threads, overrides)
     rebuilds, stages, (all0, steal0) = s.neighbours.rebuilds, dict(s.stage_time), _cpu_ticks()
     c0, w0 = os.times(), time.perf_counter()
     for _ in range(steps):
@@ -63,9 +80,61 @@ def window(path: str, steps: int, threads: int, overrides: list[str] = ()) -> No
           f"steal {100 * (steal1 - steal0) / max(all1 - all0, 1):.1f} %, {split}")
 
 
+def profile(path: str, steps: int, threads: int) -> None:
+    import taichi as ti
+
+    s = _restored(path, threads, profile=True)
+    ti.profiler.clear_kernel_profiler_info()
+    for _ in range(steps):
+        s.step()
+    ti.profiler.print_kernel_profiler_info("count")
+
+
+def _per_call(fn, calls: int) -> tuple[float, float]:
+    """(wall ms a call, process CPU use) over `calls` calls."""
+    fn()
+    c0, w0 = os.times(), time.perf_counter()
+    for _ in range(calls):
+        fn()
+    wall, c1 = time.perf_counter() - w0, os.times()
+    return 1e3 * wall / calls, (c1.user - c0.user + c1.system - c0.system) / wall
+
+
+def lists(path: str, threads: int) -> None:
+    nb = _restored(path, threads).neighbours
+    for name, nl in (("neighbour_list", nb.neighbour_list), ("ghost_list", nb.ghost_list)):
+        ms, cpu = _per_call(nl.build, 100)
+        print(f"{name}.build {ms:.3f} ms/call, CPU {100 * cpu:.0f} %")
+
+
+def _thread_ticks() -> dict[str, int]:
+    ticks = {}
+    for tid in os.listdir("/proc/self/task"):
+        stat = open(f"/proc/self/task/{tid}/stat").read().rsplit(")", 1)[1].split()
+        ticks[tid] = int(stat[11]) + int(stat[12])  # utime + stime
+    return ticks
+
+
+def threads_busy(path: str, threads: int) -> None:
+    s = _restored(path, threads)
+    for _ in range(4):
+        before, w0 = _thread_ticks(), time.perf_counter()
+        for _ in range(100):
+            s.force_pass.forces(0)
+        wall, after = time.perf_counter() - w0, _thread_ticks()
+        busy = sorted(((after[t] - before.get(t, 0)) / os.sysconf("SC_CLK_TCK") / wall for t in after), reverse=True)
+        print(f"forces {1e3 * wall / 100:.2f} ms/call, busiest threads " + " ".join(f"{100 * b:.0f} %" for b in busy[:3]))
+
+
 if __name__ == "__main__":
     what, path, *rest = sys.argv[1:]
     if what == "save":
         save(path, float(rest[0]), *(int(v) for v in rest[1:]))
+    elif what == "profile":
+        profile(path, int(rest[0]), int(rest[1]))
+    elif what == "lists":
+        lists(path, int(rest[0]))
+    elif what == "threads":
+        threads_busy(path, int(rest[0]))
     else:
         window(path, int(rest[0]), int(rest[1]), rest[2:])
