@@ -6,6 +6,7 @@ Exit codes: 0 done, 1 the simulation blew up (outputs and the last good state ar
 from __future__ import annotations
 
 import argparse
+from dataclasses import replace
 import json
 import os
 import sys
@@ -269,14 +270,14 @@ def _cmd_run(args) -> int:
     else:
         case = load_case(args.case, args.overrides)
         if args.preview:
-            from .estimate import preview_overrides
+            from .estimate import preview
 
-            sets = preview_overrides(case, args.arch, args.threads)
+            first_look = preview(case)
+            sets = first_look.sets
             before = {s.split("=")[0]: _field(case, s.split("=")[0]) for s in sets}
             case = load_case(args.case, [*args.overrides, *sets])
-            print("tsph: preview: " + ("; ".join(f"{k} {before[k]:g} -> {_field(case, k):g}" for k in before)
-                                       if sets else "the case is quick already, nothing changed")
-                  + " (a first look, not a result)")
+            print("tsph: preview: " + ("; ".join(f"{k} {before[k]:g} -> {_field(case, k):g}" for k in before) + ": "
+                                       if sets else "") + first_look.reason + " (a first look, not a result)")
         for line in ignored_fields(case):
             print(f"tsph: warning: {line}", file=sys.stderr)
         if args.overwrite and args.out is None:
@@ -288,7 +289,11 @@ def _cmd_run(args) -> int:
     print(f"tsph: case {case.name!r}: {p.n:,} particles ({p.n_fluid:,} fluid, {p.n_boundary:,} boundary), "
           f"dp = {case.numerics.dp:g} m, h = {case.h:.4g} m, c0 = {case.c0:.3g} m/s, end {case.end_time:g} s")
     if args.resume is None:
-        print(f"tsph: {estimate_run(case, args.arch, args.threads, particles=p.n).line()}")
+        est = estimate_run(case, args.arch, args.threads, particles=p.n)
+        if not est.measured:  # no earlier run here: a few hundred steps of this one, taken and undone
+            est = replace(est, rate=sim.measure_rate(), measured=True,
+                          source=f"measured on {sim.RATE_STEPS} steps of this run")
+        print(f"tsph: {est.line()}")
         if case.numerics.settle > 0:
             print(f"tsph: the water settles {case.numerics.settle:g} s before t = 0 (paddle held, velocities damped); "
                   "the gauges are zeroed on the settled water")

@@ -29,13 +29,14 @@ class Estimate:
     steps: int
     rate: float  # particle-steps/s
     measured: bool  # the rate is this machine's, measured on an earlier run
+    source: str = ""  # where the rate comes from, when not from earlier runs or the default
 
     @property
     def wall_s(self) -> float:
         return self.steps * self.particles / self.rate
 
     def line(self) -> str:
-        source = "measured here on earlier runs" if self.measured else "a default: no run measured here yet"
+        source = self.source or ("measured here on earlier runs" if self.measured else "a default: no run measured here yet")
         return (f"estimate: {self.particles:,} particles (~{self.memory_bytes / 2**20:,.0f} MiB), ~{self.steps:,} steps, "
                 f"~{duration(self.wall_s)} at {self.rate / 1e6:.2f} M particle-steps/s ({source})")
 
@@ -106,34 +107,71 @@ def estimate_run(case, arch: str = "cpu", threads: int | None = None, particles:
     return Estimate(particles, memory_bytes(case), estimate_steps(case), rate, measured)
 
 
-PREVIEW_S = 70.0  # a preview's estimated wall time at most: a first look in under two minutes with start-up and plots
-PREVIEW_ROWS = 6  # ... coarsened no further than this many particle rows over the deepest water
+PREVIEW_WORK = 150e6  # particle-steps a preview does at most: 75 s at 2 M/s (2 threads; 2-vCPU VMs: 1-3 M/s)
+PREVIEW_ROWS = 10  # particle rows over the deepest water a preview keeps at least (the walls hold the water
+                   # from 6 rows on: docs/results/walls_hold) ...
+PREVIEW_PER_HEIGHT = 5  # ... and over the target wave's height: a wave fewer particles high is not a wave
 
 
-def preview_overrides(case, arch: str = "cpu", threads: int | None = None) -> list[str]:
-    """The `--set` overrides of a first look: dp coarsened (to no fewer than PREVIEW_ROWS rows
-    over the depth) until the run's estimate is PREVIEW_S, then, if it must, end_time shortened,
-    and an `edge` run-up gauge's wet_depth raised to the coarse dp (a thinner depth is one
-    particle row it cannot tell).  Empty when the case is that quick already."""
+@dataclass(frozen=True)
+class Preview:
+    """A first look: the case coarsened by a rule on the case alone, the same on every machine.
+    `sets`: the `--set` overrides; `reason`: why that dp (and end) were chosen, for the console."""
+    sets: list[str]
+    reason: str
+
+
+def work(case) -> float:
+    """Particle-steps the case takes: the particles it lays times its steps (as estimated)."""
+    return estimate_particles(case) * estimate_steps(case)
+
+
+def preview_floor(case) -> tuple[float, str]:
+    """The coarsest dp a first look trusts, and why: PREVIEW_ROWS rows over the depth and
+    PREVIEW_PER_HEIGHT particles over the target wave's height, whichever is finer."""
+    floor, why = case.depth / PREVIEW_ROWS, f"{PREVIEW_ROWS} rows over the {case.depth:g} m depth"
+    height = case.wavemaker.wave_height if case.wavemaker.kind in ("regular", "solitary") else None
+    if height and height / PREVIEW_PER_HEIGHT < floor:
+        floor, why = height / PREVIEW_PER_HEIGHT, f"{PREVIEW_PER_HEIGHT} particles over the {height:g} m wave height"
+    return floor, why
+
+
+def preview(case) -> Preview:
+    """The overrides of a first look, from the case alone: dp coarsened to the finest whole number
+    of rows over the depth whose run takes at most PREVIEW_WORK particle-steps, but never
+    coarser than `preview_floor`; where even the floor takes more, end_time shortened to fit.
+    An `edge` run-up gauge's wet_depth is raised to the coarse dp (a thinner depth is one particle
+    row it cannot tell).  No sets when the case is that quick already."""
     from .case.sections import case_from_dict, case_to_dict
 
-    est = estimate_run(case, arch, threads)
-    if est.wall_s <= PREVIEW_S:
-        return []
-    coarsest = max(case.numerics.dp, case.depth / PREVIEW_ROWS)
-    dp, wall, sets = case.numerics.dp, est.wall_s, []
-    for _ in range(8):  # particles ~ dp^-2 (the walls' ~ dp^-1), steps ~ dp^-1
-        if wall <= PREVIEW_S or dp >= coarsest:
-            break
-        dp = min(dp * (wall / PREVIEW_S) ** (1.0 / 3.0), coarsest)
-        sets = [f"numerics.dp={dp:.6g}"]
-        wall = estimate_run(case_from_dict(case_to_dict(case), sets), arch, threads).wall_s
-    if wall > 1.05 * PREVIEW_S:
-        end = case.end_time * PREVIEW_S / wall
+    if work(case) <= PREVIEW_WORK:
+        return Preview([], f"the case takes {work(case) / 1e6:.0f} M particle-steps, within a preview's "
+                           f"{PREVIEW_WORK / 1e6:.0f} M: nothing changed")
+    base = case_to_dict(case)
+    floor, why = preview_floor(case)
+    dp, rows = case.numerics.dp, case.depth / case.numerics.dp
+    if floor <= dp:
+        sets, reason = [], f"dp {dp:g} is already the coarsest a preview trusts ({why})"
+    else:
+        n = int(math.floor(rows))
+        while n > 1 and case.depth / (n - 1) <= floor * (1 + 1e-9) and \
+                work(case_from_dict(base, [f"numerics.dp={case.depth / n:.8g}"])) > PREVIEW_WORK:
+            n -= 1
+        dp = max(case.depth / n, dp)
+        if dp > floor * (1 + 1e-9):
+            dp = floor
+        sets = [f"numerics.dp={dp:.8g}"]
+        at_floor = dp >= floor * (1 - 1e-9)
+        reason = (f"d/{case.depth / dp:.3g}: " + (f"the coarsest a preview trusts ({why})" if at_floor else
+                  f"the finest whole number of rows within {PREVIEW_WORK / 1e6:.0f} M particle-steps"))
+    quick = case_from_dict(base, sets)
+    if work(quick) > 1.05 * PREVIEW_WORK:
+        end = case.end_time * PREVIEW_WORK / work(quick)
         sets.append(f"end_time={end:.4g}")
         if case.output.interval > end:
             sets.append(f"output.interval={end / 10:.4g}")
+        reason += f"; end_time shortened to fit {PREVIEW_WORK / 1e6:.0f} M particle-steps, never coarser than that"
     for k, probe in enumerate(case.output.probes):  # an edge gauge must tell its depth at the coarse dp
         if probe.kind == "runup" and probe.method == "edge" and probe.wet_depth is not None and probe.wet_depth < dp:
-            sets.append(f"output.probes.{k}.wet_depth={dp:.6g}")
-    return sets
+            sets.append(f"output.probes.{k}.wet_depth={dp:.8g}")
+    return Preview(sets, reason)

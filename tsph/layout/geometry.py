@@ -9,6 +9,7 @@
 """
 from __future__ import annotations
 
+import math
 import os
 
 import numpy as np
@@ -18,17 +19,32 @@ from ..errors import CaseError
 from ..sph.eos import density_deviation, tait_b
 from .packing import BAND, pack
 from ..sph.particles import BYTES_PER_PARTICLE, FLUID, PISTON, WALL, Particles, lattice, list_capacity
-from .walls import segment_spacing, Segment, near_any, ghost_offsets, polyline_distance, wall_layout
+from .walls import (Segment, behind_walls, ghost_offsets, near_any, polyline_distance, segment_spacing, wall_chains,
+                    wall_layout)
 
 # ----------------------------------------------------------------------------- the particle set
 def estimate_particles(case: Case) -> int:
     return sum(_estimate_kinds(case))
 
 
+ESTIMATE_SAMPLES = 40_000  # lattice nodes per water block at most that the fluid count is estimated on
+
+
 def _estimate_kinds(case: Case) -> tuple[int, int]:
-    """About how many fluid and wall particles the case lays (the water boxes whole, unclipped)."""
+    """About how many fluid and wall particles the case lays: each water block's area times the
+    part of it in the water (what a clipped block keeps above a beach, measured on a lattice of at
+    most ESTIMATE_SAMPLES nodes), over dp^2."""
     dp = case.numerics.dp
-    fluid = sum((w.box[2] - w.box[0]) * (w.box[3] - w.box[1]) for w in case.geometry.water) / dp**2
+    fluid = 0.0
+    for w in case.geometry.water:
+        area = (w.box[2] - w.box[0]) * (w.box[3] - w.box[1])
+        step = max(dp, math.sqrt(area / ESTIMATE_SAMPLES))
+        sample = lattice(*w.box, step)
+        if len(sample):
+            inside = ~behind_walls(_chains(case), sample, clearance=0.5 * dp)
+            if case.wavemaker.kind != "none":
+                inside &= sample[:, 0] > case.paddle_face + 0.5 * dp
+            fluid += area * np.count_nonzero(inside) / len(sample) / dp**2
     walls = 0.0
     for wall in case.geometry.walls:
         pts = np.asarray(wall.points, dtype=float)
@@ -93,33 +109,28 @@ def _in_the_water(case: Case, xy: np.ndarray, block: int) -> np.ndarray:
     dp/2 of its line, not behind the paddle.  Water deep behind a wall (beyond its rows) is an
     error unless the block is clipped."""
     w, dp = case.geometry.water[block], case.numerics.dp
-    keep = np.ones(len(xy), dtype=bool)
     for wall in case.geometry.walls:
         dist, side, beyond = polyline_distance(wall.points, xy)
-        behind = (side > 0) & ~beyond
-        deep = behind & (dist >= wall.layers * dp)
+        deep = (side > 0) & ~beyond & (dist >= wall.layers * dp)
         if np.any(deep) and not w.clip:
             x, y = xy[np.argmax(deep)]
             raise CaseError(
                 f"geometry.water[{block}].box = {list(w.box)}: water lies outside the tank "
                 f"(point ({x:.4g}, {y:.4g}) is behind wall {wall.name!r})")
-        keep &= ~behind & ~(dist < 0.5 * dp * (1 - 1e-6))
+    keep = ~behind_walls(_chains(case), xy, clearance=0.5 * dp * (1 - 1e-6))
     if case.wavemaker.kind != "none":  # no water behind or inside the paddle
         keep &= xy[:, 0] > case.paddle_face + 0.5 * dp * (1 - 1e-6)
     return keep
 
 
-def _behind_a_wall(case: Case, xy: np.ndarray) -> np.ndarray:
-    """Which points lie on the far side of a wall's line (between its ends)."""
-    behind = np.zeros(len(xy), dtype=bool)
-    for wall in case.geometry.walls:
-        _, side, beyond = polyline_distance(wall.points, xy)
-        behind |= (side > 0) & ~beyond
-    return behind
+def _chains(case: Case) -> list[np.ndarray]:
+    return wall_chains([wall.points for wall in case.geometry.walls])
 
 
 SLOPE_CLEARANCE = 1.0  # [dp] lattice water this close to a slope gives way to the row along it
 ROW_CLEARANCE = 0.5  # [dp] ... and this close to a particle of that row
+PACK_CLEARANCE = 0.25  # [dp] packing moves no water nearer a wall's line than this (the row along a
+                       # slope, laid 1/2 dp off it, settles 0.39-0.49 dp off)
 
 
 def _slope_rows(slopes: list[Segment], box, dp: float) -> np.ndarray:
@@ -183,7 +194,7 @@ def build_particles(case: Case, stroke: tuple[float, float] = (0.0, 0.0)) -> Par
     fluid_blocks, surfaces = [], []
     slopes = [Segment(np.asarray(a, float), np.asarray(b, float)) for wall in case.geometry.walls
               for a, b in zip(wall.points[:-1], wall.points[1:])]
-    slopes = [s for s in slopes if not s.axis_aligned]
+    slopes = [s for s in slopes if not s.on_lattice(dp)]  # the segments whose rows are their own
     for i, w in enumerate(case.geometry.water):
         xy = lattice(*w.box, dp)
         xy = xy[_in_the_water(case, xy, i)]
@@ -214,10 +225,9 @@ def build_particles(case: Case, stroke: tuple[float, float] = (0.0, 0.0)) -> Par
     wet = np.isfinite(solid_surface)
     solid_drho = np.where(wet, hydrostatic_drho(np.where(wet, solid_surface, 0.0) - solid_xy[:, 1]), 0.0)
     if slopes and case.numerics.packing:  # the seam between lattice and slope rows, evened out
+        chains = _chains(case)
         fluid_xy = pack(fluid_xy, surface, solid_xy, solid_surface, _near_slopes(fluid_xy, slopes, BAND * dp, BAND * dp),
-                        case.h, dp)
-        inside = ~_behind_a_wall(case, fluid_xy)  # packing pushes a corner's water through a wall meeting the slope
-        fluid_xy, surface = fluid_xy[inside], surface[inside]
+                        case.h, dp, blocked=lambda xy: behind_walls(chains, xy, clearance=PACK_CLEARANCE * dp))
 
     pos = np.concatenate([fluid_xy, solid_xy])
     kind = np.concatenate([np.full(len(fluid_xy), FLUID), solid_kind]).astype(np.int32)

@@ -53,12 +53,16 @@ def pairs_within(a: np.ndarray, b: np.ndarray, radius: float) -> tuple[np.ndarra
 
 
 def pack(fluid: np.ndarray, surface: np.ndarray, solid: np.ndarray, solid_surface: np.ndarray,
-         mobile: np.ndarray, h: float, dp: float, iterations: int = ITERATIONS) -> np.ndarray:
+         mobile: np.ndarray, h: float, dp: float, iterations: int = ITERATIONS, blocked=None) -> np.ndarray:
     """The water positions with the `mobile` ones packed (see the module's doc).  `surface`,
     `solid_surface`: the still-water level over each water and solid particle (-inf: none).
     Above that level the packing sees the mirror image of what lies below it, water and walls
     alike (the dry walls left out), so the surface and the shoreline's wedge are planes of
-    symmetry and no particle is drawn out of the water."""
+    symmetry and no particle is drawn out of the water.  `blocked(xy)`: which positions are
+    behind or too near a wall; a move that ends there is not made.  The walls' particles alone
+    do not hold a particle in: they are a few rows thick with nothing behind them, so one that
+    slips between the rows at a beach's toe (where they meet at an angle, 1.4 dp apart at d/10)
+    is pushed on into the empty space below (a metre under the bed at d/10, before this guard)."""
     if not np.any(mobile):
         return fluid
     from ..sph.kernel import dwdr_numpy  # here: importing Taichi waits until the case is valid
@@ -87,7 +91,8 @@ def pack(fluid: np.ndarray, surface: np.ndarray, solid: np.ndarray, solid_surfac
         np.add.at(grad, pair_i, f[:, None] * r)
         step = -STEP * h * h * grad
         length = np.linalg.norm(step, axis=1)
-        x = x + step * np.minimum(1.0, MAX_MOVE * dp / np.maximum(length, 1e-30))[:, None]
-        x[:, 1] = np.minimum(x[:, 1], ceiling)  # a guard: none rises past the level
+        moved = x + step * np.minimum(1.0, MAX_MOVE * dp / np.maximum(length, 1e-30))[:, None]
+        moved[:, 1] = np.minimum(moved[:, 1], ceiling)  # a guard: none rises past the level
+        x = moved if blocked is None else np.where(blocked(moved)[:, None], x, moved)
         fluid[moving] = x
     return fluid

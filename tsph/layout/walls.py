@@ -2,11 +2,13 @@
 ghost nodes.
 
 A wall is a polyline with the fluid on its LEFT.  Its boundary particles lie in `layers` rows on
-the solid (right) side of each segment (`wall_layout`): on horizontal and vertical segments the
-lattice nodes of that band; on any other slope rows along the segment itself, (k + 1/2) dp from
-the line at a spacing as close to dp as its length allows, so a beach is as smooth as a flat bed
-instead of a staircase of dp-high steps (which the 1-3 particle thick swash had to climb).
-Joins and open ends are closed by caps.  For the mDBC boundary (`physics.boundary = "mdbc"`)
+the solid (right) side of each segment (`wall_layout`): on horizontal and vertical segments that
+lie on the water's lattice (a whole number of dp from the origin) the lattice nodes of that band;
+on any other segment rows along the segment itself, (k + 1/2) dp from the line at a spacing as
+close to dp as its length allows, so a beach is as smooth as a flat bed instead of a staircase of
+dp-high steps (which the 1-3 particle thick swash had to climb), and a wall off the lattice
+stands where its line is, not up to 1/2 dp behind it.  Joins and open ends are closed by caps,
+and what holes the rows leave at a corner are filled (`_fill_holes`).  For the mDBC boundary (`physics.boundary = "mdbc"`)
 each boundary particle has a ghost node: its mirror image across the nearest wall line (across
 the vertex at a corner, across the face for the paddle), stored as the offset ghost - position.
 """
@@ -78,6 +80,44 @@ def polyline_point(points, arc: float) -> np.ndarray:
     return np.array([np.interp(arc, cum, pts[:, 0]), np.interp(arc, cum, pts[:, 1])])
 
 
+def wall_chains(polylines) -> list[np.ndarray]:
+    """The walls' lines as chains: polylines joined where one ends at another's start (a bed and
+    the beach it meets), each chain's points once.  Which side of the walls a point lies on is a
+    question for the chains: a point under the toe of a beach lies beyond the bed's end and before
+    the beach's start, on neither's solid side, but behind the chain's vertex there."""
+    chains = [np.asarray(points, dtype=float) for points in polylines]
+    joined = True
+    while joined:
+        joined = False
+        for a in range(len(chains)):
+            for b in range(len(chains)):
+                if a != b and np.allclose(chains[a][-1], chains[b][0], rtol=0.0, atol=1e-12):
+                    chains[a] = np.concatenate([chains[a], chains[b][1:]])
+                    del chains[b]
+                    joined = True
+                    break
+            if joined:
+                break
+    return chains
+
+
+def behind_walls(chains, xy: np.ndarray, clearance: float = 0.0, depth: float = 0.0) -> np.ndarray:
+    """Which points of xy (N, 2) lie on the solid side of a wall chain (`wall_chains`) between its
+    ends, further than `depth` from its line, or closer than `clearance` to its line anywhere."""
+    behind = np.zeros(len(xy), dtype=bool)
+    for points in chains:
+        if len(points) > 1 and len(xy):
+            dist, side, beyond = polyline_distance(points, xy)
+            behind |= ((side > 0) & ~beyond & (dist > depth)) | (dist < clearance)
+    return behind
+
+
+def nearest_vertex(chains, xy: np.ndarray) -> np.ndarray:
+    """The wall vertex (a chain's corner or end) nearest each point of xy (N, 2)."""
+    vertices = np.concatenate(chains)
+    return vertices[np.argmin(np.linalg.norm(xy[:, None] - vertices[None], axis=-1), axis=1)]
+
+
 MIN_GAP = 0.5  # [dp] near a join, a wall particle closer than this to one of another row is left out
 
 
@@ -104,6 +144,14 @@ class Segment:
     @property
     def axis_aligned(self) -> bool:
         return bool(min(abs(self.t[0]), abs(self.t[1])) < 1e-12)
+
+    def on_lattice(self, dp: float) -> bool:
+        """Horizontal or vertical on a line between two of the water lattice's rows or columns
+        (a whole number of dp from the origin), so the lattice's nodes lie (k + 1/2) dp off it."""
+        if not self.axis_aligned:
+            return False
+        c = self.a[1] if abs(self.t[0]) > 0.5 else self.a[0]
+        return abs(c / dp - round(c / dp)) < 1e-6
 
     def local(self, xy: np.ndarray, origin: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """(along t, along n) of points xy relative to `origin`."""
@@ -146,7 +194,7 @@ def _strip(seg: Segment, layers: int, dp: float) -> np.ndarray:
     along the segment itself, at spacing L/m as close to dp as the length allows, row k at
     (k + 1/2) dp from the line, so a slope is as smooth as a flat bed."""
     reach, eps = layers * dp, 1e-9 * dp
-    if seg.axis_aligned:
+    if seg.on_lattice(dp):
         cand = _lattice_near(seg, seg.a, seg.b - seg.a, reach, dp)
         return cand[seg.in_strip(cand, reach, eps)]
     v = (np.arange(layers) + 0.5) * dp
@@ -158,7 +206,7 @@ def _cap(seg: Segment, end: np.ndarray, out: np.ndarray, layers: int, dp: float)
     """A square `layers * dp` past the segment's end `end` (outward direction `out`), on its solid
     side: lattice nodes for a horizontal or vertical segment, rows in its frame otherwise."""
     reach, eps = layers * dp, 1e-9 * dp
-    if seg.axis_aligned:
+    if seg.on_lattice(dp):
         cand = _lattice_near(seg, end, reach * out, reach, dp)
         along, perp = (cand - end) @ out, (cand - end) @ seg.n
         return cand[(along > 0) & (along < reach - eps) & (perp > 0) & (perp < reach - eps)]
@@ -232,7 +280,7 @@ def wall_layout(polylines, dp: float) -> np.ndarray:
         reach, v = layers * dp, s1.b
         if s1.t[0] * s2.t[1] - s1.t[1] * s2.t[0] <= 1e-12:
             continue  # straight on, or turning away from the fluid: the rows overlap
-        if s1.axis_aligned and s2.axis_aligned:
+        if s1.on_lattice(dp) and s2.on_lattice(dp):
             for seg, out in ((s1, s1.t), (s2, -s2.t)):
                 c = _cap(seg, v, out, layers, dp)
                 caps.append(c[np.linalg.norm(c - v, axis=1) < reach - eps] if interior else c)
@@ -255,7 +303,63 @@ def wall_layout(polylines, dp: float) -> np.ndarray:
     xy = np.concatenate(rows) if rows else np.zeros((0, 2))
     group = np.concatenate([np.full(len(r), g) for r, g in zip(rows, groups)]) if rows else np.zeros(0, int)
     xy, group = _prune_joins(xy, group, [s for s, _ in segments], max(r for _, r in segments) + 2 * dp, MIN_GAP * dp)
+    corners = [(s1.b, layers) for s1, _, layers, _ in joins]
+    xy = _fill_holes(xy, wall_chains([pts for _, _, pts in chains]), corners, dp)
     return np.unique(xy, axis=0)  # exact duplicates once; sorted by x, then y
+
+
+HOLE = 0.72  # [dp] near a corner, a point of the wall's band this far from every wall particle is a hole
+             # (a square lattice's own farthest point, a cell's centre, is 0.707 dp from its nodes)
+HOLE_PROBE = 0.04  # [dp] the spacing of the points looked at: a point between them is at most 0.03 dp further
+HOLE_GAP = 0.6  # [dp] a particle that fills a hole stands at least this far from every other
+
+
+def _fill_holes(xy: np.ndarray, chains, corners, dp: float) -> np.ndarray:
+    """The wall particles with the holes near each corner filled.  At a corner the rows of the two
+    segments end where the lattice or the segment's spacing happens to: a horizontal bed's last
+    column may stop up to a dp short of the toe of a beach, so the rows there are 1.3-1.6 dp apart
+    (runup_case2 at d/10), a gap water squeezes into.  Around each corner, the band of the wall
+    (the solid side, from the line to its last row's (layers - 1/2) dp) is looked at point by
+    point; while one lies further than HOLE dp from every particle, the one nearest the line first
+    (the row the water touches), a particle is added at the place nearest it among the row
+    centres' band (1/2 dp to (layers - 1/2) dp off the line) that stands HOLE_GAP dp clear of the
+    others."""
+    added = []
+    eps = 1e-6 * dp
+    for corner, layers in corners:
+        reach = (layers + 0.5) * dp
+        g = np.arange(-reach, reach + 1e-12, HOLE_PROBE * dp)
+        gx, gy = np.meshgrid(g, g)
+        probe = corner + np.stack([gx.ravel(), gy.ravel()], axis=1)
+        probe = probe[np.linalg.norm(probe - corner, axis=1) <= reach]
+        dist = np.full(len(probe), np.inf)
+        inside = np.zeros(len(probe), dtype=bool)
+        for points in chains:  # the band of the nearest chain
+            d, side, beyond = polyline_distance(points, probe)
+            nearer = d < dist
+            dist[nearer], inside[nearer] = d[nearer], ((side > 0) & ~beyond)[nearer]
+        band = inside & (dist <= (layers - 0.5) * dp + eps)
+        probe, depth = probe[band], dist[band]
+        place = depth >= 0.5 * dp - eps
+        around = np.concatenate([xy, *added]) if added else xy
+        around = around[np.linalg.norm(around - corner, axis=1) < reach + 2 * dp]
+        nearest = np.full(len(probe), np.inf)
+        if len(around):
+            nearest = np.min(np.linalg.norm(probe[:, None] - around[None], axis=-1), axis=1)
+        open_ = nearest > HOLE * dp
+        while np.any(open_):
+            hole = probe[np.argmin(np.where(open_, depth, np.inf))]  # the row nearest the water first
+            free = place & (nearest >= HOLE_GAP * dp)
+            if not np.any(free):
+                break
+            to_hole = np.where(free, np.linalg.norm(probe - hole, axis=1), np.inf)
+            new = probe[np.argmin(to_hole)]
+            if to_hole.min() > HOLE * dp:
+                break  # no place near enough to mend it
+            added.append(new[None])
+            nearest = np.minimum(nearest, np.linalg.norm(probe - new, axis=1))
+            open_ = nearest > HOLE * dp
+    return np.concatenate([xy, *added]) if added else xy
 
 
 def _prune_joins(xy, group, segments, radius: float, gap: float):

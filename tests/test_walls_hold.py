@@ -1,0 +1,70 @@
+"""Walls that hold the water at every resolution a case accepts: every bundled case at 6 to 14
+particle rows over its depth and kernel supports h/dp 1.414 and 2.0 lays no water behind a wall
+and no hole in a wall's rows at any corner (concave, convex, a beach's toe, the paddle's foot, the
+composite beach's three slope changes and its wall corner), and a few of them, run at rest and
+under their first wave, keep every fluid particle inside.  A particle found behind a wall fails
+with its position and the wall vertex nearest it.  The whole matrix run in time:
+docs/results/walls_hold (python -m tsph.studies.walls_hold)."""
+import numpy as np
+import pytest
+
+from tsph.case.sections import bundled_cases, load_case
+from tsph.layout.geometry import build_particles
+from tsph.layout.walls import behind_walls, nearest_vertex, polyline_distance, wall_chains
+from tsph.sph.particles import FLUID
+from tsph.studies.walls_hold import hold, overrides
+
+LAYOUTS = [(name, rows, 1.4142) for name in bundled_cases() for rows in (6, 8, 10, 14)] + \
+          [(name, rows, 2.0) for name in bundled_cases() for rows in (6, 14)]
+
+
+def _holes(chains, pos: np.ndarray, dp: float, layers: int = 3):
+    """Around each corner of each chain, the point of its wall band (the solid side, from the line
+    to (layers - 1/2) dp off it) farthest from every wall particle: (distance / dp, point, corner)."""
+    worst = (0.0, None, None)
+    for chain in chains:
+        for corner in chain[1:-1]:
+            g = np.arange(-layers * dp, layers * dp, 0.1 * dp)
+            gx, gy = np.meshgrid(g, g)
+            probe = corner + np.stack([gx.ravel(), gy.ravel()], axis=1)
+            dist, side, beyond = polyline_distance(chain, probe)
+            band = probe[(side > 0) & ~beyond & (dist <= (layers - 0.5) * dp)]
+            near = pos[np.linalg.norm(pos - corner, axis=1) < (layers + 2) * dp]
+            gap = np.min(np.linalg.norm(band[:, None] - near[None], axis=-1), axis=1) / dp
+            if gap.max() > worst[0]:
+                worst = (float(gap.max()), band[np.argmax(gap)], corner)
+    return worst
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("name,rows,h_over_dp", LAYOUTS)
+def test_no_water_is_laid_behind_a_wall_and_no_corner_has_a_hole(name, rows, h_over_dp):
+    """No fluid particle on the solid side of a wall's line (a bed and the beach it meets taken
+    as one line, so the water under a toe counts), and every point of the wall's band near a
+    corner has a wall particle within 0.75 dp (a square lattice's own: 0.707 dp)."""
+    case = load_case(name, overrides(name, rows, h_over_dp))
+    p = build_particles(case)
+    chains = wall_chains([w.points for w in case.geometry.walls])
+    water = p.pos[p.kind == FLUID]
+    behind = behind_walls(chains, water)
+    if behind.any():
+        xy = water[behind][0]
+        v = nearest_vertex(chains, xy[None])[0]
+        pytest.fail(f"{int(behind.sum())} fluid particles laid behind a wall, first at ({xy[0]:.4g}, {xy[1]:.4g}), "
+                    f"nearest vertex ({v[0]:.4g}, {v[1]:.4g})")
+    gap, point, corner = _holes(chains, p.pos[p.kind != FLUID], case.numerics.dp,
+                                min(w.layers for w in case.geometry.walls))
+    assert gap <= 0.75, f"a hole {gap:.2f} dp wide at {point} in the rows at the corner {corner}"
+
+
+HELD = [("runup_case2", 10, 1.4142),  # the README's first look before the walls were mended: lost water at 0.5 s
+        ("runup_case4", 6, 1.4142), ("runup_case5", 14, 1.4142),  # a 1:3 beach at the coarsest; a toe that had a hole
+        ("dambreak", 6, 1.4142), ("dambreak", 14, 2.0)]
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("name,rows,h_over_dp", HELD)
+def test_the_walls_hold_the_water_at_rest_and_under_the_first_wave(name, rows, h_over_dp):
+    held = hold(name, rows, h_over_dp, threads=1)
+    assert held.status == "ok"
+    assert not held.escapes, "; ".join(e.line() for e in held.escapes[:3])
