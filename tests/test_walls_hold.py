@@ -68,3 +68,16 @@ def test_the_walls_hold_the_water_at_rest_and_under_the_first_wave(name, rows, h
     held = hold(name, rows, h_over_dp, threads=1)
     assert held.status == "ok"
     assert not held.escapes, "; ".join(e.line() for e in held.escapes[:3])
+
+
+@pytest.mark.parametrize("sets,says", [
+    (["geometry.water.0.box=[0,-1,20,0.5]"], "lies 1 m below the water it holds"),
+    (["geometry.water.0.box=[-3,0,4,0.5]", "geometry.water.0.clip=false", "wavemaker.wave_height=0.2"],
+     "water lies behind the paddle"),
+])
+def test_a_water_box_the_flume_cannot_hold_is_refused_naming_it(sets, says):
+    from tsph.errors import CaseError
+
+    with pytest.raises(CaseError, match=says) as err:
+        build_particles(load_case("runup_case2", ["numerics.dp=0.25", *sets]))
+    assert "geometry.water[0].box" in str(err.value)

@@ -119,7 +119,16 @@ def _in_the_water(case: Case, xy: np.ndarray, block: int) -> np.ndarray:
                 f"(point ({x:.4g}, {y:.4g}) is behind wall {wall.name!r})")
     keep = ~behind_walls(_chains(case), xy, clearance=0.5 * dp * (1 - 1e-6))
     if case.wavemaker.kind != "none":  # no water behind or inside the paddle
+        behind = xy[:, 0] < case.paddle_face - 0.5 * dp
+        if np.any(behind) and not w.clip:
+            raise CaseError(f"geometry.water[{block}].box = {list(w.box)}: water lies behind the paddle "
+                            f"(its face stands at x = {case.paddle_face:.4g} m); start the box at x >= {case.paddle_face:.4g}")
         keep &= xy[:, 0] > case.paddle_face + 0.5 * dp * (1 - 1e-6)
+    if np.any(keep) and xy[keep, 1].min() > w.box[1] + 1.5 * dp:
+        raise CaseError(f"geometry.water[{block}].box = {list(w.box)}: its bottom y = {w.box[1]:g} m lies "
+                        f"{xy[keep, 1].min() - 0.5 * dp - w.box[1]:.4g} m below the water it holds (behind the walls "
+                        f"from y = {xy[keep, 1].min() - 0.5 * dp:.4g} m); start the box on the bed: the still depth "
+                        "(and the speed of sound from it) is the box's height")
     return keep
 
 
