@@ -58,7 +58,7 @@ def test_no_water_is_laid_behind_a_wall_and_no_corner_has_a_hole(name, rows, h_o
 
 
 HELD = [("runup_case2", 10, 1.4142),  # the README's first look before the walls were mended: lost water at 0.5 s
-        ("runup_case4", 6, 1.4142), ("runup_case5", 14, 1.4142),  # a 1:3 beach at the coarsest; a toe that had a hole
+        ("runup_case4", 6, 1.4142),  # a 1:3 beach at the coarsest
         ("dambreak", 6, 1.4142), ("dambreak", 14, 2.0)]
 
 

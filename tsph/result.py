@@ -100,7 +100,7 @@ class Reflection(Record):
 @dataclass
 class References(Record):
     """The reference run-ups of one wave height (tsph.analysis.runup.references); `reference` names the
-    valid one ("hunt" or "nonbreaking")."""
+    valid one ("hunt" or "nonbreaking"; a solitary wave's "synolakis")."""
     H: Number = None
     T: Number = None
     d: Number = None
@@ -113,6 +113,7 @@ class References(Record):
     R_hunt_on_H: Number = None
     R_spm: Number = None
     R_nonbreaking: Number = None
+    R_synolakis: Number = None  # a solitary wave's (Synolakis 1987), valid where it does not break
     reference: str | None = None
     R_reference: Number = None
 
@@ -147,6 +148,7 @@ class Runup(References):
     R_first: Number = None  # the first wave's maximum (the first ramp wave's: on a dry beach, no reflection yet)
     error_first_on_target: Number = None  # ... against the reference on the target height (the paper's Figs 6-8)
     t_max: Number = None
+    max_at_end: bool = False  # one wave: its maximum is the record's last sample (perhaps still rising)
     _nested: ClassVar[dict] = {"on_target": References}
 
 
@@ -230,6 +232,7 @@ class RunResult(Record):
     absorber: AbsorberReport | None = None
     settled: dict | None = None  # numerics.settle before t = 0: time_s, steps, wall_time_s (not in the above)
     render: dict | None = None  # tsph.output.render.FrameRenderer.close: files, frames, size, fps, ...
+    warnings: list[str] = field(default_factory=list)  # what the resolution cannot tell (case.sections.resolution_warnings)
     units: dict[str, str] = field(default_factory=lambda: dict(UNITS))  # what the numbers above are in
     _nested: ClassVar[dict] = {"particles": ParticleCounts, "excluded": Excluded, "validation": Validation,
                                "absorber": AbsorberReport}

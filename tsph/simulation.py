@@ -19,7 +19,7 @@ import numpy as np
 
 from .version import __version__
 from .arch import cpu_threads, current_arch, init_taichi
-from .case.sections import Case, case_from_dict, case_to_dict
+from .case.sections import Case, case_from_dict, case_to_dict, resolution_warnings
 from .errors import CaseError
 from .case.schema import parse_override
 from .layout.geometry import build_particles
@@ -400,7 +400,7 @@ class Simulation:
             validation=self.validation(), out_dir=str(self.out_dir) if self.out_dir else None,
             outputs=[p.path.name for p in self.probes if p.path] + (["run.pvd"] if self.vtu else []),
             absorber=AbsorberReport(**self.motion.report()) if hasattr(self.motion, "report") else None,
-            settled=self.settled)
+            settled=self.settled, warnings=resolution_warnings(self.case))
 
     def _write_outputs(self, summary: RunResult) -> None:
         if not self.out_dir:

@@ -25,6 +25,7 @@ from pathlib import Path
 
 import numpy as np
 
+from .runup import solitary_runup
 from .validation import data_text, read_table
 
 SMOOTH_BED_F = 0.005  # f of the laboratory flumes' smooth beds (glass, painted steel), docs/validation.md:
@@ -177,8 +178,8 @@ SYNOLAKIS_COT_BETA = 19.85
 
 
 def synolakis_law(h_over_d: float, cot_beta: float = SYNOLAKIS_COT_BETA) -> float:
-    """Synolakis' (1987) run-up law of non-breaking solitary waves: R/d = 2.831 sqrt(cot beta) (H/d)^(5/4)."""
-    return 2.831 * math.sqrt(cot_beta) * h_over_d**1.25
+    """Synolakis' (1987) run-up law of non-breaking solitary waves, R/d (`tsph.analysis.runup.solitary_runup`)."""
+    return solitary_runup(h_over_d, 1.0, 1.0 / cot_beta)[0]
 
 
 def synolakis_measured(h_over_d: float) -> float:

@@ -46,6 +46,15 @@ def nonbreaking_limit(height: float, slope: float) -> float:
     return math.sqrt(math.pi / (2.0 * math.atan(slope))) * height
 
 
+def solitary_runup(height: float, depth: float, slope: float) -> tuple[float, bool]:
+    """Synolakis' (1987, J. Fluid Mech. 185) run-up of a solitary wave on a plane beach,
+    R/d = 2.831 sqrt(cot beta) (H/d)^(5/4), and whether it holds: the wave does not break on the
+    beach while H/d < 0.818 (cot beta)^(-10/9) (his breaking criterion)."""
+    cot = 1.0 / slope
+    h = height / depth
+    return 2.831 * math.sqrt(cot) * h**1.25 * depth, h < 0.818 * cot ** (-10.0 / 9.0)
+
+
 def references(height: float, period: float, depth: float, slope: float, g: float = 9.81) -> dict:
     """The reference run-ups of a wave of height H at depth d (the incident height where it
     was measured, else the wave maker's target) and which one is valid: Hunt on H0 where

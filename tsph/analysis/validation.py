@@ -9,7 +9,7 @@ import numpy as np
 from ..observe.probes import wave_height
 from .reflection import SAMPLES_PER_PERIOD, separate
 from ..result import Validation
-from .runup import references, runup_summary, travel_time
+from .runup import references, runup_summary, solitary_runup, travel_time
 
 
 def data_text(*parts: str) -> str:
@@ -167,10 +167,18 @@ def _single_wave_validation(case, probes) -> dict:
                 "H_measured": height, "H_target": target, "t_crest": float(t[crest]), "from_t": float(t[0])}
         if probe.spec.kind == "runup":
             r_max = float(np.nanmax(v)) if np.any(good) else None
-            out.setdefault("runup", {})[probe.name] = {
-                "R": r_max, "R_max": r_max, "waves": 1 if r_max is not None else 0, "reference": None,
-                "t_max": float(t[int(np.nanargmax(v))]) if r_max is not None else None,
-                "R_over_H": r_max / target if (r_max is not None and target) else None, "H": target}
+            run = {"R": r_max, "R_max": r_max, "waves": 1 if r_max is not None else 0, "reference": None,
+                   "t_max": float(t[int(np.nanargmax(v))]) if r_max is not None else None,
+                   "R_over_H": r_max / target if (r_max is not None and target) else None, "H": target,
+                   "max_at_end": bool(r_max is not None and int(np.nanargmax(v)) >= np.flatnonzero(good)[-1])}
+            slope = wall_slope(probe.points)
+            if target and slope > 0:  # a solitary wave on a plane beach: Synolakis' law where it holds
+                law, holds = solitary_runup(target, case.depth, slope)
+                run.update(d=case.depth, slope=slope, R_synolakis=law)
+                if holds:
+                    run.update(reference="synolakis", R_reference=law,
+                               error_reference=r_max / law - 1.0 if r_max is not None else None)
+            out.setdefault("runup", {})[probe.name] = run
     return out
 
 

@@ -318,11 +318,27 @@ def ignored_fields(case: Case) -> list[str]:
         lines.append(f"friction.f = {fr.f:g} is not used with friction.method = 'none' (no bed friction)")
     elif fr.method != "none" and fr.f == 0:
         lines.append(f"friction.method = {fr.method!r} with friction.f = 0 is no bed friction")
-    dp = case.numerics.dp
+    return lines + resolution_warnings(case)
+
+
+TRUSTED_PER_HEIGHT = 5  # particles over the target wave's height below which no run here is trusted
+                        # (tsph.estimate's preview floor: its run-ups moved 30-75 % between dp there)
+
+
+def resolution_warnings(case: Case) -> list[str]:
+    """A line for each thing the resolution cannot tell: a wave fewer than TRUSTED_PER_HEIGHT
+    particles high, an edge gauge's wet_depth below one particle row; each says what dp would.
+    The console prints them before a run, the summary keeps them."""
+    lines, dp, wm = [], case.numerics.dp, case.wavemaker
+    if wm.kind in ("regular", "solitary") and wm.wave_height / dp < TRUSTED_PER_HEIGHT:
+        lines.append(f"wavemaker.wave_height / numerics.dp = {wm.wave_height / dp:.3g}: a wave fewer than "
+                     f"{TRUSTED_PER_HEIGHT} particles high is not resolved, its run-up not to be trusted; "
+                     f"numerics.dp <= {wm.wave_height / TRUSTED_PER_HEIGHT:.4g} m would resolve it")
     for i, probe in enumerate(case.output.probes):
         if probe.kind == "runup" and probe.method == "edge" and probe.wet_depth is not None and probe.wet_depth < dp:
             lines.append(f"output.probes[{i}].wet_depth = {probe.wet_depth:g} m is below dp = {dp:g} m: one particle "
-                         f"row is dp deep, so the edge cannot tell that depth; choose wet_depth >= {dp:g} m")
+                         f"row is dp deep, so the edge cannot tell that depth; choose wet_depth >= {dp:g} m, "
+                         f"or numerics.dp <= {probe.wet_depth:.4g} m")
     return lines
 
 

@@ -77,9 +77,15 @@ def print_validation(v: Validation) -> None:
         if r.R is None:
             print(f"tsph: run-up {name}: no wave reached the gauge after the ramp-in")
             continue
-        if r.reference is None:  # one wave: solitary or a time series
+        if r.reference in (None, "synolakis"):  # one wave: solitary or a time series
             ratio = f", R/H = {r.R_over_H:.2f}" if r.R_over_H is not None else ""
-            print(f"tsph: run-up {name}: R = {r.R:.3f} m at t = {r.t_max:.2f} s{ratio}")
+            law = ""
+            if r.R_synolakis is not None:
+                law = (f"; Synolakis (1987) {r.R_synolakis:.4g} m ({100 * r.error_reference:+.1f} %)" if r.reference else
+                       f"; Synolakis (1987) {r.R_synolakis:.4g} m, not valid here (the wave breaks on this beach)")
+            end = (" -- the maximum at the end of the record: the run-up may still be rising; run longer"
+                   if r.max_at_end else "")
+            print(f"tsph: run-up {name}: R = {r.R:.3f} m at t = {r.t_max:.2f} s{ratio}{law}{end}")
             continue
         valid = {"hunt": "Hunt on H0", "nonbreaking": "the non-breaking limit"}[r.reference]
         print(f"tsph: run-up {name}: R = {r.R:.3f} m (R/H = {r.R_over_H:.2f}, {r.waves} wave{'s' if r.waves != 1 else ''}, "

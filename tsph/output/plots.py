@@ -110,7 +110,9 @@ def _gauges(case, summary, probes, folder) -> str:
         title = f"{probe.name}, x = {probe.spec.x:g} m"
         if info:
             ax.axvline(info.from_t, color="0.5", ls=":", lw=1, label="analysis from here")
-            if info.H_target is not None:
+            if info.H_target is not None and case.wavemaker.kind == "solitary":  # a crest alone, H above the level
+                ax.axhline(info.H_target, color="r", ls="--", lw=0.8, label="target crest, +H")
+            elif info.H_target is not None:
                 ax.axhline(0.5 * info.H_target, color="r", ls="--", lw=0.8, label="target crest and trough, ±H/2")
                 ax.axhline(-0.5 * info.H_target, color="r", ls="--", lw=0.8)
             ax.legend(fontsize=7, loc="upper left")
@@ -136,12 +138,16 @@ def _runup(case, summary, probes, folder) -> str:
         role = "" if k == 0 else " (diagnostic)"
         ax.plot(tab[:, 0], tab[:, 1], lw=1, color=colour, label=probe.name + role, alpha=1.0 if k == 0 else 0.6)
         info = info_all.get(probe.name)
-        if info and info.reference and not band_drawn:  # the references once, as the band they span
+        if info and info.reference == "synolakis" and not band_drawn:  # a solitary wave's law
+            ax.axhline(info.R_reference, color="0.4", lw=1, ls=":",
+                       label=f"Synolakis (1987), non-breaking: {info.R_reference:.4g} m")
+            band_drawn = True
+        elif info and info.reference and not band_drawn:  # the references once, as the band they span
             band = reference_band(info.H, info.T, info.d, info.slope)
             ax.axhspan(band["lo"], band["hi"], color="0.5", alpha=0.25, lw=0,
                        label=f"references {band['lo']:.3f}-{band['hi']:.3f} m ({', '.join(band['candidates'])})")
             band_drawn = True
-        if info and info.reference and info.R is not None:
+        if info and info.reference and info.reference != "synolakis" and info.R is not None:
             ax.plot(info.wave_times, info.per_wave, "o", ms=4, color=colour)  # the waves' maxima
             ax.axhline(info.R, color=colour, lw=1, ls="--",
                        label=f"{probe.name}: R = {info.R:.3f} m (mean of {info.waves} waves)")
