@@ -109,6 +109,11 @@ def test_validate_quick_writes_the_report_and_the_dam_break_front_is_near_the_da
     assert result["front_points"] >= 5
     assert result["front_rms_a"] < 0.3  # column widths, at a/20 over 0.4 s (the default a/60 reads ~0.07)
     assert "surge front RMS" in (folder / "report.md").read_text()
+    assert not (folder / ".partial").exists()  # the staging folder goes once the runs have left it
+    import csv
+
+    row = next(csv.DictReader(open(folder / "report.csv")))
+    assert row["measured"] == "" and float(row["error"]) == pytest.approx(result["front_rms_a"], rel=1e-4)  # a distance
     again = run_validation([], reuse=[folder / "dambreak"], out=tmp_path / "again")  # compared, not run again
     assert json.loads((again / "report.json").read_text())["results"][0]["front_rms_a"] == result["front_rms_a"]
 

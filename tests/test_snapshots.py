@@ -44,6 +44,8 @@ def test_reanalysis_reproduces_the_live_probes_and_takes_new_settings(tmp_path, 
     # nothing measured is overwritten: a second reanalysis gets a folder of its own, a used --out is refused
     first = (run / "reanalysis" / "front.csv").read_text()
     assert reanalyse(run).out_dir == str(run / "reanalysis-2") and (run / "reanalysis" / "front.csv").read_text() == first
+    assert main(["reanalyse", str(run), "--out", str(tmp_path / "plots")]) == 0  # the command draws the plots
+    assert (tmp_path / "plots" / "front.png").is_file() and "front.png" in capsys.readouterr().out
     assert main(["reanalyse", str(run), "--out", str(tmp_path / "thin")]) == 2
     assert "the folder is not empty" in capsys.readouterr().err
     assert main(["reanalyse", str(tmp_path)]) == 2

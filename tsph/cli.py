@@ -420,10 +420,14 @@ def _cmd_reanalyse(args) -> int:
         print((out / "sweep.csv").read_text(), end="")
         print(f"tsph: sweep measured again: {out}/sweep.csv, runup_table.csv and the plots")
         return 0
-    summary = reanalyse(args.run_dir, tuple(args.overrides), args.out)
+    from .output.plots import plot_run
+
+    summary = reanalyse(args.run_dir, tuple(args.overrides), args.out, draw=plot_run)
     print(f"tsph: {summary.snapshots} snapshots of {args.run_dir} measured again")
     print_validation(summary.validation)
     print(f"tsph: outputs in {summary.out_dir}/: case.json, summary.json, " + ", ".join(summary.outputs))
+    for line in summary.plot_errors:
+        print(f"tsph: warning: {line} (the records are complete)", file=sys.stderr)
     return 0
 
 

@@ -241,7 +241,7 @@ class RunResult(Record):
 
 @dataclass
 class Reanalysis(Record):
-    """A finished run's probes run again over its snapshots (tsph.observe.snapshots.reanalyse)."""
+    """A finished run's probes run again over its snapshots (tsph.analysis.reanalysis.reanalyse)."""
     case: str = ""
     run: str = ""
     out_dir: str = ""  # where this reanalysis was written
@@ -249,4 +249,5 @@ class Reanalysis(Record):
     overrides: list[str] = field(default_factory=list)
     validation: Validation = field(default_factory=Validation)
     outputs: list[str] = field(default_factory=list)
+    plot_errors: list[str] = field(default_factory=list)  # a plot that failed (the records are complete)
     _nested: ClassVar[dict] = {"validation": Validation}

@@ -17,10 +17,12 @@ from ..wavemaker import motion_for
 from .validation import validate
 
 
-def reanalyse(folder: Path, overrides: list[str] = (), out_dir: Path | None = None) -> Reanalysis:
+def reanalyse(folder: Path, overrides: list[str] = (), out_dir: Path | None = None, draw=None) -> Reanalysis:
     """Run the probes of the run in `folder` (its case.json, with `overrides` applied) over its
     snapshots; returns the summary written to `out_dir` (default folder/reanalysis/, or
-    reanalysis-2/, ... when an earlier reanalysis is there: none is overwritten)."""
+    reanalysis-2/, ... when an earlier reanalysis is there: none is overwritten).  `draw(case,
+    probes, summary, out_dir) -> (files, errors)` draws the plots (`tsph.output.plots.plot_run`,
+    which the command passes), listed with the outputs."""
     folder = Path(folder)
     try:
         raw = json.loads((folder / "case.json").read_text())
@@ -44,5 +46,9 @@ def reanalyse(folder: Path, overrides: list[str] = (), out_dir: Path | None = No
     summary = Reanalysis(case=case.name, run=str(folder), out_dir=str(out_dir), snapshots=len(files),
                          overrides=list(overrides),
                          validation=validate(case, probes), outputs=[p.path.name for p in probes if p.path])
+    if draw is not None:
+        files, errors = draw(case, probes, summary, out_dir)
+        summary.outputs += files
+        summary.plot_errors = errors
     (out_dir / "summary.json").write_text(json.dumps(summary.to_dict(), indent=2) + "\n")
     return summary

@@ -165,7 +165,7 @@ class Probe:
     kind: str = option(choices=("surge_front", "water_height", "velocity_profile", "wave_gauge", "runup"),
                     doc="what it measures; each writes <name>.csv (docs/usage.md)")
     name: str = option("", doc="its file name; default: its kind")
-    x: float = option(0.0, doc="water_height, velocity_profile: station x [m]")
+    x: float = option(0.0, doc="wave_gauge, water_height, velocity_profile: station x [m]")
     bed_y: float = option(0.0, doc="surge_front, velocity_profile: bed elevation [m]")
     time: float = option(0.0, lo=0.0, doc="velocity_profile: when to sample [s] (first output at or after)")
     layer: float = option(3.0, lo=0.5, hi=50.0, doc="thickness of the sampled layer [dp]")

@@ -28,6 +28,7 @@ from ..estimate import estimate_run
 from ..folders import free_folder, new_folder
 from ..result import RunResult
 from .dispatch import ChildDied, run_jobs, scheduler_client
+from .sweep import PARTIAL
 
 
 @dataclass(frozen=True)
@@ -124,6 +125,10 @@ def run_validation(names: list[str], quick: bool = False, overrides: tuple[str, 
                 else:
                     done[n] = [folder / n]
                     print(f"tsph: validate: {n} done ({row['wall_time_s']:.0f} s)", file=sys.stderr)
+        try:
+            (folder / PARTIAL).rmdir()  # the staging folder, once every run has moved out of it
+        except OSError:
+            pass
     runs = {n: sorted((compare(n, d) for d in done[n]), key=lambda r: -r["dp"]) for n in names if n in done}
     command = " ".join(["tsph validate", *given, *(["--quick"] if quick else []), *(f"--set {o}" for o in overrides),
                         *(f"--reuse {d}" for d in reuse), *([f"--paper-table {paper_table}"] if paper_table else [])])
@@ -208,8 +213,8 @@ def report_rows(results: list[dict]) -> list[dict]:
     for r in results:
         base = {"benchmark": r["benchmark"], "dp_m": r["dp"], "particles": r["particles"], "wall_time_s": round(r["wall_time_s"], 1)}
         if r["benchmark"] == "dambreak":
-            rows.append({**base, "metric": "surge front RMS, gate shift [a]", "where": "front",
-                         "measured": 0.0, "simulated": r["front_rms_a"], "error": r["front_rms_a"], "target": ""})
+            rows.append({**base, "metric": "surge front RMS against Martin & Moyce, gate shift [a]", "where": "front",
+                         "measured": "", "simulated": "", "error": r["front_rms_a"], "target": ""})  # a distance, no value
         elif r["benchmark"].startswith("composite_beach_"):
             rows.append({**base, "metric": "maximum run-up [m]", "where": "wall", "measured": r["measured_runup_m"],
                          "simulated": r["runup_m"], "error": r["runup_error"], "target": bm.TARGETS["runup"]})
