@@ -174,3 +174,22 @@ def test_a_run_resumed_keeps_its_render_setting_and_a_finished_folder_no_stale_s
     assert resumed.returncode == 0, resumed.stderr
     assert not (out / "animation.mp4").exists() and "animation:" not in resumed.stdout
     assert not (out / "last_good_state.npz").exists()
+
+
+@pytest.mark.slow
+def test_a_rendered_run_resumed_leaves_one_animation(tmp_path):
+    """A run with its animation, stopped at a checkpoint and resumed to its end, leaves one
+    animation.mp4 holding every frame (the resumed part joined to the first), no part beside it."""
+    import imageio.v2 as imageio
+
+    out = tmp_path / "anim"
+    first = subprocess.run(_tsph("run", "dambreak", *[f"--set={s}" for s in SETS], "--set=end_time=0.1", "--quiet",
+                                 "--threads", "2", "--out", str(out), "--checkpoint-every", "0.05"),
+                           cwd=ROOT, capture_output=True, text=True)
+    assert first.returncode == 0, first.stderr
+    frames_first = imageio.get_reader(out / "animation.mp4").count_frames()
+    resumed = subprocess.run(_tsph("run", "--resume", str(out), "--quiet", "--threads", "2", "--set", "end_time=0.2"),
+                             cwd=ROOT, capture_output=True, text=True)
+    assert resumed.returncode == 0, resumed.stderr
+    assert sorted(p.name for p in out.glob("animation*.mp4")) == ["animation.mp4"]
+    assert imageio.get_reader(out / "animation.mp4").count_frames() > frames_first

@@ -73,12 +73,53 @@ class VideoSink:
         self._queue.put(None)
         self._thread.join()
         written = [self.path.name] if self.frames and self.error is None else []
+        if written and self.path.name.startswith(PART_PREFIX):  # a resumed run: one animation, not parts
+            written = [join_parts(self.out_dir) or self.path.name]
         if self.png_frames and self.frames:
             written.append("frames/")
         if self.last is not None:
             imageio.imwrite(self.out_dir / "poster.png", self.last)
             written.append("poster.png")
         return written
+
+
+ANIMATION = "animation.mp4"
+PART_PREFIX = "animation-"  # animation-2.mp4, ...: what a run resumed from a checkpoint renders
+
+
+def join_parts(folder: Path) -> str | None:
+    """animation.mp4 and the parts resumed runs added after it (animation-2.mp4, ...) joined into
+    animation.mp4 by ffmpeg's concat demuxer, streams copied (the parts share size, fps and codec);
+    the parts removed.  Returns the joined file's name, or None (and the parts kept) if ffmpeg
+    could not join them."""
+    import subprocess
+
+    import imageio_ffmpeg
+
+    def order(path: Path) -> int:
+        stem = path.stem[len(PART_PREFIX):]
+        return int(stem) if stem.isdigit() else 0
+
+    parts = sorted([folder / ANIMATION] + list(folder.glob(f"{PART_PREFIX}*.mp4")), key=order)
+    parts = [p for p in parts if p.is_file()]
+    if len(parts) < 2:
+        return None
+    listing, joined = folder / ".animation-parts.txt", folder / ".animation-joined.mp4"
+    listing.write_text("".join(f"file '{p.name}'\n" for p in parts))
+    try:
+        done = subprocess.run([imageio_ffmpeg.get_ffmpeg_exe(), "-y", "-loglevel", "error", "-f", "concat", "-safe", "0",
+                               "-i", listing.name, "-c", "copy", joined.name], cwd=folder, capture_output=True, timeout=600)
+    except (OSError, subprocess.SubprocessError):
+        return None
+    finally:
+        listing.unlink(missing_ok=True)
+    if done.returncode != 0 or not joined.is_file():
+        joined.unlink(missing_ok=True)
+        return None
+    os.replace(joined, folder / ANIMATION)
+    for p in parts[1:]:
+        p.unlink()
+    return ANIMATION
 
 
 class LiveWindow:
