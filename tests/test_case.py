@@ -168,3 +168,14 @@ box = [0.0, 0.0, 6, 1]
     local.write_text('extends = "flume.toml"\n')  # a loop
     with pytest.raises(CaseError, match="at most 4 deep"):
         load_case(own)
+
+
+def test_a_resolution_that_cannot_tell_the_wave_is_warned_of_with_the_dp_that_would():
+    """H/dp under TRUSTED_PER_HEIGHT and an edge gauge's wet_depth under dp each give a line that
+    names the dp that would do; the bundled case at its own dp gives none."""
+    from tsph.case.sections import resolution_warnings
+
+    assert resolution_warnings(load_case("runup_case2")) == []
+    lines = resolution_warnings(load_case("runup_case2", ["numerics.dp=0.25"]))
+    assert any("wave_height / numerics.dp = 4" in ln and "numerics.dp <= 0.2 m" in ln for ln in lines), lines
+    assert any("wet_depth = 0.05 m is below dp" in ln and "numerics.dp <= 0.05 m" in ln for ln in lines), lines

@@ -87,13 +87,18 @@ def levels(panel: np.ndarray, view, px_per_m: float, marks: list[tuple[float, tu
     h, w = panel.shape[:2]
     img = Image.fromarray(panel)
     draw = ImageDraw.Draw(img)
-    font = _font(int(np.clip(h // 14, 9, 16)))
+    size = int(np.clip(h // 14, 9, 16))
+    font, taken = _font(size), []  # the label rows already written (top, bottom), so none covers another
     for y, colour, text in marks:
         r = (view[3] - y) * px_per_m
         if math.isfinite(r) and 0 <= r < h:
             for c in range(0, w, 12):  # dashed: the water stays visible through it
                 draw.line([(c, r), (min(c + 7, w - 1), r)], fill=colour)
-            draw.text((w - 4, r - 2), text, fill=colour, font=font, anchor="rb")
+            above, below = (r - 3 - size, r - 2), (r + 2, r + 3 + size)  # over its line, else under it
+            free = [box for box in (above, below) if all(box[1] <= t or box[0] >= b for t, b in taken)]
+            top, bottom = free[0] if free else (min(t for t, _ in taken) - size - 2, min(t for t, _ in taken) - 1)
+            taken.append((top, bottom))
+            draw.text((w - 4, bottom), text, fill=colour, font=font, anchor="rb")
     return np.asarray(img)
 
 
