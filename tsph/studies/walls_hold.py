@@ -99,6 +99,8 @@ def main(argv=None) -> int:
             writer.writerow([name, rows, h, f"{held.end:g}", held.particles, f"{held.wall_s:.1f}", held.status,
                              len(held.escapes), first])
             fh.flush()
+        if held.status == "interrupted":  # Ctrl-C / SIGTERM stop the study, not just its run
+            return 130
     return 1 if failed else 0
 
 
