@@ -106,8 +106,10 @@ def piston_particles(case: Case) -> np.ndarray:
 
 def _in_the_water(case: Case, xy: np.ndarray, block: int) -> np.ndarray:
     """Which points of water block `block` lie in the water: not behind a wall nor within
-    dp/2 of its line, not behind the paddle.  Water deep behind a wall (beyond its rows) is an
-    error unless the block is clipped."""
+    dp/2 of its line (the walls taken as chains: under a beach's toe is behind it), not behind the
+    paddle.  Water deep behind a wall (beyond its rows) or behind the paddle is an error unless the
+    block is clipped; a block whose bottom lies below all the water it holds (a box reaching under
+    the bed) is an error always: its height is the still depth the speed of sound is set from."""
     w, dp = case.geometry.water[block], case.numerics.dp
     for wall in case.geometry.walls:
         dist, side, beyond = polyline_distance(wall.points, xy)
