@@ -2,6 +2,8 @@
 run, in an empty folder.  `tsph run runup_case2 --preview` ends with exit 0, a run-up in its
 summary and the outputs the README lists; `tsph validate dambreak --quick` ends with exit 0; every
 other command of the first-look block is at least parsed (its sub-command's --help)."""
+import contextlib
+import io
 import json
 import os
 import re
@@ -45,10 +47,13 @@ def test_the_readme_first_look_runs_on_a_fresh_machine(tmp_path):
     for name in ("summary.json", "runup.csv", "gauge_2d.csv", "runup.png", "wave_gauges.png", "animation.mp4",
                  "poster.png"):
         assert (folder / name).is_file(), name
-    for command in commands[1:]:  # the rest of the block: parsed and started
-        sub = shlex.split(command)[1]
-        done = _tsph([sub, "--help"], tmp_path, timeout=120)
-        assert done.returncode == 0 and "usage:" in done.stdout, command
+    from tsph.cli import main
+
+    for command in commands[1:]:  # the rest of the block: its sub-command parsed (in this process)
+        out = io.StringIO()
+        with contextlib.redirect_stdout(out), pytest.raises(SystemExit) as done:
+            main([shlex.split(command)[1], "--help"])
+        assert done.value.code == 0 and "usage:" in out.getvalue(), command
 
 
 @pytest.mark.slow
