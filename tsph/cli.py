@@ -292,7 +292,7 @@ def _cmd_run(args) -> int:
         est = estimate_run(case, args.arch, args.threads, particles=p.n)
         if not est.measured:  # no earlier run here: a few hundred steps of this one, taken and undone
             est = replace(est, rate=sim.measure_rate(), measured=True,
-                          source=f"measured on {sim.RATE_STEPS} steps of this run")
+                          source="measured on the first steps of this run")
         print(f"tsph: {est.line()}")
         if case.numerics.settle > 0:
             print(f"tsph: the water settles {case.numerics.settle:g} s before t = 0 (paddle held, velocities damped); "

@@ -1,7 +1,7 @@
 """Before a run: how big and how long.  Particles and memory from the case (tsph.layout.geometry), steps
 from the time step at rest, wall time from the particle-steps/s this machine measured on its
 last runs (kept per arch and thread count in ~/.cache/tsph/rates.json; `TSPH_CACHE` moves it),
-else a default (which `tsph run` replaces by 200 steps of the run itself, `Simulation.measure_rate`,
+else a default (which `tsph run` replaces by the run's own first steps, `Simulation.measure_rate`,
 and `tsph cases` says it is).  The progress lines refine the ETA once the run goes.  A preview's
 coarsening (`preview`) is a rule on the case alone, the same on every machine.
 

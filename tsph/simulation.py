@@ -148,20 +148,23 @@ class Simulation:
             probe.restore(probe.table())
         self.settled = {"time_s": duration, "steps": steps, "wall_time_s": time.perf_counter() - start}
 
-    RATE_STEPS = 200  # steps `measure_rate` times (after one that compiles the kernels)
+    RATE_STEPS = 200  # steps `measure_rate` times (after one that compiles the kernels) ...
+    RATE_SECONDS = 3.0  # ... or fewer (10 at least), where they would take longer than this
 
     def measure_rate(self, steps: int = RATE_STEPS) -> float:
-        """This machine's particle-steps/s on this very run: `steps` steps taken, timed and undone
-        (the state restored as a checkpoint restores it, so the run goes on bit for bit as if
-        none had been taken; step and rebuild counts and stage times as they were)."""
+        """This machine's particle-steps/s on this very run: up to `steps` steps (RATE_SECONDS at
+        most) taken, timed and undone (the state restored as a checkpoint restores it, so the run
+        goes on bit for bit as if none had been taken; step and rebuild counts and stage times as
+        they were)."""
         s = self.solver
         state, stages, rebuilds = s.state(), dict(s.stage_time), s.neighbours.rebuilds
         try:
             s.step()  # compiles what the first step needs
-            start = time.perf_counter()
-            for _ in range(steps):
+            start, taken = time.perf_counter(), 0
+            while taken < steps and (taken < 10 or time.perf_counter() - start < self.RATE_SECONDS):
                 s.step()
-            return steps * self.particles.n / max(time.perf_counter() - start, 1e-9)
+                taken += 1
+            return taken * self.particles.n / max(time.perf_counter() - start, 1e-9)
         finally:
             s.load_state(state)
             s.stage_time, s.neighbours.rebuilds = stages, rebuilds
