@@ -10,7 +10,7 @@ import pytest
 
 from tsph.case.sections import bundled_cases, load_case
 from tsph.layout.geometry import build_particles
-from tsph.layout.walls import behind_walls, nearest_vertex, polyline_distance, wall_chains
+from tsph.layout.walls import behind_walls, case_chains, nearest_vertex, polyline_distance
 from tsph.sph.particles import FLUID
 from tsph.studies.walls_hold import hold, overrides
 
@@ -44,7 +44,7 @@ def test_no_water_is_laid_behind_a_wall_and_no_corner_has_a_hole(name, rows, h_o
     corner has a wall particle within 0.75 dp (a square lattice's own: 0.707 dp)."""
     case = load_case(name, overrides(name, rows, h_over_dp))
     p = build_particles(case)
-    chains = wall_chains([w.points for w in case.geometry.walls])
+    chains = case_chains(case)
     water = p.pos[p.kind == FLUID]
     behind = behind_walls(chains, water)
     if behind.any():

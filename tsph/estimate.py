@@ -146,8 +146,9 @@ def preview(case) -> Preview:
     row it cannot tell).  No sets when the case is that quick already."""
     from .case.sections import case_from_dict, case_to_dict
 
-    if work(case) <= PREVIEW_WORK:
-        return Preview([], f"the case takes {work(case) / 1e6:.0f} M particle-steps, within a preview's "
+    own = work(case)
+    if own <= PREVIEW_WORK:
+        return Preview([], f"the case takes {own / 1e6:.0f} M particle-steps, within a preview's "
                            f"{PREVIEW_WORK / 1e6:.0f} M: nothing changed")
     base = case_to_dict(case)
     floor, why = preview_floor(case)
@@ -166,9 +167,9 @@ def preview(case) -> Preview:
         at_floor = dp >= floor * (1 - 1e-9)
         reason = (f"d/{case.depth / dp:.3g}: " + (f"the coarsest a preview trusts ({why})" if at_floor else
                   f"the finest whole number of rows within {PREVIEW_WORK / 1e6:.0f} M particle-steps"))
-    quick = case_from_dict(base, sets)
-    if work(quick) > 1.05 * PREVIEW_WORK:
-        end = case.end_time * PREVIEW_WORK / work(quick)
+    quick = work(case_from_dict(base, sets))
+    if quick > 1.05 * PREVIEW_WORK:
+        end = case.end_time * PREVIEW_WORK / quick
         sets.append(f"end_time={end:.4g}")
         if case.output.interval > end:
             sets.append(f"output.interval={end / 10:.4g}")

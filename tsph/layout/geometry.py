@@ -19,7 +19,7 @@ from ..errors import CaseError
 from ..sph.eos import density_deviation, tait_b
 from .packing import BAND, pack
 from ..sph.particles import BYTES_PER_PARTICLE, FLUID, PISTON, WALL, Particles, lattice, list_capacity
-from .walls import (Segment, behind_walls, ghost_offsets, near_any, polyline_distance, segment_spacing, wall_chains,
+from .walls import (Segment, behind_walls, case_chains, ghost_offsets, near_any, polyline_distance, segment_spacing,
                     wall_layout)
 
 # ----------------------------------------------------------------------------- the particle set
@@ -41,7 +41,7 @@ def _estimate_kinds(case: Case) -> tuple[int, int]:
         step = max(dp, math.sqrt(area / ESTIMATE_SAMPLES))
         sample = lattice(*w.box, step)
         if len(sample):
-            inside = ~behind_walls(_chains(case), sample, clearance=0.5 * dp)
+            inside = ~behind_walls(case_chains(case), sample, clearance=0.5 * dp)
             if case.wavemaker.kind != "none":
                 inside &= sample[:, 0] > case.paddle_face + 0.5 * dp
             fluid += area * np.count_nonzero(inside) / len(sample) / dp**2
@@ -119,7 +119,7 @@ def _in_the_water(case: Case, xy: np.ndarray, block: int) -> np.ndarray:
             raise CaseError(
                 f"geometry.water[{block}].box = {list(w.box)}: water lies outside the tank "
                 f"(point ({x:.4g}, {y:.4g}) is behind wall {wall.name!r})")
-    keep = ~behind_walls(_chains(case), xy, clearance=0.5 * dp * (1 - 1e-6))
+    keep = ~behind_walls(case_chains(case), xy, clearance=0.5 * dp * (1 - 1e-6))
     if case.wavemaker.kind != "none":  # no water behind or inside the paddle
         behind = xy[:, 0] < case.paddle_face - 0.5 * dp
         if np.any(behind) and not w.clip:
@@ -132,10 +132,6 @@ def _in_the_water(case: Case, xy: np.ndarray, block: int) -> np.ndarray:
                         f"from y = {xy[keep, 1].min() - 0.5 * dp:.4g} m); start the box on the bed: the still depth "
                         "(and the speed of sound from it) is the box's height")
     return keep
-
-
-def _chains(case: Case) -> list[np.ndarray]:
-    return wall_chains([wall.points for wall in case.geometry.walls])
 
 
 SLOPE_CLEARANCE = 1.0  # [dp] lattice water this close to a slope gives way to the row along it
@@ -236,7 +232,7 @@ def build_particles(case: Case, stroke: tuple[float, float] = (0.0, 0.0)) -> Par
     wet = np.isfinite(solid_surface)
     solid_drho = np.where(wet, hydrostatic_drho(np.where(wet, solid_surface, 0.0) - solid_xy[:, 1]), 0.0)
     if slopes and case.numerics.packing:  # the seam between lattice and slope rows, evened out
-        chains = _chains(case)
+        chains = case_chains(case)
         fluid_xy = pack(fluid_xy, surface, solid_xy, solid_surface, _near_slopes(fluid_xy, slopes, BAND * dp, BAND * dp),
                         case.h, dp, blocked=lambda xy: behind_walls(chains, xy, clearance=PACK_CLEARANCE * dp))
 

@@ -101,6 +101,11 @@ def wall_chains(polylines) -> list[np.ndarray]:
     return chains
 
 
+def case_chains(case: Case) -> list[np.ndarray]:
+    """The case's walls as chains (`wall_chains`)."""
+    return wall_chains([wall.points for wall in case.geometry.walls])
+
+
 def behind_walls(chains, xy: np.ndarray, clearance: float = 0.0, depth: float = 0.0) -> np.ndarray:
     """Which points of xy (N, 2) lie on the solid side of a wall chain (`wall_chains`) between its
     ends, further than `depth` from its line, or closer than `clearance` to its line anywhere."""

@@ -15,7 +15,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..layout.walls import behind_walls, nearest_vertex, polyline_distance, wall_chains
+from ..layout.walls import behind_walls, case_chains, nearest_vertex, polyline_distance
 from ..sph.particles import EXCLUDED, FLUID
 
 PAST = 0.5  # [dp] behind a wall's line: past its first row's centres
@@ -44,7 +44,7 @@ class Containment:
     def __init__(self, case):
         self.dp = case.numerics.dp
         self.depth = PAST * self.dp
-        self.chains = wall_chains([wall.points for wall in case.geometry.walls])
+        self.chains = case_chains(case)
         self.escapes: list[Escape] = []
         self._seen: set[int] = set()
 
