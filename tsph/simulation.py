@@ -85,7 +85,7 @@ class Simulation:
         # everything that can reject the input comes before the output folder and Taichi
         self.motion = motion_for(case)
         self.particles = build_particles(case, self.motion.stroke_range if self.motion else (0.0, 0.0))
-        self.probes = make_probes(case, rest={"pos": self.particles.pos, "kind": self.particles.kind})
+        self.probes = make_probes(case, rest=self.particles.at_rest())
         self.arch_requested = arch  # the arch and threads are checked before the folder exists
         self.arch = current_arch() if arch is None else init_taichi(arch, threads, case.numerics.precision, allow_fallback)
         self.out_dir = None if out_dir is False else writable_dir(Path(out_dir) if out_dir else None, case.name,

@@ -74,6 +74,10 @@ class Numerics:
     neighbour_list: bool = option(True, doc="the force pass reads each particle's neighbours within 2h + skin from a "
                                           "list built with the grid (false: every candidate of the cells around it, "
                                           "padded row ranges; docs/results/neighbour_list)")
+    shifting: str = option("none", choices=("none", "fickian"),
+                         doc="particle shifting: 'fickian' moves each fluid particle down its concentration "
+                             "gradient every step, off at the free surface (Lind et al. 2012; tsph.sph.shifting), "
+                             "so the particles stay evenly spread; 'none': they follow the flow")
     precision: str = option("f32", choices=("f32", "f64"), doc="floating-point precision of the particle fields")
     density_band: float = option(0.3, lo=0.0, lo_open=True, hi=10.0,
                                doc="|rho/rho0 - 1| above this takes a fluid particle out (counted) and stops the "
@@ -142,6 +146,18 @@ class Wavemaker:
     start: Optional[float] = option(None, doc="csv: the record's time at simulation t = 0 [s] (a laboratory clock); "
                                             "default: its first sample.  The paddle starts where the record "
                                             "has it then, the water at its face")
+
+
+@dataclass(frozen=True)
+class InitialWave:
+    """A wave laid on the still water at t = 0, its surface and velocities from theory
+    (tsph.solitary: the Serre-Green-Naghdi solitary wave): what NTHMP benchmark 4 prescribes and the
+    propagation benchmark starts from; no paddle needed."""
+    kind: str = option("none", choices=("none", "solitary"), doc="'solitary': one solitary wave; 'none': still water")
+    height: float = option(0.1, lo=0.0, lo_open=True, hi=100.0, doc="A [m], its crest above the still level")
+    crest: float = option(0.0, doc="x of its crest at t = 0 [m]")
+    travels: str = option("+x", choices=("+x", "-x"), doc="the direction it travels")
+    depth: Optional[float] = option(None, lo=0.0, lo_open=True, doc="the still depth under it [m]; default: the case depth")
 
 
 @dataclass(frozen=True)
@@ -226,6 +242,7 @@ class Case:
     physics: Physics = option(factory=Physics, doc="[physics]")
     friction: Friction = option(factory=Friction, doc="[friction]")
     wavemaker: Wavemaker = option(factory=Wavemaker, doc="[wavemaker]")
+    initial_wave: InitialWave = option(factory=InitialWave, doc="[initial_wave]")
     domain: Domain = option(factory=Domain, doc="[domain]")
     output: Output = option(factory=Output, doc="[output]")
     render: Render = option(factory=Render, doc="[render]")
@@ -404,6 +421,26 @@ def _upgrade(raw: dict) -> None:
                 probe["wet_depth"] = depth * dp
 
 
+def _check_initial_wave(case: Case) -> None:
+    """An initial wave exists (below the breaking limit), lies in the water, and starts a run
+    that neither settles first (settling would damp it) nor is zeroed on it."""
+    from ..solitary import BREAKING
+
+    iw = case.initial_wave
+    if iw.kind == "none":
+        return
+    depth = iw.depth if iw.depth is not None else case.depth
+    if iw.height > BREAKING * depth:
+        raise CaseError(f"initial_wave.height = {iw.height:g}: a solitary wave in d = {depth:g} m must be "
+                        f"<= {BREAKING * depth:.3g} m (H/d <= {BREAKING}, the breaking limit)")
+    lo, hi = min(w.box[0] for w in case.geometry.water), max(w.box[2] for w in case.geometry.water)
+    if not lo < iw.crest < hi:
+        raise CaseError(f"initial_wave.crest = {iw.crest:g}: must lie over the water, in ({lo:g}, {hi:g}) m")
+    if case.numerics.settle > 0:
+        raise CaseError(f"numerics.settle = {case.numerics.settle:g}: must be 0 with an initial wave "
+                        "(settling would damp the wave before t = 0)")
+
+
 def case_from_dict(raw: dict, overrides: list[str] | tuple[str, ...] = (), default_name: str = "case") -> Case:
     raw = copy_tables(raw)
     raw.setdefault("name", default_name)
@@ -422,6 +459,7 @@ def case_from_dict(raw: dict, overrides: list[str] | tuple[str, ...] = (), defau
     if physics.wall_relaxation > 0 and physics.boundary != "dbc":
         raise CaseError(f"physics.wall_relaxation = {physics.wall_relaxation:g}: only with physics.boundary = 'dbc' "
                         f"(here {physics.boundary!r}); set it to 0")
+    _check_initial_wave(case)
     wm = case.wavemaker
     if wm.kind == "csv" and not Path(wm.csv).is_file():
         raise CaseError(f"wavemaker.csv = {wm.csv!r}: no such file")

@@ -17,6 +17,7 @@ import numpy as np
 from ..case.sections import Case
 from ..errors import CaseError
 from ..sph.eos import density_deviation, tait_b
+from .initial_wave import initial_wave, raised_nodes, wave_pressure, wave_velocity
 from .packing import BAND, pack
 from ..sph.particles import BYTES_PER_PARTICLE, FLUID, PISTON, WALL, Particles, lattice, list_capacity
 from .walls import (Segment, behind_walls, case_chains, ghost_offsets, near_any, polyline_distance, segment_spacing,
@@ -45,6 +46,8 @@ def _estimate_kinds(case: Case) -> tuple[int, int]:
             if case.wavemaker.kind != "none":
                 inside &= sample[:, 0] > case.paddle_face + 0.5 * dp
             fluid += area * np.count_nonzero(inside) / len(sample) / dp**2
+    wave = initial_wave(case)
+    fluid += wave.volume / dp**2 if wave else 0.0
     walls = 0.0
     for wall in case.geometry.walls:
         pts = np.asarray(wall.points, dtype=float)
@@ -198,7 +201,8 @@ def build_particles(case: Case, stroke: tuple[float, float] = (0.0, 0.0)) -> Par
     if len(piston_xy) and len(wall_xy):  # the paddle replaces wall particles it covers
         wall_xy = wall_xy[~near_any(wall_xy, piston_xy, 0.5 * dp)]
 
-    fluid_blocks, surfaces = [], []
+    wave = initial_wave(case)
+    fluid_blocks, surfaces, raised = [], [], []
     slopes = [Segment(np.asarray(a, float), np.asarray(b, float)) for wall in case.geometry.walls
               for a, b in zip(wall.points[:-1], wall.points[1:])]
     slopes = [s for s in slopes if not s.on_lattice(dp)]  # the segments whose rows are their own
@@ -209,8 +213,13 @@ def build_particles(case: Case, stroke: tuple[float, float] = (0.0, 0.0)) -> Par
             row = _slope_rows(slopes, w.box, dp)
             row = row[_in_the_water(case, row, i)]
             xy = np.concatenate([row, xy[_clear_of(xy, slopes, row, dp)]])
-        fluid_blocks.append(xy)
-        surfaces.append(np.full(len(xy), w.box[3]))
+        up = np.zeros((0, 2))
+        if wave is not None and w.box[3] == case.still_level:  # the wave's water over the still level
+            up = raised_nodes(wave, w.box, dp)
+            up = up[~behind_walls(case_chains(case), up, clearance=0.5 * dp * (1 - 1e-6))]
+        fluid_blocks.append(np.concatenate([xy, up]))
+        surfaces.append(np.full(len(xy) + len(up), w.box[3]))
+        raised.append(np.arange(len(xy) + len(up)) >= len(xy))
     fluid_xy = np.concatenate(fluid_blocks)
     if len(fluid_xy) == 0:
         raise CaseError("geometry.water: the water blocks hold no particle at this dp")
@@ -236,9 +245,16 @@ def build_particles(case: Case, stroke: tuple[float, float] = (0.0, 0.0)) -> Par
         fluid_xy = pack(fluid_xy, surface, solid_xy, solid_surface, _near_slopes(fluid_xy, slopes, BAND * dp, BAND * dp),
                         case.h, dp, blocked=lambda xy: behind_walls(chains, xy, clearance=PACK_CLEARANCE * dp))
 
+    fluid_drho = hydrostatic_drho(surface - fluid_xy[:, 1])
+    vel = np.zeros((len(fluid_xy) + len(solid_xy), 2))
+    if wave is not None:  # its pressure and velocities in the blocks it stands on
+        on = surface == case.still_level
+        fluid_drho[on] = density_deviation(wave_pressure(case, wave, fluid_xy[on]), physics.rho0, b_coef, physics.gamma)
+        vel[:len(fluid_xy)][on] = wave_velocity(case, wave, fluid_xy[on])
     pos = np.concatenate([fluid_xy, solid_xy])
     kind = np.concatenate([np.full(len(fluid_xy), FLUID), solid_kind]).astype(np.int32)
-    drho = np.concatenate([hydrostatic_drho(surface - fluid_xy[:, 1]), solid_drho])
+    drho = np.concatenate([fluid_drho, solid_drho])
+    wave_mask = np.concatenate([*raised, np.zeros(len(solid_xy), bool)]) if wave is not None else None
     lo, hi = _domain(case, pos, stroke)
     outside = np.any((pos < lo) | (pos > hi), axis=1)
     if np.any(outside[kind == FLUID]):
@@ -248,7 +264,8 @@ def build_particles(case: Case, stroke: tuple[float, float] = (0.0, 0.0)) -> Par
     keep = ~outside  # boundary particles outside an explicit domain are simply not needed
     pos, kind = pos[keep], kind[keep]
     ghost = ghost_offsets(case, pos, kind) if physics.boundary == "mdbc" else None
-    return Particles(pos, kind, drho[keep], physics.rho0 * dp * dp, lo, hi, ghost)
+    return Particles(pos, kind, drho[keep], physics.rho0 * dp * dp, lo, hi, ghost, vel=vel[keep],
+                     wave=None if wave_mask is None else wave_mask[keep])
 
 
 def _domain(case: Case, pos: np.ndarray, stroke: tuple[float, float] = (0.0, 0.0)) -> tuple[tuple[float, float], tuple[float, float]]:

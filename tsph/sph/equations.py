@@ -55,3 +55,16 @@ def wall_pressure_term(p_b, rho_b, g, r_ab, w_ab):
 def momentum(m, pr_a, pr_b, visc, f_ab, r_ab):
     """Momentum equation term: dv_a/dt += -m_b (P_a/rho_a^2 + P_b/rho_b^2 + Pi_ab) grad_a W_ab."""
     return -m * (pr_a + pr_b + visc) * f_ab * r_ab
+
+
+@ti.func
+def concentration_gradient(volume_b, f_ab, r_ab):
+    """Particle shifting's concentration gradient term: grad C_a += V_b grad_a W_ab."""
+    return volume_b * f_ab * r_ab
+
+
+@ti.func
+def position_divergence(volume_b, f_ab, r2):
+    """Divergence of position term (Lind et al. 2012): div r_a += -V_b r_ab . grad_a W_ab, about
+    2 inside the water in 2-D, lower where the kernel is cut by the free surface."""
+    return -volume_b * f_ab * r2

@@ -22,7 +22,7 @@ class ForcePass:
         self.s = solver
         self.Own, self.Pair, self.Contribution = pair_types(solver.friction.Place if solver.use_friction else float)
         self.Sums = ti.types.struct(acc=VEC2, ddt=float, mu_bits=solver.real_bits, column=float,
-                                    low_bits=solver.real_bits, wall=VEC2)
+                                    low_bits=solver.real_bits, wall=VEC2, grad_c=VEC2, div_r=float)
         self.pairs = PairGeometry(solver.fields, solver.h, solver.kernel_fac, self.Pair)
         self.fluid_terms = fluid_scheme(solver)
         self.wall_terms = solver.boundary.wall_scheme() if solver.boundary.walks_walls else []
@@ -32,7 +32,7 @@ class ForcePass:
     def _nothing(self):
         """A pair's contribution before its terms add: zero, the lowest column distance at FAR."""
         return self.Contribution(acc=ti.Vector([0.0, 0.0]), ddt=0.0, neg_mu=0.0, column=0.0, low=FAR,
-                                 wall=ti.Vector([0.0, 0.0]))
+                                 wall=ti.Vector([0.0, 0.0]), grad_c=ti.Vector([0.0, 0.0]), div_r=0.0)
 
     @ti.func
     def _fluid_pair(self, own, j, sums):
@@ -50,6 +50,9 @@ class ForcePass:
         if ti.static(self.s.pair_friction):
             sums.column += out.column
             sums.low_bits = ti.min(sums.low_bits, ti.bit_cast(out.low, self.s.real_bits))
+        if ti.static(self.s.use_shifting):
+            sums.grad_c += out.grad_c
+            sums.div_r += out.div_r
         return sums
 
     @ti.func
@@ -84,7 +87,8 @@ class ForcePass:
             # wall: Adami's sums; mu_bits: bits of the largest -mu_ij; column, low_bits: friction's
             # sum of the weights of i's column over the bed and the bits of its lowest distance
             sums = self.Sums(acc=ti.Vector([0.0, 0.0]), ddt=0.0, mu_bits=ti.cast(0, s.real_bits), column=0.0,
-                             low_bits=ti.bit_cast(ti.cast(FAR, float), s.real_bits), wall=ti.Vector([0.0, 0.0]))
+                             low_bits=ti.bit_cast(ti.cast(FAR, float), s.real_bits), wall=ti.Vector([0.0, 0.0]),
+                             grad_c=ti.Vector([0.0, 0.0]), div_r=0.0)
             if ti.static(s.neighbours.use_list):  # the neighbours within 2h + skin (tsph.sph.grid.NeighbourList)
                 nl = s.neighbours.neighbour_list
                 if fluid_i:
@@ -117,6 +121,8 @@ class ForcePass:
             pf.drho_dt[i] = ddt
             acc = sums.acc + s.gravity if fluid_i else ti.Vector([0.0, 0.0])  # walls do not move
             pf.acc[i] = acc
+            if ti.static(s.use_shifting):
+                s.shifting.store(i, fluid_i, sums.grad_c, sums.div_r)
             if ti.static(s.use_friction):
                 if fluid_i:
                     s.friction.compute(i, own.v, own.irho, own.bed, sums.column)

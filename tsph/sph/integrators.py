@@ -32,8 +32,9 @@ class Verlet:
         self.diffused = self.drho_prev
 
     def start(self) -> None:
-        """The initial state: rho- = rho (and v- = 0, the fields' zero)."""
+        """The initial state: rho- = rho, v- = v (the first step is an Euler step)."""
         self.drho_prev.copy_from(self.s.fields.drho)
+        self.vel_prev.copy_from(self.s.fields.vel)
 
     def slots(self) -> list:
         return self._slots
@@ -66,6 +67,8 @@ class Verlet:
             if pf.kind[i] == FLUID:
                 v, a = pf.vel[i], s.acceleration(i, (1.0 if euler else 2.0) * dt)
                 pf.pos[i] += dt * v + 0.5 * dt * dt * a
+                if ti.static(s.use_shifting):
+                    pf.pos[i] += s.shifting.displacement(i, v, dt)
                 pf.vel[i] = (v if euler else self.vel_prev[i]) + (1.0 if euler else 2.0) * dt * a
                 self.vel_prev[i] = v
                 pf.drho[i] = new_d
@@ -140,6 +143,8 @@ class Symplectic:
             if pf.kind[i] == FLUID:
                 v_new = self.vel0[i] + dt * s.acceleration(i, dt)
                 pf.pos[i] = self.pos0[i] + 0.5 * dt * (self.vel0[i] + v_new)
+                if ti.static(s.use_shifting):
+                    pf.pos[i] += s.shifting.displacement(i, v_new, dt)
                 pf.vel[i] = v_new
                 pf.drho[i] = d
                 s.exclude_if_out(i)

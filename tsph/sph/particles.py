@@ -29,6 +29,14 @@ class Particles:
     domain_lo: tuple[float, float]
     domain_hi: tuple[float, float]
     ghost: np.ndarray | None = None  # (n, 2) mDBC ghost node - position (zero for fluid); None without mDBC
+    vel: np.ndarray | None = None  # (n, 2) velocity at t = 0 (an initial wave's); None: at rest
+    wave: np.ndarray | None = None  # (n,) bool: laid above the still level by an initial wave; None: none
+
+    def at_rest(self) -> dict:
+        """The still water's layout the gauges are zeroed on: the particles less an initial wave's
+        water above the still level (`tsph.layout.initial_wave`)."""
+        still = slice(None) if self.wave is None else ~self.wave
+        return {"pos": self.pos[still], "kind": self.kind[still]}
 
     @property
     def n(self) -> int:

@@ -28,6 +28,7 @@ from .boundary import boundary_for
 from .forces import ForcePass
 from .friction import FrictionBeds, FrictionField, no_friction
 from .integrators import integrator_for
+from .shifting import Shifting
 from .neighbours import Neighbours
 from .kernel import alpha_d
 from .state import ParticleFields, ParticleState
@@ -82,6 +83,8 @@ class Solver:
         if self.absorbing:
             self.paddle_x0, self.still_level = case.paddle_face, case.still_level
             self.face_top = ti.field(float, ())
+        self.use_shifting = numerics.shifting != "none"
+        self.shifting = Shifting(n, self.h, self.dp) if self.use_shifting else None
         self.integrator = integrator_for(case, self)
         # maxima for the time step: |a|^2 over fluid, |mu_ab| over pairs
         self.max_acc2, self.max_mu = ti.field(float, ()), ti.field(float, ())
@@ -96,7 +99,8 @@ class Solver:
         # the force pass; column friction takes its sums from the bins (compiled out of the pairs)
         self.pair_friction = self.use_friction and self.friction.pair_terms
         self.state_decl = ParticleState(self.fields.slots + self.integrator.slots() + self.boundary.slots()
-                                        + (self.friction.slots() if self.use_friction else []))
+                                        + (self.friction.slots() if self.use_friction else [])
+                                        + (self.shifting.slots() if self.use_shifting else []))
 
         self.drho_band = numerics.density_band * self.rho0
         self.domain_lo = ti.Vector([float(v) for v in particles.domain_lo])
@@ -108,6 +112,8 @@ class Solver:
         self.fields.pos.from_numpy(particles.pos.astype(host_real()))
         self.fields.drho.from_numpy(particles.drho.astype(host_real()))
         self.fields.kind.from_numpy(particles.kind.astype(np.int32))
+        if particles.vel is not None:
+            self.fields.vel.from_numpy(particles.vel.astype(host_real()))
         self.fields.pid.from_numpy(np.arange(n, dtype=np.int32))
         self.integrator.start()
         if self.use_piston:

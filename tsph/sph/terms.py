@@ -30,7 +30,8 @@ def pair_types(bed_type):
     friction)."""
     own = ti.types.struct(p=VEC2, v=VEC2, pr=float, irho=float, diff=float, bed=bed_type)
     pair = ti.types.struct(j=ti.i32, r=VEC2, r2=float, q=float, f=float, v=VEC2, fluid=ti.i32)
-    contribution = ti.types.struct(acc=VEC2, ddt=float, neg_mu=float, column=float, low=float, wall=VEC2)
+    contribution = ti.types.struct(acc=VEC2, ddt=float, neg_mu=float, column=float, low=float, wall=VEC2,
+                                   grad_c=VEC2, div_r=float)
     return own, pair, contribution
 
 
@@ -134,6 +135,26 @@ class DensityDiffusion:
         return out
 
 
+@ti.data_oriented
+class ShiftingSums:
+    """What particle shifting (`tsph.sph.shifting`) needs of a fluid particle's pairs: the
+    concentration gradient sum_b V_b grad_a W_ab and the divergence of position
+    -sum_b V_b r_ab . grad_a W_ab (`equations.concentration_gradient`, `position_divergence`),
+    over every neighbour, walls included (a particle by the bed has its full support)."""
+    reads = ("inv_rho",)
+    adds = ("grad_c", "div_r")
+
+    def __init__(self, fields, mass: float):
+        self.fields, self.mass = fields, mass
+
+    @ti.func
+    def add(self, own, pair, out):
+        volume = self.mass * self.fields.inv_rho[pair.j]
+        out.grad_c += eq.concentration_gradient(volume, pair.f, pair.r)
+        out.div_r += eq.position_divergence(volume, pair.f, pair.r2)
+        return out
+
+
 def fluid_scheme(solver) -> list:
     """The terms of a fluid particle's pairs for this run, in the order they add."""
     s = solver
@@ -145,5 +166,7 @@ def fluid_scheme(solver) -> list:
                                       s.gravity))
     if s.pair_friction:
         terms.append(s.friction.column_term(s.support2))
+    if s.use_shifting:
+        terms.append(ShiftingSums(s.fields, s.mass))
     return terms
 

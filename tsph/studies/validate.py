@@ -22,6 +22,7 @@ from pathlib import Path
 import numpy as np
 
 from ..analysis import benchmarks as bm
+from ..analysis.propagation import TARGETS as PROPAGATION_TARGETS, propagation
 from ..case.sections import load_case
 from ..errors import CaseError
 from ..estimate import estimate_run
@@ -31,12 +32,17 @@ from .dispatch import ChildDied, run_jobs, scheduler_client
 from .sweep import PARTIAL
 
 
+PROPAGATION = {"propagation_H0.1": 0.1, "propagation_H0.3": 0.3, "propagation_H0.6": 0.6}  # benchmark -> H/d
+GROUPS = {"propagation": tuple(PROPAGATION)}  # a name that stands for several benchmarks
+
+
 @dataclass(frozen=True)
 class Benchmark:
     name: str
     case: str  # the bundled case
     what: str
     quick: tuple[str, ...]  # --quick overrides: a coarse resolution, in seconds to minutes
+    overrides: tuple[str, ...] = ()  # what makes this benchmark of its case (the propagation's wave height)
 
 
 BENCHMARKS = {b.name: b for b in (
@@ -48,6 +54,9 @@ BENCHMARKS = {b.name: b for b in (
       for c in "ABC"),
     Benchmark("synolakis_solitary", "synolakis_solitary", "Synolakis (1987), H/d = 0.0185 on 1:19.85",
               ("numerics.dp=0.015",)),  # d/20
+    *(Benchmark(name, "solitary_flat_bed", f"Propagation: a solitary wave H/d = {hd:g} from theory along 40 d of flat bed",
+                ("numerics.dp=0.02",), (f"initial_wave.height={0.2 * hd:g}",))  # d/10; the case's d = 0.2 m
+      for name, hd in PROPAGATION.items()),
 )}
 DEFAULT = ("dambreak", "composite_beach_B", "composite_beach_C")  # A and Synolakis need a GPU's resolution
 
@@ -55,8 +64,13 @@ DEFAULT = ("dambreak", "composite_beach_B", "composite_beach_C")  # A and Synola
 def benchmark_of(run_dir: Path) -> str | None:
     """The benchmark a finished run folder belongs to (its case's name), None if none."""
     try:
-        name = json.loads((Path(run_dir) / "case.json").read_text())["name"]
-    except (OSError, ValueError, KeyError):
+        case = json.loads((Path(run_dir) / "case.json").read_text())
+        name = case["name"]
+        if name == "solitary_flat_bed":  # which wave height: the propagation benchmark's nearest
+            h_over_d = case["initial_wave"]["height"] / (case["geometry"]["water"][0]["box"][3]
+                                                         - case["geometry"]["water"][0]["box"][1])
+            name = min(PROPAGATION, key=lambda n: abs(PROPAGATION[n] - h_over_d))
+    except (OSError, ValueError, KeyError, IndexError, TypeError):
         return None
     return name if name in BENCHMARKS else None
 
@@ -76,6 +90,8 @@ def compare(name: str, run_dir: Path) -> dict:
                 "front_rms_no_shift_a": getattr(getattr(front, "no_shift", None), "rms_Z", math.nan)}
     if name.startswith("composite_beach_"):
         return {**bm.composite_beach(run_dir, name[-1]), **run}
+    if name in PROPAGATION:
+        return {**propagation(run_dir), **run, "benchmark": name}
     return {**bm.synolakis(run_dir), **run}
 
 
@@ -85,9 +101,10 @@ def run_validation(names: list[str], quick: bool = False, overrides: tuple[str, 
     """Run the benchmarks `names` (those that `reuse` holds no run of), compare, write the report
     (with the seven paper cases from `paper_table`, see `paper_cases`); returns its folder."""
     given = list(names)
+    names = [m for n in names for m in GROUPS.get(n, (n,))]
     unknown = [n for n in names if n not in BENCHMARKS]
     if unknown:
-        raise CaseError(f"benchmark {unknown[0]!r}: no such benchmark (benchmarks: {', '.join(BENCHMARKS)})")
+        raise CaseError(f"benchmark {unknown[0]!r}: no such benchmark (benchmarks: {', '.join([*BENCHMARKS, *GROUPS])})")
     done: dict[str, list[Path]] = {}  # a benchmark's runs, at one or more resolutions
     for folder in reuse:
         if not (Path(folder) / "summary.json").is_file() or benchmark_of(folder) is None:
@@ -99,14 +116,14 @@ def run_validation(names: list[str], quick: bool = False, overrides: tuple[str, 
     if paper_table is not None and not Path(paper_table).is_file():
         raise CaseError(f"--paper-table {paper_table}: no such file")
     for n in todo:  # every case and override checked before anything is written
-        load_case(BENCHMARKS[n].case, [*(BENCHMARKS[n].quick if quick else ()), *overrides])
+        load_case(BENCHMARKS[n].case, _overrides(n, quick, overrides))
     with scheduler_client(scheduler) as client:
         folder = free_folder(out, given=True) if out else new_folder(Path("renders") / "validate")
         cores = _cores()
         workers = workers or max(1, min(len(todo), cores))
         threads = threads or max(1, cores // workers)
         jobs = [{"case": BENCHMARKS[n].case, "param": "benchmark", "value": n,
-                 "overrides": [*(BENCHMARKS[n].quick if quick else ()), *overrides], "out_dir": str(folder / n),
+                 "overrides": _overrides(n, quick, overrides), "out_dir": str(folder / n),
                  "run_dir": str(folder / n), "arch": arch, "threads": threads, "render": False} for n in todo]
         if jobs:
             print(f"tsph: validate: {len(jobs)} run(s) ({', '.join(todo)}){' at --quick' if quick else ''}, "
@@ -135,6 +152,12 @@ def run_validation(names: list[str], quick: bool = False, overrides: tuple[str, 
     write_report(folder, [r[-1] for r in runs.values()], failed, quick, paper_table,
                  resolutions={n: r for n, r in runs.items() if len(r) > 1}, command=command)
     return folder
+
+
+def _overrides(name: str, quick: bool, given: tuple[str, ...]) -> list[str]:
+    """A benchmark's overrides: its own, --quick's, then the command's."""
+    b = BENCHMARKS[name]
+    return [*b.overrides, *(b.quick if quick else ()), *given]
 
 
 def _cores() -> int:
@@ -227,6 +250,18 @@ def report_rows(results: list[dict]) -> list[dict]:
                              "simulated": m["arrival_s"], "error": m["arrival_error_s"], "target": target_t})
                 rows.append({**base, "metric": "NRMSE over the record", "where": g, "measured": "", "simulated": "",
                              "error": m["nrmse"], "target": ""})
+        elif r["benchmark"] in PROPAGATION:
+            at = f"{r['target_distance_d']:g} d"
+            rows.append({**base, "metric": "crest height / initial [-]", "where": at, "measured": 1.0,
+                         "simulated": 1.0 + r["crest_error"], "error": r["crest_error"], "target": PROPAGATION_TARGETS["crest"]})
+            rows.append({**base, "metric": "crest height / initial, Keulegan's laminar damping [-]", "where": at,
+                         "measured": 1.0 + r["keulegan_error"], "simulated": 1.0 + r["crest_error"],
+                         "error": r["crest_error"] - r["keulegan_error"], "target": ""})
+            rows.append({**base, "metric": "celerity [m/s]", "where": "gauges 5-40 d", "measured": r["celerity_theory_m_s"],
+                         "simulated": r["celerity_m_s"], "error": r["celerity_error"], "target": PROPAGATION_TARGETS["celerity"]})
+            if r.get("snapshots"):
+                rows.append({**base, "metric": "energy change over the run [-]", "where": "tank", "measured": 0.0,
+                             "simulated": r["energy_change"], "error": r["energy_change"], "target": ""})
         else:
             rows.append({**base, "metric": "maximum run-up R/d (measured)", "where": "beach",
                          "measured": r["measured_runup_over_d"], "simulated": r["runup_over_d"],
@@ -293,6 +328,8 @@ RESOLUTION_TARGET = 0.05  # the two finest of three resolutions agree on the wal
 def _resolution_section(runs: list[dict]) -> list[str]:
     """The benchmark's runs from coarsest to finest: the run-up and first peaks at each dp, and
     whether the two finest agree within RESOLUTION_TARGET."""
+    if runs[0]["benchmark"] in PROPAGATION:
+        return _propagation_runs(runs)
     key = "runup_m" if "runup_m" in runs[0] else None
     out = ["### The same benchmark at each resolution", "",
            "| dp [m] | particles | wall time [s] | maximum run-up [m] | error | mean absolute first-peak error G5-G10 |",
@@ -307,6 +344,17 @@ def _resolution_section(runs: list[dict]) -> list[str]:
         change = b / a - 1.0
         out += ["", f"The two finest differ by {_pct(change)} on the wall run-up "
                 f"(target within ±{100 * RESOLUTION_TARGET:.0f} %: {'met' if abs(change) <= RESOLUTION_TARGET else 'missed'})."]
+    return out + [""]
+
+
+def _propagation_runs(runs: list[dict]) -> list[str]:
+    out = ["### The same wave at each resolution and numerics", "",
+           "| d/dp | H/dp | h/dp | precision | shifting | particles | wall time [s] | crest after 40 d | celerity |",
+           "|---|---|---|---|---|---|---|---|---|"]
+    for r in runs:
+        out.append(f"| {r['d_over_dp']:.3g} | {r['H_over_dp']:.3g} | {r['h_over_dp']:g} | {r['precision']} | "
+                   f"{r['shifting']} | {r['particles']:,} | {r['wall_time_s']:.0f} | {_pct(r['crest_error'])} | "
+                   f"{_pct(r['celerity_error'])} |")
     return out + [""]
 
 
@@ -350,6 +398,8 @@ def _section(r: dict, plot: str | None) -> list[str]:
             out += ["", f"NRMSE: RMS of simulated minus measured over {window[0]:.2f}-{window[1]:.2f} s, over the "
                     "measured record's range."]
         out.append("")
+    elif name in PROPAGATION:
+        out += _propagation_section(r)
     else:
         out += ["| | R/d | error |", "|---|---|---|",
                 f"| simulated | {_num(r['runup_over_d'], '.4f')} | |",
@@ -362,6 +412,26 @@ def _section(r: dict, plot: str | None) -> list[str]:
     if plot:
         out += [f"![{name}]({plot})", ""]
     return out
+
+
+def _propagation_section(r: dict) -> list[str]:
+    ok = abs(r["crest_error"]) <= PROPAGATION_TARGETS["crest"]
+    out = [f"H/d = {r['H_over_d']:g}, H/dp = {r['H_over_dp']:.3g}, d/dp = {r['d_over_dp']:.3g}, h/dp = {r['h_over_dp']:g}, "
+           f"{r['precision']}. After {r['target_distance_d']:g} d the crest is **{_pct(r['crest_error'])}** from its initial "
+           f"height (target ±{100 * PROPAGATION_TARGETS['crest']:.0f} %: {'met' if ok else 'missed'}; a laboratory's wave "
+           f"loses {_pct(r['keulegan_error'])} by Keulegan's laminar damping at this depth). Celerity "
+           f"{_num(r['celerity_m_s'], '.4f')} m/s against {r['celerity_theory_m_s']:.4f} m/s: {_pct(r['celerity_error'])} "
+           f"(target ±{100 * PROPAGATION_TARGETS['celerity']:.0f} %).", "",
+           "| gauge | distance [d] | crest / H | Keulegan | half-height duration [s] |", "|---|---|---|---|---|"]
+    for g in r["gauges"]:
+        out.append(f"| {g['name']} | {g['distance_d']:g} | {g['crest_over_H']:.3f} | {g['keulegan_over_H']:.3f} | "
+                   f"{_num(g['half_height_s'], '.3f')} |")
+    out += ["", f"The steady wave's half-height duration: {r['half_height_theory_s']:.3f} s."]
+    if r.get("snapshots"):
+        out += ["", f"Laid at t = 0: volume {_pct(r['volume_laid_vs_theory'])} and energy {_pct(r['energy_laid_vs_theory'])} "
+                f"from the theory's (the lattice rounds the surface to whole nodes); over the run the volume read from "
+                f"the surface changes {_pct(r['volume_change'])} and the energy {_pct(r['energy_change'])}."]
+    return out + [""]
 
 
 def plot_benchmark(folder: Path, r: dict) -> str | None:
@@ -378,7 +448,23 @@ def plot_benchmark(folder: Path, r: dict) -> str | None:
             return None
         (folder / "dambreak_front.png").write_bytes(src.read_bytes())  # the report's folder holds its pictures
         return "dambreak_front.png"
-    if name.startswith("composite_beach_"):
+    if name in PROPAGATION:
+        fig, (ax, bx) = plt.subplots(2, 1, figsize=(8, 6))
+        dist = [g["distance_d"] for g in r["gauges"]]
+        ax.plot(dist, [g["crest_over_H"] for g in r["gauges"]], "o-", color="tab:red", label="tsph")
+        ax.plot(dist, [g["keulegan_over_H"] for g in r["gauges"]], "k--", label="Keulegan (1948), laminar bed")
+        ax.axhspan(1 - PROPAGATION_TARGETS["crest"], 1 + PROPAGATION_TARGETS["crest"], color="0.9", label="target ±5 %")
+        ax.set_xlabel("distance travelled [d]")
+        ax.set_ylabel("crest / initial height")
+        ax.grid(alpha=0.3)
+        ax.legend(fontsize=8)
+        for g in r["gauges"]:
+            bx.plot(g["t"], g["eta"] / r["H_m"], lw=1.0)
+        bx.set_xlabel("t [s]")
+        bx.set_ylabel("η / H at the gauges")
+        bx.grid(alpha=0.3)
+        fig.suptitle(f"{BENCHMARKS[name].what}: d/dp = {r['d_over_dp']:.3g}, h/dp = {r['h_over_dp']:g}", fontsize=10)
+    elif name.startswith("composite_beach_"):
         measured = bm.composite_gauges(name[-1])
         gauges = list(r["gauges"].items())
         fig, axes = plt.subplots(len(gauges) + 1, 1, figsize=(9, 1.6 * (len(gauges) + 1)), sharex=True)
