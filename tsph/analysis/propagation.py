@@ -143,3 +143,47 @@ def _budget(run_dir: Path, case, wave) -> dict:
             "volume_change": rows[-1]["volume_m2"] / rows[0]["volume_m2"] - 1.0,
             "energy_change": rows[-1]["energy_J_m"] / rows[0]["energy_J_m"] - 1.0,
             "energy_laid_vs_theory": rows[0]["energy_J_m"] / e_theory - 1.0}
+
+
+# ----------------------------------------------------------------------------- the regular wave
+DEVELOPED_AFTER = 2.0  # [T] after the front (at the group velocity) the waves at a gauge are developed
+def regular_propagation(run_dir: Path) -> dict:
+    """A run of a regular wave from the paddle along a flat bed: at each wave gauge the mean
+    height of the waves between the developed wave's arrival (the front at the group velocity,
+    + DEVELOPED_AFTER periods) and the return of what the far end reflects, against the
+    height the paddle is driven for."""
+    from ..analysis.runup import group_velocity
+    from ..observe.probes import wave_height
+
+    run_dir = Path(run_dir)
+    case = case_from_dict(json.loads((run_dir / "case.json").read_text()))
+    wm, d, g = case.wavemaker, case.depth, case.physics.gravity
+    c_g = group_velocity(wm.period, d, g)
+    far = min(w.points[0][0] for w in case.geometry.walls if w.name != "bed") if len(case.geometry.walls) > 1 else math.inf
+    gauges = []
+    for probe in case.output.probes:
+        if probe.kind != "wave_gauge":
+            continue
+        table = read_probe(run_dir, probe.name)
+        t, eta = table[:, 0], table[:, 1]
+        start = (probe.x - case.paddle_face) / c_g + (wm.ramp_periods + DEVELOPED_AFTER) * wm.period
+        back = (2.0 * far - probe.x - case.paddle_face) / c_g  # the reflection of the front, back here
+        window = (t >= start) & (t <= min(back, t[-1]))
+        height = wave_height(t[window], eta[window]) if window.sum() > 2 else math.nan
+        gauges.append({"name": probe.name, "x_m": probe.x, "wavelengths": probe.x / _wavelength(wm.period, d, g),
+                       "window_s": [float(start), float(min(back, t[-1]))], "height_m": height,
+                       "height_error": height / wm.wave_height - 1.0, "t": t, "eta": eta})
+    last = gauges[-1] if gauges else None
+    first = gauges[0] if gauges else None
+    return {"benchmark": "propagation_regular", "H_m": wm.wave_height, "T_s": wm.period, "depth_m": d,
+            "H_over_dp": wm.wave_height / case.numerics.dp, "d_over_dp": d / case.numerics.dp,
+            "h_over_dp": case.numerics.h_over_dp, "precision": case.numerics.precision,
+            "shifting": case.numerics.shifting, "gauges": gauges,
+            "height_error": last["height_error"] if last else math.nan,
+            "decay": last["height_m"] / first["height_m"] - 1.0 if last and first else math.nan}
+
+
+def _wavelength(period: float, depth: float, g: float) -> float:
+    from ..wavemaker import wavenumber
+
+    return 2.0 * math.pi / wavenumber(2.0 * math.pi / period, depth, g)

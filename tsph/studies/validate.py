@@ -22,7 +22,7 @@ from pathlib import Path
 import numpy as np
 
 from ..analysis import benchmarks as bm
-from ..analysis.propagation import TARGETS as PROPAGATION_TARGETS, propagation
+from ..analysis.propagation import TARGETS as PROPAGATION_TARGETS, propagation, regular_propagation
 from ..case.sections import load_case
 from ..errors import CaseError
 from ..estimate import estimate_run
@@ -33,7 +33,7 @@ from .sweep import PARTIAL
 
 
 PROPAGATION = {"propagation_H0.1": 0.1, "propagation_H0.3": 0.3, "propagation_H0.6": 0.6}  # benchmark -> H/d
-GROUPS = {"propagation": tuple(PROPAGATION)}  # a name that stands for several benchmarks
+GROUPS = {"propagation": (*PROPAGATION, "propagation_regular")}  # a name that stands for several benchmarks
 
 
 @dataclass(frozen=True)
@@ -57,6 +57,9 @@ BENCHMARKS = {b.name: b for b in (
     *(Benchmark(name, "solitary_flat_bed", f"Propagation: a solitary wave H/d = {hd:g} from theory along 40 d of flat bed",
                 ("numerics.dp=0.02",), (f"initial_wave.height={0.2 * hd:g}",))  # d/10; the case's d = 0.2 m
       for name, hd in PROPAGATION.items()),
+    Benchmark("propagation_regular", "regular_flat_bed",
+              "Propagation: the paper's case-2 wave (T = 8 s, H = 1 m, d = 2 m) from the paddle along six wavelengths of flat bed",
+              ("numerics.dp=0.4",)),  # d/5
 )}
 DEFAULT = ("dambreak", "composite_beach_B", "composite_beach_C")  # A and Synolakis need a GPU's resolution
 
@@ -70,6 +73,8 @@ def benchmark_of(run_dir: Path) -> str | None:
             h_over_d = case["initial_wave"]["height"] / (case["geometry"]["water"][0]["box"][3]
                                                          - case["geometry"]["water"][0]["box"][1])
             name = min(PROPAGATION, key=lambda n: abs(PROPAGATION[n] - h_over_d))
+        elif name == "regular_flat_bed":
+            name = "propagation_regular"
     except (OSError, ValueError, KeyError, IndexError, TypeError):
         return None
     return name if name in BENCHMARKS else None
@@ -92,6 +97,8 @@ def compare(name: str, run_dir: Path) -> dict:
         return {**bm.composite_beach(run_dir, name[-1]), **run}
     if name in PROPAGATION:
         return {**propagation(run_dir), **run, "benchmark": name}
+    if name == "propagation_regular":
+        return {**regular_propagation(run_dir), **run}
     return {**bm.synolakis(run_dir), **run}
 
 
@@ -262,6 +269,10 @@ def report_rows(results: list[dict]) -> list[dict]:
             if r.get("snapshots"):
                 rows.append({**base, "metric": "energy change over the run [-]", "where": "tank", "measured": 0.0,
                              "simulated": r["energy_change"], "error": r["energy_change"], "target": ""})
+        elif r["benchmark"] == "propagation_regular":
+            for g in r["gauges"]:
+                rows.append({**base, "metric": "developed wave height [m]", "where": g["name"], "measured": r["H_m"],
+                             "simulated": g["height_m"], "error": g["height_error"], "target": ""})
         else:
             rows.append({**base, "metric": "maximum run-up R/d (measured)", "where": "beach",
                          "measured": r["measured_runup_over_d"], "simulated": r["runup_over_d"],
@@ -400,6 +411,14 @@ def _section(r: dict, plot: str | None) -> list[str]:
         out.append("")
     elif name in PROPAGATION:
         out += _propagation_section(r)
+    elif name == "propagation_regular":
+        out += [f"H/dp = {r['H_over_dp']:.3g}, d/dp = {r['d_over_dp']:.3g}, h/dp = {r['h_over_dp']:g}, {r['precision']}. "
+                f"The developed waves' mean height at each gauge (zero up-crossings, between the developed wave's "
+                f"arrival and the beach's reflection), against the {r['H_m']:g} m the paddle is driven for; from the "
+                f"first gauge to the last it changes {_pct(r['decay'])}.", "",
+                "| gauge | wavelengths out | window [s] | height [m] | error |", "|---|---|---|---|---|",
+                *(f"| {g['name']} | {g['wavelengths']:.2f} | {g['window_s'][0]:.0f}-{g['window_s'][1]:.0f} | "
+                  f"{_num(g['height_m'], '.3f')} | {_pct(g['height_error'])} |" for g in r["gauges"]), ""]
     else:
         out += ["| | R/d | error |", "|---|---|---|",
                 f"| simulated | {_num(r['runup_over_d'], '.4f')} | |",
@@ -448,7 +467,18 @@ def plot_benchmark(folder: Path, r: dict) -> str | None:
             return None
         (folder / "dambreak_front.png").write_bytes(src.read_bytes())  # the report's folder holds its pictures
         return "dambreak_front.png"
-    if name in PROPAGATION:
+    if name == "propagation_regular":
+        fig, axes = plt.subplots(len(r["gauges"]), 1, figsize=(9, 1.6 * len(r["gauges"])), sharex=True, squeeze=False)
+        for ax, g in zip(axes[:, 0], r["gauges"]):
+            ax.plot(g["t"], g["eta"], color="tab:red", lw=1.0)
+            ax.axvspan(*g["window_s"], color="0.9")
+            ax.axhline(r["H_m"] / 2, color="k", ls=":", lw=0.8)
+            ax.axhline(-r["H_m"] / 2, color="k", ls=":", lw=0.8)
+            ax.set_ylabel(f"{g['name']}\nη [m]")
+            ax.grid(alpha=0.3)
+        axes[-1, 0].set_xlabel("t [s] (grey: the waves measured; dotted: ±H/2 of the target)")
+        fig.suptitle(f"{BENCHMARKS[name].what}: d/dp = {r['d_over_dp']:.3g}, h/dp = {r['h_over_dp']:g}", fontsize=9)
+    elif name in PROPAGATION:
         fig, (ax, bx) = plt.subplots(2, 1, figsize=(8, 6))
         dist = [g["distance_d"] for g in r["gauges"]]
         ax.plot(dist, [g["crest_over_H"] for g in r["gauges"]], "o-", color="tab:red", label="tsph")
