@@ -68,7 +68,10 @@ def test_solitary_and_tabulated_motions():
     K = math.sqrt(3 * 0.2 / 4.0)
     assert x[-1] - x[0] == pytest.approx(2 * 0.2 / (K * 1.0), rel=0.02)  # Goring's stroke 2H/(Kd)
     tab = TabulatedMotion(np.array([0.0, 1.0, 2.0]), np.array([0.0, 0.5, 0.5]))
-    assert tab.position(0.5) == pytest.approx(0.25) and tab.velocity(0.0) == pytest.approx(0.5)
+    assert tab.position(1.0) == 0.5 and tab.velocity(0.0) == pytest.approx(0.5)  # through the samples
+    for t in (0.3, 0.999999, 1.0, 1.000001, 1.7):  # the velocity is the position's derivative, continuous
+        assert tab.velocity(t) == pytest.approx((tab.position(t + 1e-7) - tab.position(t - 1e-7)) / 2e-7, abs=1e-5)
+    assert tab.velocity(3.0) == 0.0 and tab.position(3.0) == 0.5  # at rest after the record
     with pytest.raises(ValueError):
         TabulatedMotion(np.array([0.0, 0.0]), np.array([0.0, 1.0]))
 

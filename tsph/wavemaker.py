@@ -172,7 +172,10 @@ class AbsorbingMotion(PistonMotion):
 
 
 class TabulatedMotion(PistonMotion):
-    """A motion given as samples (t_i, x_i); linear interpolation, velocity by differences."""
+    """A motion given as samples (t_i, x_i): the cubic Hermite interpolant through them with the
+    slopes u_i of their central differences (`np.gradient`), so the paddle's velocity is the
+    derivative of its position (continuous, as its position); at rest before the first sample
+    and after the last."""
 
     def __init__(self, t: np.ndarray, x: np.ndarray):
         self.t, self.x = np.asarray(t, float), np.asarray(x, float)
@@ -180,11 +183,31 @@ class TabulatedMotion(PistonMotion):
             raise ValueError("time series needs at least two samples with increasing t")
         self.u = np.gradient(self.x, self.t)
 
+    def _segment(self, t: float) -> tuple[int, float, float] | None:
+        """(k, s, dt): t in [t_k, t_k+1] at s in [0, 1]; None outside the record."""
+        if not self.t[0] <= t <= self.t[-1]:
+            return None
+        k = min(int(np.searchsorted(self.t, t, side="right")) - 1, len(self.t) - 2)
+        dt = self.t[k + 1] - self.t[k]
+        return k, (t - self.t[k]) / dt, dt
+
     def position(self, t: float) -> float:
-        return float(np.interp(t, self.t, self.x))
+        seg = self._segment(t)
+        if seg is None:
+            return float(self.x[0] if t < self.t[0] else self.x[-1])
+        k, s, dt = seg
+        s2, s3 = s * s, s * s * s
+        return float((2 * s3 - 3 * s2 + 1) * self.x[k] + (s3 - 2 * s2 + s) * dt * self.u[k]
+                     + (3 * s2 - 2 * s3) * self.x[k + 1] + (s3 - s2) * dt * self.u[k + 1])
 
     def velocity(self, t: float) -> float:
-        return float(np.interp(t, self.t, self.u))
+        seg = self._segment(t)
+        if seg is None:
+            return 0.0
+        k, s, dt = seg
+        s2 = s * s
+        return float(6 * (s2 - s) * (self.x[k] - self.x[k + 1]) / dt + (3 * s2 - 4 * s + 1) * self.u[k]
+                     + (3 * s2 - 2 * s) * self.u[k + 1])
 
     @property
     def stroke_range(self) -> tuple[float, float]:
