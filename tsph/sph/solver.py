@@ -84,7 +84,7 @@ class Solver:
             self.paddle_x0, self.still_level = case.paddle_face, case.still_level
             self.face_top = ti.field(float, ())
         self.use_shifting = numerics.shifting != "none"
-        self.shifting = Shifting(n, self.h, self.dp) if self.use_shifting else None
+        self.shifting = Shifting(n, self.h, self.dp, numerics.shifting == "fickian_surface") if self.use_shifting else None
         self.integrator = integrator_for(case, self)
         # maxima for the time step: |a|^2 over fluid, |mu_ab| over pairs
         self.max_acc2, self.max_mu = ti.field(float, ()), ti.field(float, ())
