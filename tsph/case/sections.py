@@ -74,10 +74,11 @@ class Numerics:
     neighbour_list: bool = option(True, doc="the force pass reads each particle's neighbours within 2h + skin from a "
                                           "list built with the grid (false: every candidate of the cells around it, "
                                           "padded row ranges; docs/results/neighbour_list)")
-    shifting: str = option("none", choices=("none", "fickian"),
-                         doc="particle shifting: 'fickian' moves each fluid particle down its concentration "
-                             "gradient every step, off at the free surface (Lind et al. 2012; tsph.sph.shifting), "
-                             "so the particles stay evenly spread; 'none': they follow the flow")
+    shifting: str = option("none", choices=("none", "fickian", "fickian_surface"),
+                         doc="particle shifting: each fluid particle moved down its concentration gradient every "
+                             "step so the particles stay evenly spread (Lind et al. 2012; tsph.sph.shifting); "
+                             "'fickian' faded out toward the free surface, 'fickian_surface' only along it there; "
+                             "'none': they follow the flow")
     precision: str = option("f32", choices=("f32", "f64"), doc="floating-point precision of the particle fields")
     density_band: float = option(0.3, lo=0.0, lo_open=True, hi=10.0,
                                doc="|rho/rho0 - 1| above this takes a fluid particle out (counted) and stops the "
@@ -265,10 +266,15 @@ class Case:
 
     @property
     def paddle_face(self) -> float:
-        """Where the paddle's face stands at t = 0: x0, plus a csv record's displacement at its start."""
+        """Where the paddle's face stands at t = 0: x0, plus a csv record's displacement at its
+        start, rounded to the nearest line between two lattice columns (a multiple of dp), so the
+        paddle's first column and the water's stand dp apart, each dp/2 from the face, as on a
+        fixed wall (a face between columns left a column empty or the water 0.3 dp from it).  The
+        face starts at most dp/2 from where the record has it; the paddle then moves as recorded."""
         from ..wavemaker import start_displacement
 
-        return self.wavemaker.x0 + start_displacement(self.wavemaker)
+        dp = self.numerics.dp
+        return round((self.wavemaker.x0 + start_displacement(self.wavemaker)) / dp) * dp
 
     @property
     def still_level(self) -> float:
