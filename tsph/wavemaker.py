@@ -44,6 +44,9 @@ def biesel_height_to_stroke(kd: float) -> float:
     return 2.0 * (math.cosh(2.0 * kd) - 1.0) / (math.sinh(2.0 * kd) + 2.0 * kd)
 
 
+ACCELERATION_STEP = 1e-3  # [s] of the paddle's acceleration's difference: well under any record's sampling
+
+
 class PistonMotion:
     """x_p(t), u_p(t) of the paddle face relative to its rest position."""
 
@@ -52,6 +55,11 @@ class PistonMotion:
 
     def velocity(self, t: float) -> float:
         raise NotImplementedError
+
+    def acceleration(self, t: float) -> float:
+        """du_p/dt, by a central difference of the velocity over ACCELERATION_STEP."""
+        return (self.velocity(t + ACCELERATION_STEP) - self.velocity(max(t - ACCELERATION_STEP, 0.0))) / \
+            (t + ACCELERATION_STEP - max(t - ACCELERATION_STEP, 0.0))
 
     @property
     def stroke_range(self) -> tuple[float, float]:

@@ -26,12 +26,13 @@ and Taichi functions, so each run compiles exactly the code of its model:
   pressure estimate (`AdamiPressureSums`);
 * `after_walk(i, wall, ddt)`: a wall particle's d rho/dt slot after its walk;
 * `density(i, new_d, step)`: the density deviation a boundary particle moves to in the update;
-* `before_forces()`: host call before each force pass (mDBC's ghost densities);
+* `before_forces(paddle_acc)`: host call before each force pass (mDBC's ghost densities, with the
+  paddle's acceleration);
 * `slots()`: the per-particle fields the model owns (tsph.sph.state).
 """
 import taichi as ti
 
-from .particles import EXCLUDED, FLUID, WALL
+from .particles import EXCLUDED, FLUID, PISTON, WALL
 from . import equations as eq
 from .kernel import wendland_f, wendland_w
 from .terms import Continuity
@@ -90,7 +91,7 @@ class DynamicBoundary:
         return [Continuity(s.mass, fluid_only=True)] + (
             [AdamiPressureSums(s.fields, s.kernel_ad, s.gravity)] if self.wall_pressure else [])
 
-    def before_forces(self) -> None:
+    def before_forces(self, paddle_acc: float = 0.0) -> None:
         pass
 
     @ti.func
@@ -178,8 +179,8 @@ class ModifiedDynamicBoundary(DynamicBoundary):
     def slots(self) -> list:
         return self._slots
 
-    def before_forces(self) -> None:
-        self._ghost_density()
+    def before_forces(self, paddle_acc: float = 0.0) -> None:
+        self._ghost_density(paddle_acc)
 
     @ti.func
     def density(self, i, new_d, step):
@@ -200,19 +201,21 @@ class ModifiedDynamicBoundary(DynamicBoundary):
         return a, ti.select(fluid_j, s.mass, 0.0) * u  # V_j rho_j = m
 
     @ti.kernel
-    def _ghost_density(self):
+    def _ghost_density(self, paddle_acc: float):
         """mDBC (English et al. 2022, with the pressure cloning of DualSPHysics' mDBC2): at
         boundary particle i's ghost node g, the density by the corrected (first-order
         consistent) SPH interpolation over the fluid particles j (x = r_j - g, V_j = m / rho_j,
         F_j = grad W / r):
             [rho_g, ...] = A^-1 b,   A = sum V_j [W, x W; F x, F x x^T],   b = sum V_j rho_j [W; F x]
-        and the wall particle takes the ghost's pressure carried hydrostatically back to it,
-        P_i = P(rho_g) + rho0 g.(r_i - g) (no tension: P_i >= 0).  The ghost density falls back
+        and the wall particle takes the ghost's pressure carried back to it along the pressure
+        gradient of water moving with the wall, rho0 (g - a_wall): P_i = P(rho_g) + rho0 (g -
+        a_wall).(r_i - g) (no tension: P_i >= 0; a_wall: the paddle's acceleration `paddle_acc`
+        along x on its particles, up to 0.5 g in composite beach C's record, zero on the walls;
+        DualSPHysics' mDBC2 clones with g - a of the motion too).  The ghost density falls back
         to the Shepard value sum V rho W / sum V W where the ghost's support is thin
         (sum V W < MDBC_THIN_SUPPORT: then at least rho0) or A is near-singular or ill-conditioned
         (|det A| < MDBC_DETERMINANT_LIMIT, or dp^2 |A|_inf |A^-1|_inf > MDBC_CONDITION_LIMIT); with
-        no fluid around g, P_i = 0.
-        The paddle's acceleration (< 0.1 g in the cases) is left out of the cloning."""
+        no fluid around g, P_i = 0."""
         s = self.s
         pf = self.s.fields
         for i in range(s.n):
@@ -245,8 +248,12 @@ class ModifiedDynamicBoundary(DynamicBoundary):
                     inv = a.inverse()
                     if s.dp * s.dp * _inf_norm(a) * _inf_norm(inv) <= MDBC_CONDITION_LIMIT:
                         rho_g = (inv @ b)[0]
+                g_rel = s.gravity  # g - a_wall
+                if ti.static(s.use_piston):
+                    if pf.kind[i] == PISTON:
+                        g_rel -= ti.Vector([paddle_acc, 0.0])
                 p = eq.tait_pressure(rho_g - s.rho0, s.rho0, s.b_coef, s.gamma) - \
-                    s.rho0 * s.gravity.dot(self.ghost[i])  # + rho0 g.(r_i - g)
+                    s.rho0 * g_rel.dot(self.ghost[i])  # + rho0 (g - a).(r_i - g)
                 d = self.drho_of_pressure(p)
             pf.drho[i] = d
             s.derive(i)
