@@ -90,3 +90,42 @@ def test_the_wave_travels_at_its_celerity_and_the_benchmark_reads_it(tmp_path):
     assert abs(r["celerity_error"]) < 0.05, r["celerity_m_s"]
     assert math.isfinite(g5["half_height_s"])
     assert len(r["snapshots"]) == 3 and abs(r["energy_laid_vs_theory"]) < 0.1
+
+
+def test_shifting_leaves_still_water_still():
+    """delta r = -A h |u| dt grad C moves a particle only as fast as it moves: in a tank at rest
+    (its start-up noise |u| ~ 1 % of sqrt(g d)) no particle is shifted more than 0.1 dp from where
+    the unshifted run has it after 0.3 s, and the water is as much at rest as unshifted."""
+    from conftest import tank_case
+    from tsph.case.sections import case_from_dict
+    from tsph.simulation import Simulation
+
+    ends = []
+    for shifting in ("none", "fickian", "fickian_surface"):
+        raw = tank_case(width=0.3, depth=0.15, dp=0.01, end_time=0.3, physics={"boundary": "mdbc"})
+        raw["numerics"]["shifting"] = shifting
+        sim = Simulation(case_from_dict(raw), threads=1, out_dir=False)
+        assert sim.run().status == "ok"
+        ends.append(sim.solver.snapshot())  # each run on its own Taichi runtime: read it before the next
+    moved = [float(np.abs(e["pos"] - ends[0]["pos"]).max()) for e in ends[1:]]
+    assert max(moved) < 0.1 * 0.01, moved
+    fluid = ends[0]["kind"] == FLUID
+    still = [float(np.linalg.norm(e["vel"][fluid], axis=1).max()) for e in ends]
+    assert max(still[1:]) < 1.2 * still[0] + 1e-3, still
+
+
+@pytest.mark.parametrize("rows", [11, 16, 22])
+def test_the_paddle_and_the_water_stand_dp_apart_whatever_dp(rows):
+    """Composite beach C's record starts the face at x = -0.2027 m: laid on the line between two
+    lattice columns nearest it, its first column and the water's stand dp/2 either side of it."""
+    from tsph.layout.geometry import piston_particles
+
+    case = load_case("composite_beach_C", [f"numerics.dp={0.218 / rows}"])
+    dp, face = case.numerics.dp, case.paddle_face
+    assert abs(face - (-0.2027)) <= 0.5 * dp + 1e-4
+    paddle = piston_particles(case)
+    p = build_particles(case)
+    water = p.pos[p.kind == FLUID]
+    assert np.unique(np.round(paddle[:, 0], 9)).size == case.wavemaker.layers
+    assert paddle[:, 0].max() == pytest.approx(face - 0.5 * dp)
+    assert water[water[:, 1] < 0.1, 0].min() == pytest.approx(face + 0.5 * dp)

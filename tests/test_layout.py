@@ -59,7 +59,7 @@ def test_no_import_circle_and_the_core_never_imports_the_studies():
 # what every stage may read: the errors, the arch switch, the output folders, the wave maker's
 # motion and wave theory, the typed result records.
 STAGE_ORDER = [
-    {"version", "errors", "arch", "folders", "wavemaker", "result"},
+    {"version", "errors", "arch", "folders", "wavemaker", "solitary", "result"},
     {"case"}, {"sph"}, {"layout"}, {"observe"}, {"analysis"}, {"output"}, {"estimate", "models"},
     {"simulation"}, {"studies"}, {"cli"}, {"tsph"},
 ]
