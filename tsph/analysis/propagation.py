@@ -146,14 +146,13 @@ def _budget(run_dir: Path, case, wave) -> dict:
 
 
 # ----------------------------------------------------------------------------- the regular wave
-DEVELOPED_AFTER = 2.0  # [T] after the front (at the group velocity) the waves at a gauge are developed
+DEVELOPED_AFTER = 1.0  # [T] after the front (at the group velocity) and the ramp the waves at a gauge are developed
 def regular_propagation(run_dir: Path) -> dict:
     """A run of a regular wave from the paddle along a flat bed: at each wave gauge the mean
-    height of the waves between the developed wave's arrival (the front at the group velocity,
-    + DEVELOPED_AFTER periods) and the return of what the far end reflects, against the
-    height the paddle is driven for."""
+    height of the waves (`period_height`) between the developed wave's arrival (the front at the
+    group velocity, + the ramp and DEVELOPED_AFTER periods) and the return of what the far
+    end's toe reflects, against the height the paddle is driven for."""
     from ..analysis.runup import group_velocity
-    from ..observe.probes import wave_height
 
     run_dir = Path(run_dir)
     case = case_from_dict(json.loads((run_dir / "case.json").read_text()))
@@ -168,8 +167,7 @@ def regular_propagation(run_dir: Path) -> dict:
         t, eta = table[:, 0], table[:, 1]
         start = (probe.x - case.paddle_face) / c_g + (wm.ramp_periods + DEVELOPED_AFTER) * wm.period
         back = (2.0 * far - probe.x - case.paddle_face) / c_g  # the reflection of the front, back here
-        window = (t >= start) & (t <= min(back, t[-1]))
-        height = wave_height(t[window], eta[window]) if window.sum() > 2 else math.nan
+        height = period_height(t, eta, start, min(back, t[-1]), wm.period)
         gauges.append({"name": probe.name, "x_m": probe.x, "wavelengths": probe.x / _wavelength(wm.period, d, g),
                        "window_s": [float(start), float(min(back, t[-1]))], "height_m": height,
                        "height_error": height / wm.wave_height - 1.0, "t": t, "eta": eta})
@@ -181,6 +179,19 @@ def regular_propagation(run_dir: Path) -> dict:
             "shifting": case.numerics.shifting, "gauges": gauges,
             "height_error": last["height_error"] if last else math.nan,
             "decay": last["height_m"] / first["height_m"] - 1.0 if last and first else math.nan}
+
+
+def period_height(t: np.ndarray, eta: np.ndarray, start: float, end: float, period: float) -> float:
+    """The mean over whole periods from `start` to `end` of each period's highest minus lowest
+    reading (NaN without a whole period): the height of a wave whose secondary crests cross the
+    mean level, which zero up-crossings would count as waves of their own."""
+    heights = []
+    k = 0
+    while start + (k + 1) * period <= end + 1e-9:
+        sel = (t >= start + k * period) & (t < start + (k + 1) * period)
+        heights.append(float(eta[sel].max() - eta[sel].min()))
+        k += 1
+    return float(np.mean(heights)) if heights else math.nan
 
 
 def _wavelength(period: float, depth: float, g: float) -> float:

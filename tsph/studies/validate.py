@@ -23,7 +23,7 @@ import numpy as np
 
 from ..analysis import benchmarks as bm
 from ..analysis.propagation import TARGETS as PROPAGATION_TARGETS, propagation, regular_propagation
-from ..case.sections import load_case
+from ..case.sections import Numerics, load_case
 from ..errors import CaseError
 from ..estimate import estimate_run
 from ..folders import free_folder, new_folder
@@ -95,10 +95,12 @@ def compare(name: str, run_dir: Path) -> dict:
                 "front_rms_no_shift_a": getattr(getattr(front, "no_shift", None), "rms_Z", math.nan)}
     if name.startswith("composite_beach_"):
         return {**bm.composite_beach(run_dir, name[-1]), **run}
-    if name in PROPAGATION:
-        return {**propagation(run_dir), **run, "benchmark": name}
-    if name == "propagation_regular":
-        return {**regular_propagation(run_dir), **run}
+    if name in PROPAGATION or name == "propagation_regular":
+        measured = propagation(run_dir) if name in PROPAGATION else regular_propagation(run_dir)
+        numerics, defaults = case["numerics"], Numerics(dp=1.0)
+        at_defaults = all(numerics.get(k, getattr(defaults, k)) == getattr(defaults, k)
+                          for k in ("h_over_dp", "shifting", "precision", "integrator"))
+        return {**measured, **run, "benchmark": name, "defaults": at_defaults}
     return {**bm.synolakis(run_dir), **run}
 
 
@@ -153,7 +155,10 @@ def run_validation(names: list[str], quick: bool = False, overrides: tuple[str, 
             (folder / PARTIAL).rmdir()  # the staging folder, once every run has moved out of it
         except OSError:
             pass
-    runs = {n: sorted((compare(n, d) for d in done[n]), key=lambda r: -r["dp"]) for n in names if n in done}
+    # each benchmark's runs from coarsest to finest, at one dp those at the default numerics last:
+    # the report's headline is the finest run at the defaults
+    runs = {n: sorted((compare(n, d) for d in done[n]), key=lambda r: (-r["dp"], r.get("defaults", True)))
+            for n in names if n in done}
     command = " ".join(["tsph validate", *given, *(["--quick"] if quick else []), *(f"--set {o}" for o in overrides),
                         *(f"--reuse {d}" for d in reuse), *([f"--paper-table {paper_table}"] if paper_table else [])])
     write_report(folder, [r[-1] for r in runs.values()], failed, quick, paper_table,
@@ -413,7 +418,7 @@ def _section(r: dict, plot: str | None) -> list[str]:
         out += _propagation_section(r)
     elif name == "propagation_regular":
         out += [f"H/dp = {r['H_over_dp']:.3g}, d/dp = {r['d_over_dp']:.3g}, h/dp = {r['h_over_dp']:g}, {r['precision']}. "
-                f"The developed waves' mean height at each gauge (zero up-crossings, between the developed wave's "
+                f"The developed waves' mean height at each gauge (each whole period's highest minus lowest reading, between the developed wave's "
                 f"arrival and the beach's reflection), against the {r['H_m']:g} m the paddle is driven for; from the "
                 f"first gauge to the last it changes {_pct(r['decay'])}.", "",
                 "| gauge | wavelengths out | window [s] | height [m] | error |", "|---|---|---|---|---|",
