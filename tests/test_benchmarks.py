@@ -81,7 +81,8 @@ def test_the_composite_beach_paddle_starts_where_the_record_has_it():
     names, data = bm.read_table(bm.data_text("composite_beach_bp5", "paddle_abc.csv"))
     t, x = data[:, 0], data[:, names.index("case_C")]
     start = case.wavemaker.start
-    assert case.paddle_face == pytest.approx(np.interp(start, t, x))
+    dp = case.numerics.dp  # on the line between two lattice columns nearest the record's position
+    assert abs(case.paddle_face - np.interp(start, t, x)) <= 0.5 * dp and case.paddle_face / dp == pytest.approx(round(case.paddle_face / dp))
     motion = motion_for(case)
     assert motion.position(0.0) == 0.0
     assert motion.position(1.2) == pytest.approx(np.interp(start + 1.2, t, x) - np.interp(start, t, x))

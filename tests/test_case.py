@@ -5,6 +5,7 @@ import pytest
 
 from tsph.case.sections import CaseError, bundled_cases, case_from_dict, load_case
 from tsph.layout.geometry import build_particles, check_capacity, memory_bytes
+from tsph.sph.particles import list_capacity
 
 from conftest import tank_case
 
@@ -25,7 +26,7 @@ def test_bundled_dambreak_loads_with_paper_defaults():
     assert case.physics.alpha == 0.1  # the dam break's choice; the schema default is the paper's 0.01
     assert case_from_dict(tank_case()).physics.alpha == 0.01
     assert case.c0 == pytest.approx(10 * math.sqrt(9.81 * 0.292))
-    assert case.h == pytest.approx(1.4142 * case.numerics.dp)
+    assert case.h == pytest.approx(1.7 * case.numerics.dp)
 
 
 def test_overrides_reach_every_field_and_are_typed():
@@ -81,15 +82,16 @@ def test_capacity_limit_names_dp_and_the_limit():
 
 
 def test_memory_estimate_holds_the_neighbour_lists():
-    """A list row per particle (64 i32 at h/dp = sqrt 2, skin 0.2 h), and on mDBC walls one more
-    per wall particle: the estimate grows by those bytes over the state's, for the particles
-    the geometry actually lays (within the estimate's 10 %)."""
+    """A list row per particle (`list_capacity` i32: 96 at h/dp = 1.7, skin 0.2 h), and on mDBC
+    walls one more per wall particle: the estimate grows by those bytes over the state's, for the
+    particles the geometry actually lays (within the estimate's 10 %)."""
     raw = tank_case(dp=0.01)
     rows = case_from_dict(dict(raw, numerics=dict(raw["numerics"], neighbour_list=False)))
     listed = case_from_dict(raw)
     mdbc = case_from_dict(dict(raw, physics=dict(raw.get("physics", {}), boundary="mdbc")))
     laid = build_particles(mdbc)
-    row = 64 * 4
+    row = list_capacity(2.2 * listed.h, listed.numerics.dp) * 4
+    assert row == 96 * 4
     assert memory_bytes(listed) - memory_bytes(rows) == pytest.approx(laid.n * row, rel=0.1)
     assert memory_bytes(mdbc) - memory_bytes(listed) == pytest.approx(laid.n_boundary * row, rel=0.1)
 

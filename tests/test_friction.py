@@ -5,7 +5,7 @@ import numpy as np
 import pytest
 import taichi as ti
 
-from tsph.case.sections import case_from_dict, load_case
+from tsph.case.sections import Numerics, case_from_dict, load_case
 from tsph.sph.particles import FLUID
 from tsph.simulation import Simulation
 from tsph.sph.friction import METHOD_IDS, FrictionBeds, FrictionField, weights
@@ -29,13 +29,13 @@ def test_weights_shape_support_and_column_sum(h_over_dp):
 
 
 def uniform_layer(method, f=0.1, speed=0.5, depth=0.06, width=0.4, dp=0.01, integrator="verlet", jitter=0.0,
-                  standoff=0.5, boundary="dbc"):
+                  standoff=0.5, boundary="dbc", h_over_dp=None):
     """A still-water layer over a friction bed, every particle given speed U along the bed
     (and, with `jitter`, moved randomly by up to jitter * dp; its lowest row `standoff` dp off
     the bed line instead of the lattice's 1/2), after two force passes (the first finds each
     column's lowest particle, as every step does for the next)."""
-    raw = tank_case(width=width, depth=depth, dp=dp, end_time=1.0, numerics={"integrator": integrator},
-                    physics={"boundary": boundary})
+    numerics = {"integrator": integrator, **({"h_over_dp": h_over_dp} if h_over_dp else {})}
+    raw = tank_case(width=width, depth=depth, dp=dp, end_time=1.0, numerics=numerics, physics={"boundary": boundary})
     raw["geometry"]["walls"] = [
         {"name": "left", "points": [[0, 0.3], [0, 0]], "friction": {"method": "none"}},
         {"name": "bed", "points": [[0, 0], [width, 0]], "friction": {"method": method, "f": f}},
@@ -101,7 +101,7 @@ def test_friction_reaches_water_standing_off_the_bed(standoff, boundary):
 
 def test_a_column_off_the_bed_has_no_friction():
     """Water more than 2h above the bed (a jet flying over it) is not braked by it."""
-    s = uniform_layer("smoothed", standoff=2.2 * 1.4142 + 0.1).solver
+    s = uniform_layer("smoothed", standoff=2.2 * Numerics(dp=1.0).h_over_dp + 0.1).solver
     assert np.all(s.friction.acc.to_numpy() == 0.0)
 
 
@@ -119,8 +119,8 @@ def test_zero_f_is_frictionless_and_bitwise_identical_to_no_friction():
 
 @pytest.mark.parametrize("integrator", ["verlet", "symplectic"])
 def test_friction_never_reverses_or_accelerates_the_flow(integrator):
-    U = 40.0
-    s = uniform_layer("stepped", f=10.0, speed=U, integrator=integrator).solver
+    U = 40.0  # at h/dp = sqrt 2, where f = 10 (the largest allowed) makes the step stiff: k |u| dt > 1
+    s = uniform_layer("stepped", f=10.0, speed=U, integrator=integrator, h_over_dp=1.4142).solver
     stiffest = 0.0
     for step in range(4):  # Verlet: the Euler first step, then leapfrog steps (v+ = v- + 2 dt a)
         dt = s.step()

@@ -62,7 +62,9 @@ def test_particles_leaving_the_domain_are_taken_out_and_counted(tmp_path):
     assert gone.sum() == out.count and np.all(snap["vel"][gone] == 0.0)
     inside = snap["kind"] == FLUID
     assert np.all(snap["pos"][inside, 0] <= 0.35)
-    # the grid keeps them after every cell: no cell's range reaches them
+    # the grid keeps them after every cell: no cell's range reaches them (from the next step's
+    # stage I on: one taken out in the run's last step is binned there)
+    sim.solver.neighbours.update()
     start = sim.solver.neighbours.grid.cell_start.to_numpy()
     assert start[sim.solver.neighbours.grid.ncells] == sim.solver.n - out.count
     # a fluid particle whose density leaves the band is taken out the same way

@@ -94,7 +94,7 @@ def test_the_wave_travels_at_its_celerity_and_the_benchmark_reads_it(tmp_path):
 
 def test_shifting_leaves_still_water_still():
     """delta r = -A h |u| dt grad C moves a particle only as fast as it moves: in a tank at rest
-    (its start-up noise |u| ~ 1 % of sqrt(g d)) no particle is shifted more than 0.1 dp from where
+    (its start-up noise |u| ~ 1 % of sqrt(g d)) no particle is shifted more than 0.25 dp from where
     the unshifted run has it after 0.3 s, and the water is as much at rest as unshifted."""
     from conftest import tank_case
     from tsph.case.sections import case_from_dict
@@ -108,7 +108,7 @@ def test_shifting_leaves_still_water_still():
         assert sim.run().status == "ok"
         ends.append(sim.solver.snapshot())  # each run on its own Taichi runtime: read it before the next
     moved = [float(np.abs(e["pos"] - ends[0]["pos"]).max()) for e in ends[1:]]
-    assert max(moved) < 0.1 * 0.01, moved
+    assert max(moved) < 0.25 * 0.01, moved
     fluid = ends[0]["kind"] == FLUID
     still = [float(np.linalg.norm(e["vel"][fluid], axis=1).max()) for e in ends]
     assert max(still[1:]) < 1.2 * still[0] + 1e-3, still

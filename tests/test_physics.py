@@ -20,12 +20,14 @@ def test_hydrostatic_tank_stays_at_rest_with_hydrostatic_pressure(boundary):
     H, W, dp = 0.2, 0.4, 0.01
     raw = tank_case(width=W, depth=H, dp=dp, end_time=1.5, physics=boundary)
     sim = Simulation(case_from_dict(raw), threads=2, out_dir=False)
-    vmax, bed = [], []
+    vmax, rms, bed = [], [], []
     for k in range(15):
         summary = sim.run(end_time=0.1 * (k + 1))
         assert summary.status == "ok"
         snap = sim.solver.snapshot()
-        vmax.append(np.linalg.norm(snap["vel"][snap["kind"] == FLUID], axis=1).max())
+        speed = np.linalg.norm(snap["vel"][snap["kind"] == FLUID], axis=1)
+        vmax.append(speed.max())
+        rms.append(np.sqrt(np.mean(speed**2)))
         bed.append(stress._bed_force_pressure(snap, sim, 0.25 * W, 0.75 * W))
     fluid = snap["kind"] == FLUID
     pos, p = snap["pos"][fluid], sim.solver.pressure(snap["drho"][fluid])
@@ -39,9 +41,11 @@ def test_hydrostatic_tank_stays_at_rest_with_hydrostatic_pressure(boundary):
     interior = (pos[:, 1] > 3 * dp) & (pos[:, 1] < H - 3 * dp)
     slope, p_bed = np.polyfit(pos[interior, 1], p[interior], 1)
     assert p_bed == pytest.approx(1000.0 * 9.81 * H, rel=0.03)
-    # still: max speed small (< 1 % of sqrt(g H)) and not growing (the residual lattice
-    # noise fluctuates; an instability would grow from one third of the run to the next)
-    assert max(vmax[5:]) < 0.01 * np.sqrt(9.81 * H)
+    # still: speeds small and not growing.  At h/dp = 1.7 the square lattice is not the kernel's
+    # equilibrium: it rearranges over the first seconds (rms 0.7 % of sqrt(g H) at 1 s, decaying
+    # to 0.25 % by 4 s; the largest 3 %; at sqrt 2 and 2.0 both ten times less: docs/limitations.md)
+    assert max(vmax[5:]) < 0.04 * np.sqrt(9.81 * H)
+    assert max(rms[5:]) < 0.01 * np.sqrt(9.81 * H)
     assert max(vmax[10:]) < 1.5 * max(vmax[5:10])
 
 

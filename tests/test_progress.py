@@ -84,7 +84,7 @@ def test_a_preview_is_a_rule_on_the_case_the_same_on_every_machine(tmp_path, mon
         assert ("shortened" in first.reason) == (quick.end_time < case.end_time), name
         edges = [p for p in quick.output.probes if p.kind == "runup" and p.method == "edge"]
         assert all(p.wet_depth >= quick.numerics.dp for p in edges), name  # a depth it can tell
-    assert load_case("runup_case2", preview(load_case("runup_case2")).sets).numerics.dp == pytest.approx(2 / 11)
+    assert load_case("runup_case2", preview(load_case("runup_case2")).sets).numerics.dp == pytest.approx(2 / 12)
     assert preview(load_case("dambreak", ["numerics.dp=0.02", "end_time=0.05"])).sets == []  # quick already
 
 

@@ -147,7 +147,10 @@ def test_csv_paddle_motion_and_a_bad_series(tmp_path):
         '[[geometry.walls]]\npoints = [[-1.0, 0.0], [3.0, 0.0]]\n[[geometry.water]]\nbox = [0.0, 0.0, 2.0, 0.5]\n')
     case = load_case(case_file)
     motion = make_motion(case.wavemaker, case.depth, 9.81, case.end_time)
-    assert motion.position(0.5) == pytest.approx(0.05) and motion.stroke_range == pytest.approx((0.0, 0.1))  # forward only
+    path = [motion.position(t) for t in np.linspace(0.0, 2.0, 201)]
+    assert motion.position(1.0) == pytest.approx(0.1) and 0.0 < motion.position(0.5) < 0.1
+    assert np.all(np.diff(path) >= -1e-12) and max(path) <= 0.1 + 1e-12  # forward only, never past the record
+    assert motion.stroke_range == pytest.approx((0.0, 0.1))
     from tsph.case.sections import CaseError
     with pytest.raises(CaseError, match="wavemaker.csv = .*bad.csv.*not a 't, x' time series"):
         make_motion(load_case(case_file, [f"wavemaker.csv={bad}"]).wavemaker, 0.5, 9.81, 1.0)

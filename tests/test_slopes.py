@@ -110,7 +110,9 @@ def test_packing_evens_out_the_water_next_to_a_slope():
     within 1 %; the same particles, none closer than 0.8 dp to another or higher than the top row
     (unless it started higher), none
     moved further than 1 dp."""
-    raw = {"name": "beach", "end_time": 1.0, "numerics": {"dp": DP},
+    # at h/dp = sqrt 2: the 0.1 m of water holds open water 3h from both the bed and the surface
+    # (at the default 1.7 none; there packing moves a few particles up to 2.3 dp, 99 % < 0.45 dp)
+    raw = {"name": "beach", "end_time": 1.0, "numerics": {"dp": DP, "h_over_dp": 1.4142},
            "geometry": {"walls": [{"name": "bed", "points": [[0, 0.3], [0, 0], [0.3, 0]]},
                                   {"name": "beach", "points": _beach(1 / 10)}],
                         "water": [{"box": [0, 0, 1.8, 0.1], "clip": True}]}}

@@ -1,5 +1,5 @@
 """Walls that hold the water at every resolution a case accepts: every bundled case at 6 to 14
-particle rows over its depth and kernel supports h/dp 1.414 and 2.0 lays no water behind a wall
+particle rows over its depth and kernel supports h/dp 1.7 (the default) and 2.0 lays no water behind a wall
 and no hole in a wall's rows at any corner (concave, convex, a beach's toe, the paddle's foot, the
 composite beach's three slope changes and its wall corner), and a few of them, run at rest and
 under their first wave, keep every fluid particle inside.  A particle found behind a wall fails
@@ -14,7 +14,7 @@ from tsph.layout.walls import behind_walls, case_chains, nearest_vertex, polylin
 from tsph.sph.particles import FLUID
 from tsph.studies.walls_hold import hold, overrides
 
-LAYOUTS = [(name, rows, 1.4142) for name in bundled_cases() for rows in (6, 8, 10, 14)] + \
+LAYOUTS = [(name, rows, 1.7) for name in bundled_cases() for rows in (6, 8, 10, 14)] + \
           [(name, rows, 2.0) for name in bundled_cases() for rows in (6, 14)]
 
 
@@ -57,9 +57,9 @@ def test_no_water_is_laid_behind_a_wall_and_no_corner_has_a_hole(name, rows, h_o
     assert gap <= 0.75, f"a hole {gap:.2f} dp wide at {point} in the rows at the corner {corner}"
 
 
-HELD = [("runup_case2", 10, 1.4142),  # the README's first look before the walls were mended: lost water at 0.5 s
-        ("runup_case4", 6, 1.4142),  # a 1:3 beach at the coarsest
-        ("dambreak", 6, 1.4142), ("dambreak", 14, 2.0)]
+HELD = [("runup_case2", 10, 1.7),  # the README's first look before the walls were mended: lost water at 0.5 s
+        ("runup_case4", 6, 1.7),  # a 1:3 beach at the coarsest
+        ("dambreak", 6, 1.7), ("dambreak", 14, 2.0)]
 
 
 @pytest.mark.slow

@@ -182,7 +182,7 @@ def _bench_command(sub) -> None:
                        help="the dam break's approximate particle count (default 21000)")
     bench.add_argument("--steps", type=int, default=300, help="steps per repeat (default 300)")
     bench.add_argument("--repeats", type=int, default=5, help="repeats; the median is reported (default 5)")
-    bench.add_argument("--h-over-dp", type=float, default=2**0.5, help="h/dp (default sqrt 2, as DualSPHysics)")
+    bench.add_argument("--h-over-dp", type=float, default=1.7, help="h/dp (default 1.7, the cases' default)")
     bench.add_argument("--set", dest="overrides", action="append", default=[], metavar="KEY=VALUE",
                        help="override a field of both benchmark cases, the tank's and the flume's (repeatable)")
     bench.add_argument("--only", choices=("dambreak", "flume"), default=None,

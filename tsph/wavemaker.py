@@ -44,6 +44,21 @@ def biesel_height_to_stroke(kd: float) -> float:
     return 2.0 * (math.cosh(2.0 * kd) - 1.0) / (math.sinh(2.0 * kd) + 2.0 * kd)
 
 
+def monotone_slopes(t: np.ndarray, x: np.ndarray) -> np.ndarray:
+    """Slopes at the samples for a monotone cubic Hermite interpolant: zero where the secants on
+    either side differ in sign (an extremum stays at the sample), else their weighted harmonic
+    mean; the secant at each end."""
+    dt, secant = np.diff(t), np.diff(x) / np.diff(t)
+    u = np.zeros_like(x)
+    u[0], u[-1] = secant[0], secant[-1]
+    same = secant[:-1] * secant[1:] > 0.0
+    w1, w2 = 2.0 * dt[1:] + dt[:-1], dt[1:] + 2.0 * dt[:-1]
+    with np.errstate(divide="ignore", invalid="ignore"):
+        mean = (w1 + w2) / (w1 / secant[:-1] + w2 / secant[1:])
+    u[1:-1] = np.where(same, mean, 0.0)
+    return u
+
+
 ACCELERATION_STEP = 1e-3  # [s] of the paddle's acceleration's difference: well under any record's sampling
 
 
@@ -180,16 +195,17 @@ class AbsorbingMotion(PistonMotion):
 
 
 class TabulatedMotion(PistonMotion):
-    """A motion given as samples (t_i, x_i): the cubic Hermite interpolant through them with the
-    slopes u_i of their central differences (`np.gradient`), so the paddle's velocity is the
-    derivative of its position (continuous, as its position); at rest before the first sample
-    and after the last."""
+    """A motion given as samples (t_i, x_i): the monotone cubic Hermite interpolant through them
+    (Fritsch & Carlson 1980, with the weighted harmonic mean slopes of Fritsch & Butland 1984),
+    so the paddle's velocity is the derivative of its position and continuous, and the paddle
+    never goes past the samples (a record that only pushes, only pushes; the stroke is the
+    samples'); at rest before the first sample and after the last."""
 
     def __init__(self, t: np.ndarray, x: np.ndarray):
         self.t, self.x = np.asarray(t, float), np.asarray(x, float)
         if len(self.t) < 2 or np.any(np.diff(self.t) <= 0):
             raise ValueError("time series needs at least two samples with increasing t")
-        self.u = np.gradient(self.x, self.t)
+        self.u = monotone_slopes(self.t, self.x)
 
     def _segment(self, t: float) -> tuple[int, float, float] | None:
         """(k, s, dt): t in [t_k, t_k+1] at s in [0, 1]; None outside the record."""

@@ -53,8 +53,9 @@ class Physics:
 @dataclass(frozen=True)
 class Numerics:
     dp: float = option(lo=1e-5, hi=10.0, doc="initial particle spacing [m]")
-    h_over_dp: float = option(1.4142, lo=0.8, hi=2.5,
-                            doc="smoothing length h / dp; sqrt 2 as DualSPHysics (docs/design.md: 1.2 biases pressure)")
+    h_over_dp: float = option(1.7, lo=0.8, hi=2.5,
+                            doc="smoothing length h / dp; 1.7 (DualSPHysics' coefh 1.2 in 2-D): a solitary wave keeps "
+                                "its height over 40 d at H/dp 6, which sqrt 2 loses 16 % of (docs/results/propagation)")
     cfl: float = option(0.2, lo=0.0, lo_open=True, hi=1.0, doc="CFL number of the variable time step")
     integrator: str = option("verlet", choices=("verlet", "symplectic"), doc="time integration: Verlet (the paper's) or symplectic")
     verlet_euler_every: int = option(40, lo=1, hi=10000, doc="Verlet: one Euler step every N steps")

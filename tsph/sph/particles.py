@@ -15,8 +15,8 @@ BYTES_PER_PARTICLE = 400  # device fields (~200 B at f32, twice at f64) + host c
 
 def list_capacity(radius: float, dp: float) -> int:
     """Entries of one neighbour list (`tsph.sph.grid.NeighbourList`): twice the lattice's count
-    in the disc of radius R, to a multiple of 16 (64 at h/dp = sqrt 2 with the 0.2 h skin, where
-    the lattice has about 30)."""
+    in the disc of radius R, to a multiple of 16 (96 at h/dp = 1.7 with the 0.2 h skin, where
+    the lattice has about 45)."""
     return 16 * math.ceil(2.0 * math.pi * (radius / dp) ** 2 / 16)
 
 

@@ -26,7 +26,7 @@ CANDIDATE_FIELDS = (("numerics", "h_over_dp"), ("numerics", "precision"), ("nume
 
 def candidate(case: dict) -> str:
     """What a run's numerics were, in a few words: its h/dp and whatever else it set."""
-    words = [f"h/dp {case['numerics'].get('h_over_dp', 1.4142):g}"]
+    words = [f"h/dp {case['numerics']['h_over_dp']:g}"]  # case.json holds every field
     defaults = {"precision": "f32", "shifting": "none", "integrator": "verlet", "delta": 0.1,
                 "density_diffusion": True, "alpha": 0.01}
     for section, key in CANDIDATE_FIELDS[1:]:

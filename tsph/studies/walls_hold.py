@@ -3,7 +3,7 @@ its depth) and kernel supports, run at rest and under its first wave, watched by
 `tsph.observe.containment.Containment`: every fluid particle found behind a wall or taken out is
 an escape, reported with its position and the wall vertex nearest it.
 
-    python -m tsph.studies.walls_hold [--rows 6,8,10,14] [--h-over-dp 1.4142,2.0] [--csv FILE]
+    python -m tsph.studies.walls_hold [--rows 6,8,10,14] [--h-over-dp 1.7,2.0] [--csv FILE]
 """
 from __future__ import annotations
 
@@ -20,7 +20,7 @@ from ..observe.containment import Containment, Escape
 from ..simulation import Simulation
 
 ROWS = (6, 8, 10, 14)  # particles over the depth: the preview's floor up to a coarse run
-H_OVER_DP = (1.4142, 2.0)  # the default kernel support and the largest one recommended for waves
+H_OVER_DP = (1.7, 2.0)  # the default kernel support and the largest one recommended for waves
 
 
 def first_wave_end(case) -> float:
