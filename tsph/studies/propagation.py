@@ -81,11 +81,11 @@ def plot(rows: list[dict], out: Path) -> list[Path]:
     written = []
     for h_over_d in sorted({r["H_over_d"] for r in rows if "crest_error" in r}):
         sel = [r for r in rows if r.get("H_over_d") == h_over_d and math.isfinite(r["crest_error"])]
-        fig, ax = plt.subplots(figsize=(7, 4.5))
+        fig, ax = plt.subplots(figsize=(10, 6))
         for r in sel:
             ax.scatter(r["wall_s_per_simulated_s"], 100 * abs(r["crest_error"]), color="C0")
             ax.annotate(f"{r['candidate']}, d/{r['d_over_dp']:.0f}", (r["wall_s_per_simulated_s"], 100 * abs(r["crest_error"])),
-                        fontsize=7, xytext=(3, 3), textcoords="offset points")
+                        fontsize=6, xytext=(4, -3 + 6 * (sel.index(r) % 3 - 1)), textcoords="offset points")
         front = pareto_front([(r["wall_s_per_simulated_s"], 100 * abs(r["crest_error"])) for r in sel])
         ax.plot(*zip(*front), "C1--", lw=1, label="Pareto front")
         ax.axhline(100 * TARGETS["crest"], color="k", ls=":", lw=1, label="target: 5 % after 40 d")
@@ -93,7 +93,7 @@ def plot(rows: list[dict], out: Path) -> list[Path]:
         ax.axhline(100 * abs(keulegan), color="0.5", ls="--", lw=1, label="Keulegan's laminar damping (laboratory)")
         ax.set_xscale("log")
         ax.set_xlabel("wall time per simulated second [s] (one thread)")
-        ax.set_ylabel("crest loss after 40 d [%]")
+        ax.set_ylabel("|crest change| after 40 d [%]")
         ax.set_title(f"Solitary wave H/d = {h_over_d:g} on a flat bed: each candidate and resolution", fontsize=9)
         ax.grid(alpha=0.3)
         ax.legend(fontsize=8)
