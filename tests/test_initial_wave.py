@@ -90,6 +90,16 @@ def test_the_wave_travels_at_its_celerity_and_the_benchmark_reads_it(tmp_path):
     assert abs(r["celerity_error"]) < 0.05, r["celerity_m_s"]
     assert math.isfinite(g5["half_height_s"])
     assert len(r["snapshots"]) == 3 and abs(r["energy_laid_vs_theory"]) < 0.1
+    # tsph validate's report of it: its section, its row, its plot
+    from tsph.studies.validate import benchmark_of, compare, write_report
+
+    assert benchmark_of(tmp_path / "run") == "propagation_H0.3"
+    row = compare("propagation_H0.3", tmp_path / "run")
+    assert row["defaults"] and row["crest_error"] == r["crest_error"]
+    report = write_report(tmp_path, [row]).read_text()
+    assert "Propagation: a solitary wave H/d = 0.3" in report and "Keulegan" in report
+    assert (tmp_path / "propagation_H0.3.png").is_file()
+    assert "crest height / initial" in (tmp_path / "report.csv").read_text()
 
 
 def test_shifting_leaves_still_water_still():
