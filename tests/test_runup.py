@@ -329,9 +329,10 @@ def test_run_up_is_also_given_above_the_mean_level_at_the_toe_gauge():
 def test_still_water_gauges_read_zero_whatever_the_depth_and_dp(tmp_path):
     """0.3 m of water at dp = 0.04 m (7.5 rows, no whole number) against a 1:3.33 beach.  Zeroed
     on the water as laid, every gauge reads 0 at t = 0, but the water next to the beach moves:
-    the edge has crept up the slope by over a quarter dp at 0.5 s (0.35 dp).  Settled for 2 s first
-    (numerics.settle) and zeroed on the settled water, the wave gauges stay within 1 mm and both
-    run-up gauges within 0.1 dp over the 0.5 s after it.  A wet depth below dp is warned of."""
+    the edge has crept up the slope by over a quarter dp at 0.5 s.  Settled for 4 s first
+    (numerics.settle; at h/dp 1.7 the lattice rearranges for about that long, 2 s left the edge a
+    row up) and zeroed on the settled water, the wave gauges stay within 1 mm and both run-up
+    gauges within 0.1 dp over the 0.5 s after it.  A wet depth below dp is warned of."""
     from tsph.case.sections import case_from_dict, ignored_fields
     from tsph.simulation import Simulation
 
@@ -347,21 +348,21 @@ def test_still_water_gauges_read_zero_whatever_the_depth_and_dp(tmp_path):
                {"kind": "runup", "name": "top", "wall": "beach"}]},
            "render": {"enabled": False}}
     readings = {}
-    for settle in (0.0, 2.0):
+    for settle in (0.0, 4.0):
         sim = Simulation(case_from_dict(raw, [f"numerics.settle={settle}"]), out_dir=tmp_path / f"s{settle}", render=False)
         result = sim.run()
         readings[settle] = {p.name: p.table()[:, 1] for p in sim.probes}
         assert all(abs(r[0]) < 1e-6 for r in readings[settle].values()), readings[settle]
-    assert result.settled["time_s"] == 2.0 and result.settled["steps"] > 1000 and result.simulated_time_s >= 0.5
+    assert result.settled["time_s"] == 4.0 and result.settled["steps"] > 1000 and result.simulated_time_s >= 0.5
     assert np.nanmax(readings[0.0]["edge"]) > 0.25 * dp  # unsettled: the edge creeps up the slope
-    settled = readings[2.0]
+    settled = readings[4.0]
     assert max(np.nanmax(np.abs(settled[g])) for g in ("g1", "g2")) <= 0.001, settled
     assert max(np.nanmax(np.abs(settled[g])) for g in ("edge", "top")) <= 0.1 * dp, settled
     shallow = case_from_dict(raw, ["output.probes.2.wet_depth=0.0025"])
     assert any("wet_depth = 0.0025 m is below dp" in line for line in ignored_fields(shallow))
     # a settled run continued from its checkpoint keeps the settled zeros: the same records
     short = tmp_path / "short"
-    Simulation(case_from_dict(raw, ["numerics.settle=2", "end_time=0.25"]), out_dir=short, render=False,
+    Simulation(case_from_dict(raw, ["numerics.settle=4", "end_time=0.25"]), out_dir=short, render=False,
                checkpoint_every=0.25).run()
     continued = Simulation.resume(short, overrides=["end_time=0.5"], render=False)
     continued.run()

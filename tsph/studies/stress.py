@@ -51,10 +51,11 @@ def total_energy(snap: dict, mass: float, rho0: float, b: float, gamma: float, g
 
 @dataclass
 class Record:
-    """What a judged run keeps from each output: time, energy, max fluid speed."""
+    """What a judged run keeps from each output: time, energy, the fluid's largest and rms speed."""
     t: list = field(default_factory=list)
     energy: list = field(default_factory=list)
     vmax: list = field(default_factory=list)
+    vrms: list = field(default_factory=list)
     recent: deque = field(default_factory=lambda: deque(maxlen=50))  # the last snapshots
     notes: list = field(default_factory=list)  # what judges report besides their verdict
 
@@ -70,7 +71,9 @@ def _watch(sim, rec: Record):
         rec.t.append(t)
         rec.energy.append(total_energy(snap, s.mass, s.rho0, s.b_coef, s.gamma, sim.case.physics.gravity))
         fluid = snap["kind"] == FLUID
-        rec.vmax.append(float(np.linalg.norm(snap["vel"][fluid], axis=1).max()))
+        speed = np.linalg.norm(snap["vel"][fluid], axis=1)
+        rec.vmax.append(float(speed.max()))
+        rec.vrms.append(float(np.sqrt(np.mean(speed**2))))
         rec.recent.append(snap)
 
     return watcher
@@ -86,13 +89,21 @@ def energy_does_not_grow(rec: Record, sim, tol: float = 0.005) -> str | None:
     return None if rise <= tol else f"total energy grew by {100 * rise:.2f} % of m g y (limit {100 * tol:g} %)"
 
 
+STILL_RMS, STILL_MAX = 0.01, 0.05  # of sqrt(g H): a tank at rest's rms and largest speed over its second half
+                                   # (at h/dp 1.7 the square lattice rearranges: rms 0.7 %, largest 3-4 %)
+
+
 def tank_still(rec: Record, sim) -> str | None:
-    """Speed below 1 % of sqrt(g H) and not growing, no particle inside a wall."""
+    """The rms speed below STILL_RMS and the largest below STILL_MAX of sqrt(g H), not growing,
+    no particle inside a wall."""
     depth, g, dp = sim.case.depth, sim.case.physics.gravity, sim.case.numerics.dp
-    v = np.array(rec.vmax)
+    v, rms = np.array(rec.vmax), np.array(rec.vrms)
     half = len(v) // 2
-    if v[half:].max() > 0.01 * math.sqrt(g * depth):
-        return f"max speed {v[half:].max():.3g} m/s > 1 % of sqrt(g H)"
+    scale = math.sqrt(g * depth)
+    if rms[half:].max() > STILL_RMS * scale:
+        return f"rms speed {rms[half:].max():.3g} m/s > {100 * STILL_RMS:g} % of sqrt(g H)"
+    if v[half:].max() > STILL_MAX * scale:
+        return f"max speed {v[half:].max():.3g} m/s > {100 * STILL_MAX:g} % of sqrt(g H)"
     if v[3 * len(v) // 4:].max() > 1.5 * v[half:3 * len(v) // 4].max() + 1e-6:
         return "speed still growing in the last quarter"
     snap = rec.last
