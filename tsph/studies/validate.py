@@ -58,7 +58,7 @@ BENCHMARKS = {b.name: b for b in (
                 ("numerics.dp=0.02",), (f"initial_wave.height={0.2 * hd:g}",))  # d/10; the case's d = 0.2 m
       for name, hd in PROPAGATION.items()),
     Benchmark("propagation_regular", "regular_flat_bed",
-              "Propagation: the paper's case-2 wave (T = 8 s, H = 1 m, d = 2 m) from the paddle along six wavelengths of flat bed",
+              "Propagation: the paper's case-2 wave (T = 8 s, H = 1 m, d = 2 m) from the paddle along 7.4 wavelengths of flat bed",
               ("numerics.dp=0.4",)),  # d/5
 )}
 DEFAULT = ("dambreak", "composite_beach_B", "composite_beach_C")  # A and Synolakis need a GPU's resolution
@@ -344,7 +344,7 @@ RESOLUTION_TARGET = 0.05  # the two finest of three resolutions agree on the wal
 def _resolution_section(runs: list[dict]) -> list[str]:
     """The benchmark's runs from coarsest to finest: the run-up and first peaks at each dp, and
     whether the two finest agree within RESOLUTION_TARGET."""
-    if runs[0]["benchmark"] in PROPAGATION:
+    if runs[0]["benchmark"] in PROPAGATION or runs[0]["benchmark"] == "propagation_regular":
         return _propagation_runs(runs)
     key = "runup_m" if "runup_m" in runs[0] else None
     out = ["### The same benchmark at each resolution", "",
@@ -364,13 +364,17 @@ def _resolution_section(runs: list[dict]) -> list[str]:
 
 
 def _propagation_runs(runs: list[dict]) -> list[str]:
+    """The propagation benchmark's runs side by side: the solitary wave's crest after 40 d and
+    celerity, or the regular wave's height at the last gauge and its change from the first."""
+    solitary = runs[0]["benchmark"] in PROPAGATION
     out = ["### The same wave at each resolution and numerics", "",
-           "| d/dp | H/dp | h/dp | precision | shifting | particles | wall time [s] | crest after 40 d | celerity |",
+           "| d/dp | H/dp | h/dp | precision | shifting | particles | wall time [s] | " +
+           ("crest after 40 d | celerity |" if solitary else "height at the last gauge, against H | first to last gauge |"),
            "|---|---|---|---|---|---|---|---|---|"]
     for r in runs:
+        errors = (r["crest_error"], r["celerity_error"]) if solitary else (r["height_error"], r["decay"])
         out.append(f"| {r['d_over_dp']:.3g} | {r['H_over_dp']:.3g} | {r['h_over_dp']:g} | {r['precision']} | "
-                   f"{r['shifting']} | {r['particles']:,} | {r['wall_time_s']:.0f} | {_pct(r['crest_error'])} | "
-                   f"{_pct(r['celerity_error'])} |")
+                   f"{r['shifting']} | {r['particles']:,} | {r['wall_time_s']:.0f} | {_pct(errors[0])} | {_pct(errors[1])} |")
     return out + [""]
 
 
@@ -454,7 +458,9 @@ def _propagation_section(r: dict) -> list[str]:
     if r.get("snapshots"):
         out += ["", f"Laid at t = 0: volume {_pct(r['volume_laid_vs_theory'])} and energy {_pct(r['energy_laid_vs_theory'])} "
                 f"from the theory's (the lattice rounds the surface to whole nodes); over the run the volume read from "
-                f"the surface changes {_pct(r['volume_change'])} and the energy {_pct(r['energy_change'])}."]
+                f"the surface changes {_pct(r['volume_change'])} (each column's top particle, read to a fraction of dp "
+                f"in water the wave has stirred: a volume uncertain by about 10 %) and the energy "
+                f"{_pct(r['energy_change'])}."]
     return out + [""]
 
 
