@@ -42,8 +42,8 @@ SETTLE_DAMPING = 0.25  # settling (`Solver.settle`) damps the fluid's velocities
 class Solver:
     """The particle fields, the step loop and the parts it composes: the neighbour grid and
     lists (`tsph.sph.grid`), the boundary model (`tsph.sph.boundary`), bed friction
-    (`tsph.sph.friction`), the force pass (`tsph.sph.forces.ForcePass`) and the integrator
-    (`tsph.sph.integrators`).  The particles' fields are one object, `fields`
+    (`tsph.sph.friction`), particle shifting (`tsph.sph.shifting`, where the case asks), the force
+    pass (`tsph.sph.forces.ForcePass`) and the integrator (`tsph.sph.integrators`).  The particles' fields are one object, `fields`
     (`tsph.sph.state.ParticleFields`), which every part reads and writes; the parts read the
     solver's constants and call its public functions - `derive`, `acceleration`, `time_step`,
     `move_solid`, `exclude_if_out`, `paddle`, `lap`, `compute_forces` - never its private ones.
