@@ -192,3 +192,21 @@ def test_grid_reuse_rebuilds_rarely_and_follows_a_grid_rebuilt_every_step():
     assert rebuilds[0] == 400 and rebuilds[1] < 40
     assert np.abs(snaps[0]["pos"] - snaps[1]["pos"]).max() < 1e-5  # dp = 7.3e-3
     assert np.abs(snaps[0]["drho"] - snaps[1]["drho"]).max() < 0.05  # kg/m^3, of rho0 = 1000
+
+
+def test_shifting_leaves_still_water_still():
+    """delta r = -A h |u| dt grad C moves a particle only as fast as it moves: in a tank at rest
+    (its start-up noise |u| ~ 1 % of sqrt(g d)) no particle is shifted more than 0.25 dp from where
+    the unshifted run has it after 0.3 s, and the water is as much at rest as unshifted."""
+    ends = []
+    for shifting in ("none", "fickian", "fickian_surface"):
+        raw = tank_case(width=0.3, depth=0.15, dp=0.01, end_time=0.3, physics={"boundary": "mdbc"})
+        raw["numerics"]["shifting"] = shifting
+        sim = Simulation(case_from_dict(raw), threads=1, out_dir=False)
+        assert sim.run().status == "ok"
+        ends.append(sim.solver.snapshot())  # each run on its own Taichi runtime: read it before the next
+    moved = [float(np.abs(e["pos"] - ends[0]["pos"]).max()) for e in ends[1:]]
+    assert max(moved) < 0.25 * 0.01, moved
+    fluid = ends[0]["kind"] == FLUID
+    still = [float(np.linalg.norm(e["vel"][fluid], axis=1).max()) for e in ends]
+    assert max(still[1:]) < 1.2 * still[0] + 1e-3, still

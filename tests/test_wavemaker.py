@@ -227,3 +227,21 @@ def test_the_absorber_has_room_for_a_full_reflection_and_reports_when_it_runs_ou
     assert report["time_at_limit_s"] > 5.0
     assert report["largest_correction_m"] <= report["correction_limit_m"] * 1.01
     assert abs(over.position(80.0) - over.base.position(80.0)) <= report["correction_limit_m"] * 1.01
+
+
+@pytest.mark.parametrize("rows", [11, 16, 22])
+def test_the_paddle_and_the_water_stand_dp_apart_whatever_dp(rows):
+    """Composite beach C's record starts the face at x = -0.2027 m: laid on the line between two
+    lattice columns nearest it, its first column and the water's stand dp/2 either side of it."""
+    from tsph.case.sections import load_case
+    from tsph.layout.geometry import build_particles, piston_particles
+
+    case = load_case("composite_beach_C", [f"numerics.dp={0.218 / rows}"])
+    dp, face = case.numerics.dp, case.paddle_face
+    assert abs(face - (-0.2027)) <= 0.5 * dp + 1e-4
+    paddle = piston_particles(case)
+    p = build_particles(case)
+    water = p.pos[p.kind == FLUID]
+    assert np.unique(np.round(paddle[:, 0], 9)).size == case.wavemaker.layers
+    assert paddle[:, 0].max() == pytest.approx(face - 0.5 * dp)
+    assert water[water[:, 1] < 0.1, 0].min() == pytest.approx(face + 0.5 * dp)
