@@ -130,7 +130,8 @@ class Wavemaker:
     """A vertical piston paddle at x0 whose face follows x0 + x_p(t) (tsph.wavemaker)."""
     kind: str = option("none", choices=("none", "regular", "solitary", "csv"),
                     doc="regular waves (Biesel), a solitary wave (Goring), a tabulated path, or no paddle")
-    x0: float = option(0.0, doc="rest position of the paddle face [m]")
+    x0: float = option(0.0, doc="rest position of the paddle face [m] (laid on the nearest line between two "
+                                "lattice columns, a multiple of dp: within dp/2)")
     bed_y: float = option(0.0, doc="elevation of the paddle's foot (the bed) [m]")
     height: float = option(1.0, lo=0.0, lo_open=True, hi=1e3, doc="paddle height above bed_y [m]")
     layers: int = option(3, lo=1, hi=10, doc="paddle particle layers behind its face")
