@@ -21,7 +21,7 @@ from pathlib import Path
 
 import numpy as np
 
-from ..case.sections import case_from_dict
+from ..case.sections import Numerics, Physics, case_from_dict
 from ..layout.initial_wave import initial_wave
 from ..layout.geometry import build_particles
 from ..observe.snapshots import load_snapshot, snapshot_files
@@ -33,6 +33,29 @@ WATER_NU = 1.0e-6  # [m^2/s] the laboratory's water, for Keulegan's damping
 TARGETS = {"crest": 0.05, "celerity": 0.01, "precision": 0.02}  # issue 44's: after 40 d, at H/dp >= 6
 TARGET_DISTANCE = 40.0  # [d] the distance the crest target is read at
 PASSED = 0.25  # a gauge whose highest reading is below this fraction of H has not seen the crest
+
+
+CANDIDATE_FIELDS = (("numerics", "h_over_dp"), ("numerics", "precision"), ("numerics", "shifting"),
+                    ("numerics", "integrator"), ("physics", "delta"), ("physics", "density_diffusion"),
+                    ("physics", "alpha"))  # what a propagation candidate may set
+
+
+def off_defaults(case: dict, fields=CANDIDATE_FIELDS) -> dict:
+    """Of `fields`, those a run's case tables (its case.json) set away from the schema's
+    defaults: name -> value."""
+    defaults = {"numerics": Numerics(dp=1.0), "physics": Physics()}
+    out = {}
+    for section, key in fields:
+        default = getattr(defaults[section], key)
+        value = case.get(section, {}).get(key, default)
+        if value != default:
+            out[key] = value
+    return out
+
+
+def run_case(run_dir: Path):
+    """The validated case a run folder's case.json holds."""
+    return case_from_dict(json.loads((Path(run_dir) / "case.json").read_text()))
 
 
 def gauge_reading(t: np.ndarray, eta: np.ndarray) -> dict:
@@ -77,7 +100,7 @@ def _column_tops(pos: np.ndarray, x0: float, dp: float, ncol: int) -> np.ndarray
 def propagation(run_dir: Path) -> dict:
     """A finished run of a propagation case against its wave's theory."""
     run_dir = Path(run_dir)
-    case = case_from_dict(json.loads((run_dir / "case.json").read_text()))
+    case = run_case(run_dir)
     wave = initial_wave(case)
     if wave is None:
         raise ValueError(f"{run_dir}: its case has no [initial_wave]")
@@ -155,7 +178,7 @@ def regular_propagation(run_dir: Path) -> dict:
     from ..analysis.runup import group_velocity
 
     run_dir = Path(run_dir)
-    case = case_from_dict(json.loads((run_dir / "case.json").read_text()))
+    case = run_case(run_dir)
     wm, d, g = case.wavemaker, case.depth, case.physics.gravity
     c_g = group_velocity(wm.period, d, g)
     far = min(w.points[0][0] for w in case.geometry.walls if w.name != "bed") if len(case.geometry.walls) > 1 else math.inf

@@ -279,6 +279,11 @@ class Case:
         return round((self.wavemaker.x0 + start_displacement(self.wavemaker)) / dp) * dp
 
     @property
+    def initial_wave_depth(self) -> float:
+        """The still depth under an [initial_wave]: its own `depth`, else `depth`."""
+        return self.initial_wave.depth if self.initial_wave.depth is not None else self.depth
+
+    @property
     def still_level(self) -> float:
         """Elevation of the still water surface: the highest water block top."""
         return max((w.box[3] for w in self.geometry.water), default=0.0)
@@ -437,7 +442,7 @@ def _check_initial_wave(case: Case) -> None:
     iw = case.initial_wave
     if iw.kind == "none":
         return
-    depth = iw.depth if iw.depth is not None else case.depth
+    depth = case.initial_wave_depth
     if iw.height > BREAKING * depth:
         raise CaseError(f"initial_wave.height = {iw.height:g}: a solitary wave in d = {depth:g} m must be "
                         f"<= {BREAKING * depth:.3g} m (H/d <= {BREAKING}, the breaking limit)")

@@ -35,14 +35,14 @@ def _estimate_kinds(case: Case) -> tuple[int, int]:
     """About how many fluid and wall particles the case lays: each water block's area times the
     part of it in the water (what a clipped block keeps above a beach, measured on a lattice of at
     most ESTIMATE_SAMPLES nodes), over dp^2."""
-    dp = case.numerics.dp
+    dp, chains = case.numerics.dp, case_chains(case)
     fluid = 0.0
     for w in case.geometry.water:
         area = (w.box[2] - w.box[0]) * (w.box[3] - w.box[1])
         step = max(dp, math.sqrt(area / ESTIMATE_SAMPLES))
         sample = lattice(*w.box, step)
         if len(sample):
-            inside = ~behind_walls(case_chains(case), sample, clearance=0.5 * dp)
+            inside = ~behind_walls(chains, sample, clearance=0.5 * dp)
             if case.wavemaker.kind != "none":
                 inside &= sample[:, 0] > case.paddle_face + 0.5 * dp
             fluid += area * np.count_nonzero(inside) / len(sample) / dp**2
@@ -201,7 +201,7 @@ def build_particles(case: Case, stroke: tuple[float, float] = (0.0, 0.0)) -> Par
     if len(piston_xy) and len(wall_xy):  # the paddle replaces wall particles it covers
         wall_xy = wall_xy[~near_any(wall_xy, piston_xy, 0.5 * dp)]
 
-    wave = initial_wave(case)
+    wave, chains = initial_wave(case), case_chains(case)
     fluid_blocks, surfaces, raised = [], [], []
     slopes = [Segment(np.asarray(a, float), np.asarray(b, float)) for wall in case.geometry.walls
               for a, b in zip(wall.points[:-1], wall.points[1:])]
@@ -216,7 +216,7 @@ def build_particles(case: Case, stroke: tuple[float, float] = (0.0, 0.0)) -> Par
         up = np.zeros((0, 2))
         if wave is not None and w.box[3] == case.still_level:  # the wave's water over the still level
             up = raised_nodes(wave, w.box, dp)
-            up = up[~behind_walls(case_chains(case), up, clearance=0.5 * dp * (1 - 1e-6))]
+            up = up[~behind_walls(chains, up, clearance=0.5 * dp * (1 - 1e-6))]
         fluid_blocks.append(np.concatenate([xy, up]))
         surfaces.append(np.full(len(xy) + len(up), w.box[3]))
         raised.append(np.arange(len(xy) + len(up)) >= len(xy))
@@ -241,7 +241,6 @@ def build_particles(case: Case, stroke: tuple[float, float] = (0.0, 0.0)) -> Par
     wet = np.isfinite(solid_surface)
     solid_drho = np.where(wet, hydrostatic_drho(np.where(wet, solid_surface, 0.0) - solid_xy[:, 1]), 0.0)
     if slopes and case.numerics.packing:  # the seam between lattice and slope rows, evened out
-        chains = case_chains(case)
         fluid_xy = pack(fluid_xy, surface, solid_xy, solid_surface, _near_slopes(fluid_xy, slopes, BAND * dp, BAND * dp),
                         case.h, dp, blocked=lambda xy: behind_walls(chains, xy, clearance=PACK_CLEARANCE * dp))
 

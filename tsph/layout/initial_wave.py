@@ -21,8 +21,8 @@ def initial_wave(case: Case) -> SolitaryWave | None:
     iw = case.initial_wave
     if iw.kind == "none":
         return None
-    depth = iw.depth if iw.depth is not None else case.depth
-    return SolitaryWave(iw.height, depth, iw.crest, 1 if iw.travels == "+x" else -1, case.physics.gravity)
+    return SolitaryWave(iw.height, case.initial_wave_depth, iw.crest, 1 if iw.travels == "+x" else -1,
+                        case.physics.gravity)
 
 
 def raised_nodes(wave: SolitaryWave, box, dp: float) -> np.ndarray:

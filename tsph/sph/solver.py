@@ -259,7 +259,8 @@ class Solver:
         densities), then the force pass; with `take_time_step`, the step's dt from it (and the
         maxima reset), else 0 (the symplectic half step's pass: its maxima count towards the next
         step's dt)."""
-        self.boundary.before_forces(self.motion.acceleration(self.time) if self.use_piston and self.motion else 0.0)
+        moving_ghosts = self.use_piston and self.motion is not None and self.boundary.ghost_nodes  # mDBC's paddle
+        self.boundary.before_forces(self.motion.acceleration(self.time) if moving_ghosts else 0.0)
         if self.use_friction and self.friction.use_column:
             self.friction.clear_bins()
             self.friction.bin_columns(self.fields.pos, self.fields.vel, self.fields.kind)

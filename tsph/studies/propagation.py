@@ -15,24 +15,15 @@ import json
 import math
 from pathlib import Path
 
-from ..analysis.propagation import TARGETS, propagation, regular_propagation
+from ..analysis.propagation import CANDIDATE_FIELDS, TARGETS, off_defaults, propagation, regular_propagation
 from ..errors import CaseError
 from .plots import pareto_front
 
-CANDIDATE_FIELDS = (("numerics", "h_over_dp"), ("numerics", "precision"), ("numerics", "shifting"),
-                    ("numerics", "integrator"), ("physics", "delta"), ("physics", "density_diffusion"),
-                    ("physics", "alpha"))
-
-
 def candidate(case: dict) -> str:
-    """What a run's numerics were, in a few words: its h/dp and whatever else it set."""
+    """What a run's numerics were, in a few words: its h/dp and whatever else it set away from
+    the schema's defaults (`off_defaults`)."""
     words = [f"h/dp {case['numerics']['h_over_dp']:g}"]  # case.json holds every field
-    defaults = {"precision": "f32", "shifting": "none", "integrator": "verlet", "delta": 0.1,
-                "density_diffusion": True, "alpha": 0.01}
-    for section, key in CANDIDATE_FIELDS[1:]:
-        value = case.get(section, {}).get(key, defaults[key])
-        if value != defaults[key]:
-            words.append(f"{key} {value}")
+    words += [f"{key} {value}" for key, value in off_defaults(case, CANDIDATE_FIELDS[1:]).items()]
     return ", ".join(words)
 
 

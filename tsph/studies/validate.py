@@ -22,8 +22,9 @@ from pathlib import Path
 import numpy as np
 
 from ..analysis import benchmarks as bm
-from ..analysis.propagation import TARGETS as PROPAGATION_TARGETS, propagation, regular_propagation
-from ..case.sections import Numerics, load_case
+from ..analysis.propagation import (CANDIDATE_FIELDS, TARGETS as PROPAGATION_TARGETS, off_defaults, propagation,
+                                    regular_propagation)
+from ..case.sections import load_case
 from ..errors import CaseError
 from ..estimate import estimate_run
 from ..folders import free_folder, new_folder
@@ -34,6 +35,7 @@ from .sweep import PARTIAL
 
 PROPAGATION = {"propagation_H0.1": 0.1, "propagation_H0.3": 0.3, "propagation_H0.6": 0.6}  # benchmark -> H/d
 GROUPS = {"propagation": (*PROPAGATION, "propagation_regular")}  # a name that stands for several benchmarks
+PROPAGATES = frozenset(GROUPS["propagation"])  # the propagation benchmarks, solitary and regular
 
 
 @dataclass(frozen=True)
@@ -95,11 +97,9 @@ def compare(name: str, run_dir: Path) -> dict:
                 "front_rms_no_shift_a": getattr(getattr(front, "no_shift", None), "rms_Z", math.nan)}
     if name.startswith("composite_beach_"):
         return {**bm.composite_beach(run_dir, name[-1]), **run}
-    if name in PROPAGATION or name == "propagation_regular":
+    if name in PROPAGATES:
         measured = propagation(run_dir) if name in PROPAGATION else regular_propagation(run_dir)
-        numerics, defaults = case["numerics"], Numerics(dp=1.0)
-        at_defaults = all(numerics.get(k, getattr(defaults, k)) == getattr(defaults, k)
-                          for k in ("h_over_dp", "shifting", "precision", "integrator"))
+        at_defaults = not off_defaults(case, [f for f in CANDIDATE_FIELDS if f[0] == "numerics"])
         return {**measured, **run, "benchmark": name, "defaults": at_defaults}
     return {**bm.synolakis(run_dir), **run}
 
@@ -344,7 +344,7 @@ RESOLUTION_TARGET = 0.05  # the two finest of three resolutions agree on the wal
 def _resolution_section(runs: list[dict]) -> list[str]:
     """The benchmark's runs from coarsest to finest: the run-up and first peaks at each dp, and
     whether the two finest agree within RESOLUTION_TARGET."""
-    if runs[0]["benchmark"] in PROPAGATION or runs[0]["benchmark"] == "propagation_regular":
+    if runs[0]["benchmark"] in PROPAGATES:
         return _propagation_runs(runs)
     key = "runup_m" if "runup_m" in runs[0] else None
     out = ["### The same benchmark at each resolution", "",
