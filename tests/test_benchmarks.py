@@ -50,34 +50,58 @@ def test_synolakis_law_and_the_measured_runup():
     assert 0.5 * bm.synolakis_law(0.0185) < bm.synolakis_measured(0.0185) < 1.5 * bm.synolakis_law(0.0185)
 
 
-def _fake_composite_run(folder, which, start, runup):
+def _fake_composite_run(folder, which, start, runup, kind="csv", still_until=0.0):
     """A run folder whose gauges read exactly the measurements (on the run's own clock, t - start,
-    plus a still-water offset the comparison must take off) and whose wall run-up is `runup`."""
+    plus a still-water offset the comparison must take off; still water before `still_until` on
+    the laboratory clock) and whose wall run-up is `runup`."""
     folder.mkdir()
-    (folder / "case.json").write_text(json.dumps({"name": f"composite_beach_{which}", "wavemaker": {"start": start},
-                                                  "numerics": {"dp": 0.01}, "end_time": 18.0}))
+    (folder / "case.json").write_text(json.dumps({"name": f"composite_beach_{which}", "numerics": {"dp": 0.01},
+                                                  "wavemaker": {"kind": kind, "start": start}, "end_time": 18.0,
+                                                  "validation": {"reference": f"composite_beach_bp5_{which}"}}))
     measured = bm.composite_gauges(which)
     for name in bm.COMPOSITE_GAUGES:
         t_lab, eta = measured[name]
         t_run = np.concatenate([[0.0], t_lab - start])  # one sample at rest, before the paddle moves
-        eta_run = np.concatenate([[0.0], eta]) + 0.003
+        eta_run = np.concatenate([[0.0], np.where(t_lab < still_until, 0.0, eta)]) + 0.003
         rows = "\n".join(f"{a:.6f},{b:.7f}" for a, b in zip(t_run, eta_run))
         (folder / f"{name}.csv").write_text(f"# wave_gauge {name!r}\nt [s],eta [m]\n{rows}\n")
     (folder / "runup.csv").write_text(f"# runup\nt [s],runup [m]\n0,0\n15,{runup}\n16,nan\n")
     return folder
 
 
-def test_composite_beach_compares_on_the_laboratory_clock(tmp_path):
-    r = bm.composite_beach(_fake_composite_run(tmp_path / "run", "B", 260.0, 1.05 * bm.COMPOSITE_RUNUP["B"]), "B")
-    assert r["runup_error"] == pytest.approx(0.05, abs=1e-6) and r["runup_time_s"] == pytest.approx(275.0)
+@pytest.mark.parametrize("kind, start", [("csv", 260.0), ("gauge", 265.5)])
+def test_composite_beach_compares_on_the_laboratory_clock(tmp_path, kind, start):
+    """From the paddle or forced at G4: the gauges zeroed before the forcing leaves rest (the
+    paddle's record moves at 260.45 s, B's G4 rises at 269.1 s), then compared unshifted."""
+    r = bm.composite_beach(_fake_composite_run(tmp_path / "run", "B", start, 1.05 * bm.COMPOSITE_RUNUP["B"], kind, 269.2))
+    assert r["which"] == "B" and r["forcing"] == kind
+    assert r["runup_error"] == pytest.approx(0.05, abs=1e-6) and r["runup_time_s"] == pytest.approx(start + 15.0)
+    assert r["paddle_moves_s"] == pytest.approx(260.45 if kind == "csv" else 269.1, abs=0.06)
     for name, g in r["gauges"].items():
         assert g["zero_m"] == pytest.approx(0.003, abs=1e-9), name
-        assert g["arrival_error_s"] == pytest.approx(0.0, abs=1e-6) and g["nrmse"] < 1e-3, name
+        assert g["arrival_error_s"] == pytest.approx(0.0, abs=1e-6) and g["nrmse"] < 0.01, name  # the still part only
     assert r["targets"]["all"]
 
 
-def test_the_composite_beach_paddle_starts_where_the_record_has_it():
+def test_the_composite_beach_is_forced_at_gauge_4_by_its_record_less_its_offset():
+    """NTHMP benchmark 5 as prescribed: the domain from G4, the paddle's face there, still until
+    C's pulse (after the 1.524 mm offset is taken off, the record reads 0), then pushing at the
+    long-wave velocity of the record; the water starts at the face and ends at the wall."""
     case = load_case("composite_beach_C", ["numerics.dp=0.04"])
+    assert case.wavemaker.kind == "gauge" and abs(case.paddle_face - 14.40) <= 0.02
+    motion = motion_for(case)
+    assert motion.position(1.0) == 0.0 and 2.5 < motion.rest_until < 3.0  # G4 still to 268.3 s
+    t, eta = bm.composite_gauges("C")["G4"]
+    h = eta.max() - 0.001524
+    fastest = max(motion.velocity(tt) for tt in np.arange(2.5, 5.0, 0.01))
+    assert fastest == pytest.approx(h * math.sqrt(9.81 / (0.218 + h)), rel=0.01)
+    p = build_particles(case, motion.stroke_range)
+    fluid = p.pos[p.kind == FLUID]
+    assert case.paddle_face < fluid[:, 0].min() < case.paddle_face + case.numerics.dp and fluid[:, 0].max() < 23.23
+
+
+def test_the_composite_beach_paddle_starts_where_the_record_has_it():
+    case = load_case("composite_beach_C_flume", ["numerics.dp=0.04"])
     names, data = bm.read_table(bm.data_text("composite_beach_bp5", "paddle_abc.csv"))
     t, x = data[:, 0], data[:, names.index("case_C")]
     start = case.wavemaker.start
@@ -93,11 +117,11 @@ def test_the_composite_beach_paddle_starts_where_the_record_has_it():
 
 
 def test_a_paddle_record_column_that_is_not_there_is_one_line():
-    case = load_case("composite_beach_B", ["wavemaker.column=case_D"])
+    case = load_case("composite_beach_B_flume", ["wavemaker.column=case_D"])
     with pytest.raises(CaseError, match=r"wavemaker.csv = .*no column 'case_D' \(columns: t, case_A, case_B, case_C\)"):
         motion_for(case)
     with pytest.raises(CaseError, match=r"wavemaker.start = 300: must be before the record's last sample"):
-        motion_for(load_case("composite_beach_B", ["wavemaker.start=300"]))
+        motion_for(load_case("composite_beach_B_flume", ["wavemaker.start=300"]))
 
 
 def test_validate_quick_writes_the_report_and_the_dam_break_front_is_near_the_data(tmp_path):
@@ -147,7 +171,7 @@ def test_synolakis_profiles_are_read_on_the_profiles_clock(tmp_path):
                 eta.append(1.0)
         rows = "\n".join(f"{a:.9f},{b:.9f}" for a, b in zip(t, eta))
         (tmp_path / f"p{k:02d}.csv").write_text(f"# wave_gauge\nt [s],eta [m]\n{rows}\n")
-    profiles = bm.synolakis_profiles(tmp_path, depth, height, g)
+    profiles = bm.synolakis_profiles(tmp_path, depth, height, t0, g)
     assert [p["t_over_T"] for p in profiles] == list(times)
     assert max(p["rms_over_H"] for p in profiles) < 1e-6
 
@@ -157,3 +181,20 @@ def test_a_run_that_ends_before_the_wave_has_no_first_peak_to_compare():
     early = t < 276.0
     got = bm.compare_record(t[early], eta[early], t, eta)
     assert math.isnan(got["measured_peak_m"]) and math.isnan(got["peak_error"])
+
+
+def test_synolakis_starts_from_the_benchmarks_initial_wave_on_the_profiles_clock():
+    """NTHMP benchmark 4 as prescribed: the solitary wave laid at t = 0 with its crest L before the
+    toe, where the toe sees 5 % of the crest; the profiles' t = 0 is then the run's, and a crest
+    laid further back reaches that place (x/c) later."""
+    case = load_case("synolakis_solitary", ["numerics.dp=0.03"])
+    assert case.wavemaker.kind == "none" and case.initial_wave.kind == "solitary"
+    from tsph.solitary import SolitaryWave
+
+    wave = SolitaryWave(case.initial_wave.height, case.initial_wave.depth, crest=case.initial_wave.crest)
+    assert wave.eta(6.148) / wave.height == pytest.approx(0.05, rel=0.05)  # the SGN wave: 5.2 %
+    raw = json.loads(json.dumps({"initial_wave": {"kind": "solitary", "height": 0.00555, "crest": 0.6, "depth": 0.3},
+                                 "physics": {"gravity": 9.81}}))
+    assert bm.synolakis_wave(raw)[2] == 0.0 and bm.synolakis_wave(raw)[3] == "initial wave"
+    raw["initial_wave"]["crest"] = 0.3
+    assert bm.synolakis_wave(raw)[2] == pytest.approx(0.3 / math.sqrt(9.81 * 0.30555))

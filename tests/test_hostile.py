@@ -220,7 +220,7 @@ def test_the_bundled_cases_are_package_data():
     from tsph.case.sections import CASES_DIR, bundled_cases
 
     package = Path(tsph.__file__).resolve().parent
-    assert CASES_DIR.parent == package and len(bundled_cases()) == 14
+    assert CASES_DIR.parent == package and len(bundled_cases()) == 17
     globs = tomllib.loads((package.parent / "pyproject.toml").read_text())["tool"]["setuptools"]["package-data"]["tsph"]
     shipped = {p for g in globs for p in package.glob(g)}
     assert set(bundled_cases().values()) <= shipped

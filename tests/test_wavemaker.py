@@ -4,12 +4,14 @@ import math
 import numpy as np
 import pytest
 
-from tsph.case.sections import case_from_dict
+from tsph.analysis.benchmarks import first_peak
+from tsph.case.sections import CaseError, case_from_dict, ignored_fields
 from tsph.simulation import Simulation
+from tsph.solitary import SolitaryWave
 from tsph.sph.particles import FLUID
 from tsph.studies import absorption as absorption_flume
-from tsph.wavemaker import (AbsorbingMotion, RegularMotion, TabulatedMotion, biesel_height_to_stroke, solitary_motion,
-                            wavenumber)
+from tsph.wavemaker import (AbsorbingMotion, RegularMotion, TabulatedMotion, biesel_height_to_stroke, gauge_motion,
+                           make_motion, read_record, solitary_motion, wavenumber)
 
 
 # a small flume with an absorbing paddle: 2 m of water 0.3 m deep against a wall, dp = 0.03 m
@@ -114,6 +116,79 @@ def test_a_solitary_wave_two_depths_from_the_paddle_has_its_height_and_one_crest
     assert len(crests) == 1, t[crests + 1]
 
 
+def _solitary_record(path, height: float, depth: float, crest_time: float, duration: float, step: float = 0.05):
+    """A gauge's record of a solitary wave passing it at crest_time, sampled as the laboratory's (0.05 s)."""
+    wave = SolitaryWave(height, depth, crest=-crest_time * SolitaryWave(height, depth).celerity)
+    t = np.arange(0.0, duration + 1e-9, step)
+    np.savetxt(path, np.column_stack([t, wave.eta(0.0, t)]), delimiter=",", header="t [s],eta [m]", comments="")
+    return wave
+
+
+def test_a_gauge_record_drives_the_paddle_at_the_long_wave_velocity_and_then_absorbs(tmp_path):
+    """u_p = eta sqrt(g / (d + eta)) at the record's samples, the path its integral; still before
+    the pulse and after pulse_end; from pulse_end on the paddle answers the surface it reads, less
+    its still-water reading taken before the pulse."""
+    d, H = 0.2, 0.06
+    wave = _solitary_record(tmp_path / "g.csv", H, d, 1.5, 6.0)
+    t, eta = read_record(tmp_path / "g.csv")
+    m = gauge_motion(t, eta, d, 9.81, pulse_end=4.0)
+    for tt in (1.0, 1.5, 2.0):  # the face makes the wave the gauge saw x_p / c before
+        e = wave.eta(0.0, tt - m.position(tt) / math.sqrt(9.81 * (d + H)))
+        assert m.velocity(tt) == pytest.approx(e * math.sqrt(9.81 / (d + e)), rel=3e-3)  # the record: samples
+        assert m.velocity(tt) == pytest.approx((m.position(tt + 1e-4) - m.position(tt - 1e-4)) / 2e-4, rel=1e-3)
+    assert 0.0 < m.rest_until < 1.0 and m.position(0.0) == 0.0
+    forward = m.base.position(4.0)
+    assert 0.93 * wave.volume / d < forward < wave.volume / d  # below the volume's: sqrt(g (d + eta)) < c
+    for tt in np.arange(0.005, 0.5, 0.005):  # the still level read 1 mm low: the zero
+        m.absorb(tt, -0.001)
+    m.absorb(3.99, 0.02)
+    assert m.velocity(3.99) == pytest.approx(m.base.velocity(3.99))  # not yet absorbing
+    m.absorb(5.0, 0.009)  # the wave come back: the paddle withdraws
+    assert m.velocity(5.0) < 0.0 and m.base.velocity(5.0) == 0.0
+    assert m.state[2] == pytest.approx(-math.sqrt(9.81 / d) * (1.0 - math.exp(-1.01 / m.smooth_time)) * 0.010)
+    still = gauge_motion(t, eta, d, 9.81, pulse_end=4.0, absorption=False)
+    assert not hasattr(still, "absorb") and still.position(5.0) == pytest.approx(forward)
+
+
+def test_a_gauge_forced_case_checks_its_record_before_anything_runs(tmp_path):
+    _solitary_record(tmp_path / "g.csv", 0.06, 0.2, 1.5, 6.0)
+    base = {"name": "gauge", "end_time": 1.0, "numerics": {"dp": 0.02},
+            "wavemaker": {"kind": "gauge", "csv": str(tmp_path / "g.csv")},
+            "geometry": {"walls": [{"name": "bed", "points": [[-0.5, 0.0], [2.0, 0.0]]}],
+                         "water": [{"box": [0.0, 0.0, 2.0, 0.2]}]}}
+    for field, value, says in (("start", 7.0, "wavemaker.start = 7"), ("pulse_end", -1.0, "wavemaker.pulse_end = -1"),
+                               ("offset", 0.5, "wavemaker.offset = 0.5")):
+        raw = {**base, "wavemaker": {**base["wavemaker"], field: value}}
+        with pytest.raises(CaseError, match=says):
+            make_motion(case_from_dict(raw).wavemaker, 0.2, 9.81, 1.0)
+    raw = {**base, "wavemaker": {**base["wavemaker"], "wave_height": 0.3}}
+    assert any("wavemaker.wave_height" in line for line in ignored_fields(case_from_dict(raw)))
+    csv_kind = {**base, "wavemaker": {**base["wavemaker"], "kind": "csv", "offset": 0.01}}
+    assert any("wavemaker.offset" in line for line in ignored_fields(case_from_dict(csv_kind)))
+
+
+@pytest.mark.slow
+def test_a_solitary_wave_forced_from_its_record_arrives_one_metre_on_as_recorded(tmp_path):
+    """The prescribed forcing of NTHMP benchmark 5 checked on its own: the record of a solitary
+    wave H/d = 0.3 (d = 0.2 m, sampled every 0.05 s as the laboratory's) drives the paddle; a gauge
+    1 m (5 d) into the flume reads its crest within 5 % of the record's and arriving within 0.05 s
+    of the record's crest time plus 1 m / c, c = sqrt(g (d + H)); default numerics at d/20."""
+    d, H = 0.2, 0.06
+    wave = _solitary_record(tmp_path / "g.csv", H, d, 1.25, 4.0)
+    raw = {"name": "gauge_forced", "end_time": 2.4, "numerics": {"dp": d / 20},
+           "physics": {"boundary": "mdbc", "wall_viscosity": False},
+           "wavemaker": {"kind": "gauge", "csv": str(tmp_path / "g.csv"), "height": 2 * d, "pulse_end": 3.5},
+           "geometry": {"walls": [{"name": "flume", "points": [[-0.4, 0.0], [4.0, 0.0], [4.0, 0.4]]}],
+                        "water": [{"box": [0.0, 0.0, 4.0, d]}]},
+           "output": {"interval": 0.01, "probes": [{"kind": "wave_gauge", "name": "g1m", "x": 1.0}]}}
+    sim = Simulation(case_from_dict(raw), threads=2, out_dir=False)
+    assert sim.run().status == "ok"
+    t, eta = sim.probes[0].table().T
+    arrival, crest = first_peak(t, eta)
+    assert crest == pytest.approx(H, rel=0.05)
+    assert arrival == pytest.approx(1.25 + 1.0 / wave.celerity, abs=0.05)
+
+
 def _wall_flume(absorption: bool):
     """The absorber's check flume (tsph.studies.absorption: a regular wave train against a
     vertical wall 4 m from the paddle): the incident and reflected waves at its three gauges in
@@ -184,10 +259,10 @@ def _absorb_reflection(k_r: float, offset: float = 0.0) -> tuple[AbsorbingMotion
     paddle).  Returns the paddle and its record: t, the correction's displacement and velocity,
     and the velocity that would absorb the returning wave exactly, -sqrt(g / d) eta_R."""
     d, period, height = 2.0, 8.0, 1.0
-    paddle = AbsorbingMotion(RegularMotion(height, period, d, ramp_periods=1.0), height, period, d)
+    paddle = AbsorbingMotion.regular(RegularMotion(height, period, d, ramp_periods=1.0), height, period, d)
     rows = []
     for t in np.arange(0.005, 12 * period, 0.005):
-        back = 0.5 * k_r * height * paddle.base.ramp(t - 2 * period)[0] * math.cos(paddle.omega * t + 1.0)
+        back = 0.5 * k_r * height * paddle.base.ramp(t - 2 * period)[0] * math.cos(2.0 * math.pi / period * t + 1.0)
         paddle.absorb(t, paddle.eta_target(t) + back + offset * paddle.base.ramp(t - 3 * period)[0])
         rows.append((t, paddle.state[1], paddle.state[2], -paddle.gain * back))
     return paddle, np.array(rows).T
@@ -236,7 +311,7 @@ def test_the_paddle_and_the_water_stand_dp_apart_whatever_dp(rows):
     from tsph.case.sections import load_case
     from tsph.layout.geometry import build_particles, piston_particles
 
-    case = load_case("composite_beach_C", [f"numerics.dp={0.218 / rows}"])
+    case = load_case("composite_beach_C_flume", [f"numerics.dp={0.218 / rows}"])
     dp, face = case.numerics.dp, case.paddle_face
     assert abs(face - (-0.2027)) <= 0.5 * dp + 1e-4
     paddle = piston_particles(case)

@@ -8,7 +8,12 @@
   H sech^2(K (c t - x_p - x_0)), K = sqrt(3H / 4d^3), c = sqrt(g (d + H)), started at rest at the
   rest position, 3.8/K + S/2 ahead of the crest (eta/H < 0.002), the stroke S = 2H / (K d) forward.
 * csv: any motion from a time series (t [s], x [m]; a column of several by name), from the time
-  `start` of its clock on; velocity by central differences.
+  `start` of its clock on: the monotone cubic through its samples.
+* gauge: the paddle that makes a measured surface record eta(t) at its face, NTHMP benchmark 5's
+  prescribed forcing (Synolakis et al. 2007, its eq. 2): u_p = eta sqrt(g / (d + eta)), eta the
+  record less its calibration `offset`, read where the face has moved to, up to `pulse_end`;
+  from then on the paddle absorbs what comes back (AbsorbingMotion with no target wave), so the
+  flume's far end seems open.
 
 Positions are evaluated from t, never accumulated, so the paddle does not drift; the absorbing
 paddle (AbsorbingMotion) adds a correction that follows the measured surface.
@@ -129,35 +134,48 @@ CORRECTION_LIMIT = 1.25  # ... and held within this fraction of the target's hal
 
 
 class AbsorbingMotion(PistonMotion):
-    """A regular-wave paddle with active absorption: the linear shallow-water absorption of
-    Schaffer & Klopman (2000, J. Waterway Port Coastal Ocean Eng. 126(2)), as DualSPHysics' AWAS
-    applies it (Altomare et al. 2017, Coastal Eng. 127).  To its target velocity the paddle adds
+    """A paddle with active absorption: the linear shallow-water absorption of Schaffer & Klopman
+    (2000, J. Waterway Port Coastal Ocean Eng. 126(2)), as DualSPHysics' AWAS applies it (Altomare
+    et al. 2017, Coastal Eng. 127).  To its base motion's velocity the paddle adds
 
-        u_c = -sqrt(g / d) (eta - eta_T),   eta_T = (H / 2) r(t) cos(omega t - k a),
+        u_c = -sqrt(g / d) (eta - eta_0 - eta_T),
 
     eta the surface elevation measured (`absorb`, after each step) a = GAUGE_DEPTHS d ahead of
-    its face, where the evanescent modes have decayed, and eta_T the target wave's there (the
-    progressive mode of Biesel's solution is in phase with the paddle's velocity), so a wave that
-    comes back to the paddle leaves the flume as through an endless one instead of being
-    reflected.  The error is smoothed over SMOOTH_PERIODS T (it is read from particles) and its
-    mean over DRIFT_PERIODS T taken off (a mean error would walk the paddle away); the
-    correction's own displacement x_c is drawn back to 0 over DRIFT_PERIODS T and held within
-    CORRECTION_LIMIT of the target's half stroke.  Between two calls the correction moves at
-    constant velocity, so the paddle's path stays continuous; `state` is what a checkpoint keeps."""
+    its face, where the evanescent modes have decayed, eta_T the target wave's there, and eta_0
+    the gauge's still-water reading (its mean while the base motion is still at rest, before
+    `rest_until`; 0 when that is 0), so a wave that comes back to the paddle leaves the flume as
+    through an endless one instead of being reflected.  The error is smoothed over `smooth_time`
+    (it is read from particles) and its mean over `drift_time` taken off (a mean error would walk
+    the paddle away); the correction's own displacement x_c is drawn back to 0 over `drift_time`
+    (math.inf: neither) and held within `limit`.  Before `from_time` the paddle follows its base
+    motion alone.  Between two calls the correction moves at constant velocity, so the paddle's
+    path stays continuous; `state` is what a checkpoint keeps."""
 
-    def __init__(self, base: RegularMotion, height: float, period: float, depth: float, g: float = 9.81):
-        self.base = base
+    STATE = 9  # t_c, x_c(t_c), u_c, the smoothed error, its slow mean, the largest |x_c| so far, the
+               # time spent at the limit, the still-water readings' sum and count
+
+    def __init__(self, base: PistonMotion, target, depth: float, g: float, smooth_time: float, drift_time: float,
+                 limit: float, from_time: float = 0.0, rest_until: float = 0.0):
+        self.base, self.eta_target = base, target
         self.gain = math.sqrt(g / depth)
         self.gauge_distance = GAUGE_DEPTHS * depth
-        self.half_height, self.omega = 0.5 * height, 2.0 * math.pi / period
-        self.drift_time, self.smooth_time = DRIFT_PERIODS * period, SMOOTH_PERIODS * period
-        self.limit = CORRECTION_LIMIT * 0.5 * base.stroke
-        self.state = np.zeros(7)  # t_c, x_c(t_c), u_c, the smoothed error, its slow mean,
-                                  # the largest |x_c| so far, the time spent at the limit
+        self.smooth_time, self.drift_time, self.limit = smooth_time, drift_time, limit
+        self.from_time, self.rest_until = from_time, rest_until
+        self.state = np.zeros(self.STATE)
 
-    def eta_target(self, t: float) -> float:
-        """The target wave at `gauge_distance` from the face: (H/2) r(t) cos(omega t - k a)."""
-        return self.half_height * self.base.ramp(t)[0] * math.cos(self.omega * t - self.base.k * self.gauge_distance)
+    @classmethod
+    def regular(cls, base: RegularMotion, height: float, period: float, depth: float, g: float = 9.81) -> "AbsorbingMotion":
+        """Regular waves absorbed from the start: eta_T = (H / 2) r(t) cos(omega t - k a) (the
+        progressive mode of Biesel's solution is in phase with the paddle's velocity), smoothed
+        over SMOOTH_PERIODS T, the mean and the drift over DRIFT_PERIODS T, held within
+        CORRECTION_LIMIT of the half stroke."""
+        omega, a = 2.0 * math.pi / period, GAUGE_DEPTHS * depth
+
+        def target(t: float) -> float:
+            return 0.5 * height * base.ramp(t)[0] * math.cos(omega * t - base.k * a)
+
+        return cls(base, target, depth, g, SMOOTH_PERIODS * period, DRIFT_PERIODS * period,
+                   CORRECTION_LIMIT * 0.5 * base.stroke)
 
     def _correction(self, t: float) -> float:
         t_c, x_c, u_c = self.state[:3]
@@ -171,17 +189,23 @@ class AbsorbingMotion(PistonMotion):
 
     def absorb(self, t: float, eta: float) -> None:
         """Take the elevation eta measured at the paddle's gauge at time t (NaN: no water there)."""
-        t_c, _, u_c, err, mean, peak, at_limit = np.pad(self.state, (0, 7 - len(self.state)))  # 5: older checkpoints
+        t_c, _, u_c, err, mean, peak, at_limit, rest_sum, rest_n = np.pad(self.state, (0, self.STATE - len(self.state)))
+        if t < self.rest_until and math.isfinite(eta):
+            rest_sum, rest_n = rest_sum + eta, rest_n + 1
+        if t < self.from_time:
+            self.state = np.array([t, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, rest_sum, rest_n])
+            return
         x_c = self._correction(t)
         dt = max(t - t_c, 0.0)
         if math.isfinite(eta):
-            err += (1.0 - math.exp(-dt / self.smooth_time)) * (eta - self.eta_target(t) - err)
+            zero = rest_sum / rest_n if rest_n else 0.0
+            err += (1.0 - math.exp(-dt / self.smooth_time)) * (eta - zero - self.eta_target(t) - err)
             mean += (1.0 - math.exp(-dt / self.drift_time)) * (err - mean)
             u_c = -self.gain * (err - mean) - x_c / self.drift_time
         if abs(x_c) >= self.limit and u_c * x_c > 0.0:  # at the limit: no further out
             u_c = 0.0
             at_limit += dt
-        self.state = np.array([t, x_c, u_c, err, mean, max(peak, abs(x_c)), at_limit])
+        self.state = np.array([t, x_c, u_c, err, mean, max(peak, abs(x_c)), at_limit, rest_sum, rest_n])
 
     def report(self) -> dict:
         """How hard the absorber worked: its largest correction against the limit, and how long it
@@ -191,7 +215,8 @@ class AbsorbingMotion(PistonMotion):
 
     @property
     def stroke_range(self) -> tuple[float, float]:
-        return 0.5 * self.base.stroke + self.limit, 0.5 * self.base.stroke + self.limit
+        behind, ahead = self.base.stroke_range
+        return behind + self.limit, ahead + self.limit
 
 
 class TabulatedMotion(PistonMotion):
@@ -329,6 +354,54 @@ def solitary_motion(height: float, depth: float, duration: float, g: float = 9.8
     return TabulatedMotion(t, x)  # from the rest position forward: the water never sees a gap open
 
 
+FORCING_STEP = 1e-3  # [s] a gauge record's velocity is integrated to the paddle's path at this step
+PULSE_SMOOTH_DEPTHS = 1.0  # a gauge-forced paddle's absorber smooths its error over this many sqrt(d/g)
+                           # (0.15 s in the composite beach's 0.218 m: its pulses last 1-3 s)
+REST_FRACTION = 0.01  # ... and reads the still level at its gauge while the record is below this share
+                      # of its peak, before the pulse (the water's compression lowers it by ~d/200)
+
+
+def gauge_motion(t: np.ndarray, eta: np.ndarray, depth: float, g: float, pulse_end: float,
+                 absorption: bool = True) -> PistonMotion:
+    """The piston that makes, at its face, the surface record eta(t) of a gauge at its rest
+    position (t from the run's start, eta from the still level), as NTHMP benchmark 5 prescribes
+    the forcing (Synolakis et al. 2007, its eq. 2): the long-wave velocity of a wave travelling
+    down the flume, u_p = eta_f sqrt(g / (d + eta_f)).  The face has moved x_p down the flume, so
+    the wave it makes is the one the gauge saw x_p / c earlier, eta_f(t) = eta(t - x_p / c), c =
+    sqrt(g (d + max eta)) the pulse's celerity (without it the face makes the wave too short:
+    the path 80 % of a solitary wave's volume / d at H/d = 0.3, 64 % at 0.7, instead of 95 % and
+    91 %).  eta is the monotone cubic through the samples; the path is integrated with RK4 every
+    FORCING_STEP up to pulse_end, at rest after.  With `absorption` the paddle absorbs from
+    pulse_end on (no target wave: all that comes back leaves), its correction held within
+    CORRECTION_LIMIT of the forward stroke."""
+    curve = TabulatedMotion(t, eta)  # its position: eta's interpolant (monotone: no overshoot)
+    peak = float(np.max(np.abs(eta)))
+    celerity = math.sqrt(g * (depth + float(np.max(eta))))
+
+    def rate(tt: float, x: float) -> float:
+        level = curve.position(tt - x / celerity)
+        return level * math.sqrt(g / (depth + level))
+
+    fine = np.arange(0.0, pulse_end + 0.5 * FORCING_STEP, FORCING_STEP)
+    x = np.zeros_like(fine)
+    h = FORCING_STEP
+    for i in range(1, len(fine)):
+        ti, xi = fine[i - 1], x[i - 1]
+        k1 = rate(ti, xi)
+        k2 = rate(ti + h / 2, xi + h / 2 * k1)
+        k3 = rate(ti + h / 2, xi + h / 2 * k2)
+        k4 = rate(ti + h, xi + h * k3)
+        x[i] = xi + h / 6 * (k1 + 2 * k2 + 2 * k3 + k4)
+    base = TabulatedMotion(fine, x)
+    if not absorption:
+        return base
+    rising = np.nonzero(np.abs(eta) > REST_FRACTION * peak)[0]
+    rest_until = max(0.0, float(t[rising[0]])) if len(rising) else 0.0
+    limit = CORRECTION_LIMIT * max(base.stroke_range)
+    return AbsorbingMotion(base, lambda _t: 0.0, depth, g, PULSE_SMOOTH_DEPTHS * math.sqrt(depth / g), math.inf,
+                           limit, from_time=pulse_end, rest_until=rest_until)
+
+
 def motion_for(case) -> PistonMotion | None:
     """The paddle motion of a validated case (its wave maker, the still depth at the paddle)."""
     return make_motion(case.wavemaker, case.paddle_depth, case.physics.gravity, case.end_time)
@@ -357,12 +430,14 @@ def _make_motion(spec, depth: float, g: float, end_time: float) -> PistonMotion 
             raise CaseError(f"wavemaker.wave_height = {spec.wave_height:g}: no such regular wave at T = {spec.period:g} s "
                             f"in d = {depth:g} m; it must be <= {limit:.3g} m (Miche's breaking limit)")
         motion = RegularMotion(spec.wave_height, spec.period, depth, g, spec.ramp_periods)
-        return AbsorbingMotion(motion, spec.wave_height, spec.period, depth, g) if spec.absorption else motion
+        return AbsorbingMotion.regular(motion, spec.wave_height, spec.period, depth, g) if spec.absorption else motion
     if spec.kind == "solitary":
         if spec.wave_height > 0.78 * depth:
             raise CaseError(f"wavemaker.wave_height = {spec.wave_height:g}: a solitary wave in d = {depth:g} m "
                             f"must be <= {0.78 * depth:.3g} m (H/d <= 0.78, the breaking limit)")
         return solitary_motion(spec.wave_height, depth, end_time, g)
+    if spec.kind == "gauge":
+        return _gauge(spec, depth, g, end_time)
     try:
         motion = TabulatedMotion.from_csv(spec.csv, spec.column, spec.start)
     except (OSError, ValueError, IndexError) as err:
@@ -371,3 +446,27 @@ def _make_motion(spec, depth: float, g: float, end_time: float) -> PistonMotion 
         raise CaseError(f"wavemaker.start = {spec.start:g}: must be before the record's last sample "
                         f"({motion.t[-1] + spec.start:g} s)")
     return motion
+
+
+def _gauge(spec, depth: float, g: float, end_time: float) -> PistonMotion:
+    """A [wavemaker] kind = "gauge" section's motion, its record checked."""
+    from .errors import CaseError
+
+    try:
+        t, eta = read_record(spec.csv, spec.column)
+        if len(t) < 2 or np.any(np.diff(t) <= 0):
+            raise ValueError("needs at least two samples with increasing t")
+    except (OSError, ValueError, IndexError) as err:
+        raise CaseError(f"wavemaker.csv = {spec.csv!r}: not a 't, eta' surface record ({err})") from None
+    start = float(t[0]) if spec.start is None else spec.start
+    end = float(t[-1]) if spec.pulse_end is None else spec.pulse_end
+    if not t[0] <= start < t[-1]:
+        raise CaseError(f"wavemaker.start = {start:g}: must lie in the record, [{t[0]:g}, {t[-1]:g}) s")
+    if not start < end <= t[-1]:
+        raise CaseError(f"wavemaker.pulse_end = {end:g}: must lie after wavemaker.start ({start:g} s) and within "
+                        f"the record (to {t[-1]:g} s)")
+    eta = eta - spec.offset
+    if np.min(eta) <= -depth:
+        raise CaseError(f"wavemaker.offset = {spec.offset:g}: the record less it falls to {np.min(eta):g} m, below "
+                        f"the bed (the still depth is {depth:g} m); it must stay > -{depth:g} m")
+    return gauge_motion(t - start, eta, depth, g, end - start, spec.absorption)

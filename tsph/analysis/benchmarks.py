@@ -4,14 +4,16 @@ NOAA Tech. Memo. OAR PMEL-135: the maximum run-up error, each gauge's first-peak
 arrival time, the normalised RMS over the record).
 
 * Composite beach A, B, C (Briggs, Synolakis, Kanoglu & Green 1996, in *Long-Wave Runup Models*,
-  Yeh, Liu & Synolakis eds., Benchmark Problem 3; NTHMP problem 5): the paddle follows the measured
-  trajectory on the laboratory clock (`[wavemaker] start` is that clock at t = 0), so the gauges
-  compare on the same clock, with no shift and no scale.  A simulated gauge is zeroed on its own
-  reading while the paddle is still at rest (as a laboratory zeroes its gauges in still water);
-  nothing else is done to it.
+  Yeh, Liu & Synolakis eds., Benchmark Problem 3; NTHMP problem 5): as the benchmark prescribes,
+  forced at gauge 4 by its measured record (`composite_beach_C`), or the whole flume from the
+  paddle following its measured trajectory (`composite_beach_C_flume`); both on the laboratory
+  clock (`[wavemaker] start` is that clock at t = 0), so the gauges compare on the same clock,
+  with no shift and no scale.  A simulated gauge is zeroed on its own reading while the forcing
+  is still at rest (as a laboratory zeroes its gauges in still water); nothing else is done to it.
 * Synolakis (1987), non-breaking solitary wave on 1:19.85: the run-up against the measured R/d
-  and the analytical law R/d = 2.831 sqrt(cot beta) (H/d)^(5/4); the profiles' clock is matched
-  through Goring's paddle (`solitary_clock`).
+  and the analytical law R/d = 2.831 sqrt(cot beta) (H/d)^(5/4); the profiles' t = 0 is when the
+  crest stands L before the toe, where the benchmark lays it (the initial wave's crest there, or
+  Goring's paddle's wave arrived there: `solitary_clock`).
 * The dam break against Martin & Moyce (1952): `tsph.analysis.validation.martin_moyce_front_error`.
 
 The module reads run folders (their CSVs and summary.json) and never runs anything itself: the
@@ -25,6 +27,7 @@ from pathlib import Path
 
 import numpy as np
 
+from ..wavemaker import REST_FRACTION
 from .runup import solitary_runup
 from .validation import data_text, read_table
 
@@ -116,15 +119,26 @@ def _case_json(run_dir: Path) -> dict:
     return json.loads((Path(run_dir) / "case.json").read_text())
 
 
-def composite_beach(run_dir: Path, which: str) -> dict:
-    """A composite-beach run against the measurements of case `which` (A, B or C): the wall
-    run-up, and G4-G10 on the laboratory clock (the run's t + wavemaker.start)."""
+def composite_case(run_dir: Path) -> str:
+    """Which composite-beach case (A, B or C) a run folder's case reproduces (its [validation] reference)."""
+    return _case_json(run_dir)["validation"]["reference"].rsplit("_", 1)[-1]
+
+
+def composite_beach(run_dir: Path) -> dict:
+    """A composite-beach run (forced at G4 or from the paddle) against the measurements of its
+    case (A, B or C): the wall run-up, and the gauges on the laboratory clock (the run's t +
+    wavemaker.start)."""
     case = _case_json(run_dir)
-    start = case["wavemaker"].get("start")
-    start = 0.0 if start is None else float(start)
-    paddle_t, paddle_x = _paddle_record(which)
-    moves = paddle_t[np.nonzero(np.abs(paddle_x - paddle_x[0]) > PADDLE_AT_REST)[0][0]]
+    which = composite_case(run_dir)
+    wm = case["wavemaker"]
+    start = 0.0 if wm.get("start") is None else float(wm["start"])
     measured = composite_gauges(which)
+    if wm["kind"] == "gauge":  # the forcing leaves rest where the absorber reads its still level
+        t4, eta4 = measured["G4"][0], np.abs(measured["G4"][1] - wm.get("offset", 0.0))
+        moves = t4[np.nonzero((eta4 > REST_FRACTION * eta4.max()) & (t4 >= start))[0][0]]
+    else:
+        paddle_t, paddle_x = _paddle_record(which)
+        moves = paddle_t[np.nonzero(np.abs(paddle_x - paddle_x[0]) > PADDLE_AT_REST)[0][0]]
     gauges = {}
     for name in COMPOSITE_GAUGES:
         try:
@@ -142,7 +156,8 @@ def composite_beach(run_dir: Path, which: str) -> dict:
     k = int(np.nanargmax(r)) if np.any(np.isfinite(r)) else None
     r_max = float(r[k]) if k is not None else math.nan
     measured_r = COMPOSITE_RUNUP[which]
-    out = {"benchmark": f"composite_beach_{which}", "measured_runup_m": measured_r, "runup_m": r_max,
+    out = {"benchmark": case["name"], "which": which, "forcing": wm["kind"], "measured_runup_m": measured_r,
+           "runup_m": r_max,
            "runup_time_s": float(runup[k, 0] + start) if k is not None else math.nan,
            "runup_error": r_max / measured_r - 1.0, "gauges": gauges, "clock_start_s": start,
            "paddle_moves_s": float(moves), "runup_t": runup[:, 0] + start, "runup": r}
@@ -199,16 +214,16 @@ def solitary_clock(height: float, depth: float, crest_x: float, paddle_x: float,
     return (0.5 * stroke + 3.8 / k + (crest_x - paddle_x - 0.5 * stroke)) / c
 
 
-SYNOLAKIS_CREST = 0.6  # [m] where the crest stands at the profiles' t = 0 (2 d from the paddle)
+SYNOLAKIS_CREST = 0.6  # [m] where the crest stands at the profiles' t = 0: L = d arccosh(sqrt 20) / gamma before
+                       # the toe (x = 6.148 m), NTHMP benchmark 4's X1 (2 d from the paddle of the _paddle cases)
 
 
-def synolakis_profiles(run_dir: Path, depth: float, height: float, g: float = 9.81) -> list[dict]:
+def synolakis_profiles(run_dir: Path, depth: float, height: float, t0: float, g: float = 9.81) -> list[dict]:
     """The run's surface at the measured profiles' times (t/T = 30 ... 70, T = sqrt(d/g), t = 0 at
-    `solitary_clock`), read from its gauges p00-p20 at x/d = 0 ... 20, against the measured
-    profile there: the RMS of the difference in units of H."""
+    the run's `t0`), read from its gauges p00-p20 at x/d = 0 ... 20, against the measured profile
+    there: the RMS of the difference in units of H."""
     names, data = read_table(data_text("synolakis_1987", "profiles_Hd0.0185.csv"))
     period = math.sqrt(depth / g)
-    t0 = solitary_clock(height, depth, SYNOLAKIS_CREST, 0.0, g)
     gauges = []
     for k in range(21):
         try:
@@ -231,19 +246,37 @@ def synolakis_profiles(run_dir: Path, depth: float, height: float, g: float = 9.
     return out
 
 
+def synolakis_wave(case: dict, g: float = 9.81) -> tuple[float, float, float, str]:
+    """(H, d, the profiles' t = 0 on the run's clock, the wave's source) of a Synolakis run: its
+    initial wave (t = 0 when its crest stands where the benchmark lays it, SYNOLAKIS_CREST) or
+    Goring's paddle (`solitary_clock`)."""
+    iw = case.get("initial_wave") or {}
+    if iw.get("kind") == "solitary":
+        depth = iw.get("depth")
+        if depth is None:
+            water = case["geometry"]["water"][0]["box"]
+            depth = water[3] - water[1]
+        celerity = math.sqrt(g * (depth + iw["height"]))
+        return iw["height"], depth, (SYNOLAKIS_CREST - iw["crest"]) / celerity, "initial wave"
+    wm = case["wavemaker"]
+    return (wm["wave_height"], wm["depth"], solitary_clock(wm["wave_height"], wm["depth"], SYNOLAKIS_CREST, wm["x0"], g),
+            "Goring's paddle")
+
+
 def synolakis(run_dir: Path) -> dict:
     """A Synolakis run: its maximum run-up against the measured R/d and the analytical law, and
     its surface profiles against the measured ones (`synolakis_profiles`)."""
     case = _case_json(run_dir)
-    depth = case["wavemaker"]["depth"]
-    h_over_d = case["wavemaker"]["wave_height"] / depth
+    g = case["physics"]["gravity"]
+    height, depth, t0, source = synolakis_wave(case, g)
+    h_over_d = height / depth
     runup = read_probe(run_dir, "runup")
     r = zeroed_runup(runup[:, 1])
     r_max = float(np.nanmax(r)) if np.any(np.isfinite(r)) else math.nan
     law, lab = synolakis_law(h_over_d), synolakis_measured(h_over_d)
     return {"benchmark": "synolakis_solitary", "H_over_d": h_over_d, "runup_m": r_max, "runup_over_d": r_max / depth,
             "measured_runup_over_d": lab, "law_runup_over_d": law, "runup_error": r_max / depth / lab - 1.0,
-            "law_error": r_max / depth / law - 1.0, "dp": case["numerics"]["dp"],
-            "H_over_dp": case["wavemaker"]["wave_height"] / case["numerics"]["dp"],
+            "law_error": r_max / depth / law - 1.0, "dp": case["numerics"]["dp"], "wave_from": source,
+            "H_over_dp": height / case["numerics"]["dp"], "profiles_t0_s": t0,
             "runup_t": runup[:, 0], "runup": r,
-            "profiles": synolakis_profiles(run_dir, depth, case["wavemaker"]["wave_height"])}
+            "profiles": synolakis_profiles(run_dir, depth, height, t0, g)}

@@ -128,8 +128,9 @@ class Water:
 @dataclass(frozen=True)
 class Wavemaker:
     """A vertical piston paddle at x0 whose face follows x0 + x_p(t) (tsph.wavemaker)."""
-    kind: str = option("none", choices=("none", "regular", "solitary", "csv"),
-                    doc="regular waves (Biesel), a solitary wave (Goring), a tabulated path, or no paddle")
+    kind: str = option("none", choices=("none", "regular", "solitary", "csv", "gauge"),
+                    doc="regular waves (Biesel), a solitary wave (Goring), a tabulated path, the path that "
+                        "makes a measured surface record at the face, or no paddle")
     x0: float = option(0.0, doc="rest position of the paddle face [m] (laid on the nearest line between two "
                                 "lattice columns, a multiple of dp: within dp/2)")
     bed_y: float = option(0.0, doc="elevation of the paddle's foot (the bed) [m]")
@@ -138,17 +139,24 @@ class Wavemaker:
     wave_height: float = option(0.1, lo=0.0, lo_open=True, hi=100.0, doc="H [m] (regular, solitary)")
     period: float = option(1.0, lo=0.0, lo_open=True, hi=1e3, doc="T [s] (regular)")
     ramp_periods: float = option(2.0, lo=0.0, hi=100.0, doc="periods over which the motion ramps in")
-    absorption: bool = option(True, doc="regular: active wave absorption at the paddle (Schaffer & Klopman 2000): "
-                                      "a wave coming back leaves the flume instead of reflecting; the paddle may "
-                                      "then travel up to 2.25 times its half stroke each way")
+    absorption: bool = option(True, doc="regular, gauge: active wave absorption at the paddle (Schaffer & Klopman "
+                                      "2000): a wave coming back leaves the flume instead of reflecting; the "
+                                      "paddle may then travel up to 2.25 times its half stroke each way (regular) "
+                                      "or 1.25 times its forward stroke back (gauge, after pulse_end)")
     depth: Optional[float] = option(None, lo=0.0, lo_open=True, doc="still depth for the transfer function [m]; default: the case depth")
     csv: str = option("", doc="csv: path of a 't, x' time series (relative to the case file): the face's "
-                            "displacement from x0 [m], positive down the flume")
-    column: str = option("", doc="csv: the column the paddle follows, by its header name (a record of several "
-                               "paddle runs); default: the second column")
-    start: Optional[float] = option(None, doc="csv: the record's time at simulation t = 0 [s] (a laboratory clock); "
-                                            "default: its first sample.  The paddle starts where the record "
-                                            "has it then, the water at its face")
+                            "displacement from x0 [m], positive down the flume; gauge: a 't, eta' surface "
+                            "record [s, m] the paddle makes at its face")
+    column: str = option("", doc="csv, gauge: the record's column, by its header name (a file of several); "
+                               "default: the second column")
+    start: Optional[float] = option(None, doc="csv, gauge: the record's time at simulation t = 0 [s] (a laboratory "
+                                            "clock); default: its first sample.  A csv paddle starts where the "
+                                            "record has it then, the water at its face")
+    offset: float = option(0.0, lo=-100.0, hi=100.0, doc="gauge: subtracted from the record [m]: its reading "
+                                                         "in still water (a gauge not calibrated to zero)")
+    pulse_end: Optional[float] = option(None, doc="gauge: the record's time [s] (its clock, as start) where the "
+                                                "incident pulse ends: the paddle follows the record up to it, "
+                                                "then stands and absorbs; default: the record's last sample")
 
 
 @dataclass(frozen=True)
@@ -328,11 +336,13 @@ def resolve_case_path(name_or_path: str | Path) -> Path:
 
 
 # the wave maker's fields each kind does not read
+GAUGE_ONLY = ("offset", "pulse_end")
 UNUSED_BY_KIND = {"none": ("x0", "bed_y", "height", "layers", "wave_height", "period", "ramp_periods", "absorption",
-                           "depth", "csv", "column", "start"),
-                  "regular": ("csv", "column", "start"),
-                  "solitary": ("period", "ramp_periods", "absorption", "csv", "column", "start"),
-                  "csv": ("wave_height", "period", "ramp_periods", "absorption", "depth")}
+                           "depth", "csv", "column", "start", *GAUGE_ONLY),
+                  "regular": ("csv", "column", "start", *GAUGE_ONLY),
+                  "solitary": ("period", "ramp_periods", "absorption", "csv", "column", "start", *GAUGE_ONLY),
+                  "csv": ("wave_height", "period", "ramp_periods", "absorption", "depth", *GAUGE_ONLY),
+                  "gauge": ("wave_height", "period", "ramp_periods")}
 
 
 def ignored_fields(case: Case) -> list[str]:
@@ -359,11 +369,14 @@ def resolution_warnings(case: Case) -> list[str]:
     """A line for each thing the resolution cannot tell: a wave fewer than TRUSTED_PER_HEIGHT
     particles high, an edge gauge's wet_depth below one particle row; each says what dp would.
     The console prints them before a run, the summary keeps them."""
-    lines, dp, wm = [], case.numerics.dp, case.wavemaker
-    if wm.kind in ("regular", "solitary") and wm.wave_height / dp < TRUSTED_PER_HEIGHT:
-        lines.append(f"wavemaker.wave_height / numerics.dp = {wm.wave_height / dp:.3g}: a wave fewer than "
-                     f"{TRUSTED_PER_HEIGHT} particles high is not resolved, its run-up not to be trusted; "
-                     f"numerics.dp <= {wm.wave_height / TRUSTED_PER_HEIGHT:.4g} m would resolve it")
+    lines, dp, wm, iw = [], case.numerics.dp, case.wavemaker, case.initial_wave
+    waves = ([("wavemaker.wave_height", wm.wave_height)] if wm.kind in ("regular", "solitary") else []) + \
+        ([("initial_wave.height", iw.height)] if iw.kind != "none" else [])
+    for field, height in waves:
+        if height / dp < TRUSTED_PER_HEIGHT:
+            lines.append(f"{field} / numerics.dp = {height / dp:.3g}: a wave fewer than {TRUSTED_PER_HEIGHT} "
+                         f"particles high is not resolved, its run-up not to be trusted; "
+                         f"numerics.dp <= {height / TRUSTED_PER_HEIGHT:.4g} m would resolve it")
     for i, probe in enumerate(case.output.probes):
         if probe.kind == "runup" and probe.method == "edge" and probe.wet_depth is not None and probe.wet_depth < dp:
             lines.append(f"output.probes[{i}].wet_depth = {probe.wet_depth:g} m is below dp = {dp:g} m: one particle "
@@ -474,7 +487,7 @@ def case_from_dict(raw: dict, overrides: list[str] | tuple[str, ...] = (), defau
                         f"(here {physics.boundary!r}); set it to 0")
     _check_initial_wave(case)
     wm = case.wavemaker
-    if wm.kind == "csv" and not Path(wm.csv).is_file():
+    if wm.kind in ("csv", "gauge") and not Path(wm.csv).is_file():
         raise CaseError(f"wavemaker.csv = {wm.csv!r}: no such file")
     if not case.geometry.water:
         raise CaseError("geometry.water: a case needs at least one water block")

@@ -50,10 +50,11 @@ class Benchmark:
 BENCHMARKS = {b.name: b for b in (
     Benchmark("dambreak", "dambreak", "Dam break (Koshizuka & Oka 1996) against Martin & Moyce's (1952) front",
               ("numerics.dp=0.0073", "end_time=0.4")),  # a/20
-    *(Benchmark(f"composite_beach_{c}", f"composite_beach_{c}",
-                f"Composite beach {c}, H/d = {bm.COMPOSITE_MEASURED_H_OVER_D[c]} (Briggs et al. 1996)",
+    *(Benchmark(f"composite_beach_{c}{flume}", f"composite_beach_{c}{flume}",
+                f"Composite beach {c}, H/d = {bm.COMPOSITE_MEASURED_H_OVER_D[c]} (Briggs et al. 1996), "
+                + ("the whole flume from the paddle" if flume else "forced at G4 as the benchmark prescribes"),
                 ("numerics.dp=0.0198182",))  # d/11
-      for c in "ABC"),
+      for c in "ABC" for flume in ("", "_flume")),
     Benchmark("synolakis_solitary", "synolakis_solitary", "Synolakis (1987), H/d = 0.0185 on 1:19.85",
               ("numerics.dp=0.015",)),  # d/20
     *(Benchmark(name, "solitary_flat_bed", f"Propagation: a solitary wave H/d = {hd:g} from theory along 40 d of flat bed",
@@ -96,7 +97,7 @@ def compare(name: str, run_dir: Path) -> dict:
                 "front_points": getattr(shifted, "points", 0),
                 "front_rms_no_shift_a": getattr(getattr(front, "no_shift", None), "rms_Z", math.nan)}
     if name.startswith("composite_beach_"):
-        return {**bm.composite_beach(run_dir, name[-1]), **run}
+        return {**bm.composite_beach(run_dir), **run}
     if name in PROPAGATES:
         measured = propagation(run_dir) if name in PROPAGATION else regular_propagation(run_dir)
         at_defaults = not off_defaults(case, [f for f in CANDIDATE_FIELDS if f[0] == "numerics"])
@@ -506,7 +507,7 @@ def plot_benchmark(folder: Path, r: dict) -> str | None:
         bx.grid(alpha=0.3)
         fig.suptitle(f"{BENCHMARKS[name].what}: d/dp = {r['d_over_dp']:.3g}, h/dp = {r['h_over_dp']:g}", fontsize=10)
     elif name.startswith("composite_beach_"):
-        measured = bm.composite_gauges(name[-1])
+        measured = bm.composite_gauges(r["which"])
         gauges = list(r["gauges"].items())
         fig, axes = plt.subplots(len(gauges) + 1, 1, figsize=(9, 1.6 * (len(gauges) + 1)), sharex=True)
         for ax, (g, m) in zip(axes, gauges):
