@@ -81,6 +81,8 @@ def test_composite_beach_compares_on_the_laboratory_clock(tmp_path, kind, start)
         assert g["zero_m"] == pytest.approx(0.003, abs=1e-9), name
         assert g["arrival_error_s"] == pytest.approx(0.0, abs=1e-6) and g["nrmse"] < 0.01, name  # the still part only
     assert r["targets"]["all"]
+    assert r["gauges"]["G10"]["clipped_m"] == bm.COMPOSITE_CLIPPED[("B", "G10")]  # B's G10: the gauge's range
+    assert r["targets"]["peak_heights"] == "5/5" and r["targets"]["arrivals"] == "6/6"
 
 
 def test_the_composite_beach_is_forced_at_gauge_4_by_its_record_less_its_offset():

@@ -172,7 +172,9 @@ def test_a_solitary_wave_forced_from_its_record_arrives_one_metre_on_as_recorded
     """The prescribed forcing of NTHMP benchmark 5 checked on its own: the record of a solitary
     wave H/d = 0.3 (d = 0.2 m, sampled every 0.05 s as the laboratory's) drives the paddle; a gauge
     1 m (5 d) into the flume reads its crest within 5 % of the record's and arriving within 0.05 s
-    of the record's crest time plus 1 m / c, c = sqrt(g (d + H)); default numerics at d/20."""
+    of the record's crest time plus 1 m / c, c = sqrt(g (d + H)); default numerics at d/20
+    (9 586 particles: measured -1.2 % and -0.002 s; with eta read at the gauge's own time instead of
+    where the face has moved to, -5.8 %)."""
     d, H = 0.2, 0.06
     wave = _solitary_record(tmp_path / "g.csv", H, d, 1.25, 4.0)
     raw = {"name": "gauge_forced", "end_time": 2.4, "numerics": {"dp": d / 20},

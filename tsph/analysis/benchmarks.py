@@ -42,6 +42,9 @@ COMPOSITE_RUNUP = {"A": 0.0274, "B": 0.4572, "C": 0.2743}
 COMPOSITE_MEASURED_H_OVER_D = {"A": 0.039, "B": 0.264, "C": 0.696}
 COMPOSITE_GAUGES = ("G4", "G5", "G6", "G7", "G8", "G9", "G10")
 COMPOSITE_JUDGED = ("G5", "G6", "G7", "G8", "G9", "G10")  # the gauges the targets name (G4 is the incident one)
+COMPOSITE_CLIPPED = {("B", "G10"): 0.05334}  # [m] a record flat at its maximum over both crests (275.75-275.90 s,
+                                             # 276.50-276.80 s, 11 samples) while G9 reads 8.1 cm: the gauge's
+                                             # range, so its first peak is a lower bound and judges no height
 PADDLE_AT_REST = 0.001  # [m] the paddle has left rest once its record moved this far (it steps by 0.3 mm at rest)
 TARGETS = {"runup": 0.10, "peak_height": 0.10, "arrival_s": 0.1}
 
@@ -150,7 +153,8 @@ def composite_beach(run_dir: Path) -> dict:
         zero = float(np.nanmean(rec[rest, 1])) if rest.any() else 0.0
         eta = rec[:, 1] - zero
         gauges[name] = {**compare_record(t, eta, *measured[name]), "zero_m": zero,
-                        "judged": name in COMPOSITE_JUDGED, "t": t, "eta": eta}
+                        "judged": name in COMPOSITE_JUDGED, "clipped_m": COMPOSITE_CLIPPED.get((which, name)),
+                        "t": t, "eta": eta}
     runup = read_probe(run_dir, "runup")
     r = zeroed_runup(runup[:, 1])
     k = int(np.nanargmax(r)) if np.any(np.isfinite(r)) else None
@@ -174,9 +178,10 @@ def zeroed_runup(r: np.ndarray) -> np.ndarray:
 
 def composite_targets(result: dict) -> dict:
     """Which of the TARGETS a composite-beach result meets: wall run-up within 10 %, the
-    first peak at G5-G10 within 10 % in height and 0.1 s in arrival."""
+    first peak at G5-G10 within 10 % in height (where the measured record is not clipped) and
+    0.1 s in arrival."""
     judged = [g for name, g in result["gauges"].items() if g["judged"]]
-    heights = [abs(g["peak_error"]) <= TARGETS["peak_height"] for g in judged]
+    heights = [abs(g["peak_error"]) <= TARGETS["peak_height"] for g in judged if not g["clipped_m"]]
     arrivals = [abs(g["arrival_error_s"]) <= TARGETS["arrival_s"] for g in judged]
     return {"runup": abs(result["runup_error"]) <= TARGETS["runup"],
             "peak_heights": f"{sum(heights)}/{len(heights)}", "arrivals": f"{sum(arrivals)}/{len(arrivals)}",

@@ -255,7 +255,7 @@ def report_rows(results: list[dict]) -> list[dict]:
             rows.append({**base, "metric": "maximum run-up [m]", "where": "wall", "measured": r["measured_runup_m"],
                          "simulated": r["runup_m"], "error": r["runup_error"], "target": bm.TARGETS["runup"]})
             for g, m in r["gauges"].items():
-                target_h = bm.TARGETS["peak_height"] if m["judged"] else ""
+                target_h = bm.TARGETS["peak_height"] if m["judged"] and not m.get("clipped_m") else ""
                 target_t = bm.TARGETS["arrival_s"] if m["judged"] else ""
                 rows.append({**base, "metric": "first-peak height [m]", "where": g, "measured": m["measured_peak_m"],
                              "simulated": m["peak_m"], "error": m["peak_error"], "target": target_h})
@@ -349,10 +349,10 @@ def _resolution_section(runs: list[dict]) -> list[str]:
         return _propagation_runs(runs)
     key = "runup_m" if "runup_m" in runs[0] else None
     out = ["### The same benchmark at each resolution", "",
-           "| dp [m] | particles | wall time [s] | maximum run-up [m] | error | mean absolute first-peak error G5-G10 |",
+           "| dp [m] | particles | wall time [s] | maximum run-up [m] | error | mean absolute first-peak error G5-G10 (unclipped) |",
            "|---|---|---|---|---|---|"]
     for r in runs:
-        peaks = [abs(g["peak_error"]) for g in r.get("gauges", {}).values() if g["judged"]]
+        peaks = [abs(g["peak_error"]) for g in r.get("gauges", {}).values() if g["judged"] and not g.get("clipped_m")]
         peak = f"{100 * float(np.mean(peaks)):.1f} %" if peaks else "n/a"
         out.append(f"| {r['dp']:.5g} | {r['particles']:,} | {r['wall_time_s']:.0f} | {_num(r.get(key), '.4f')} | "
                    f"{_pct(r.get('runup_error'))} | {peak} |")
@@ -398,13 +398,19 @@ def _section(r: dict, plot: str | None) -> list[str]:
                 f"{100 * r['measured_runup_m']:.2f} cm measured: **{_pct(r['runup_error'])}** "
                 f"(target ±{100 * bm.TARGETS['runup']:.0f} %: {'met' if t['runup'] else 'missed'}), "
                 f"at {r['runup_time_s']:.2f} s.", "",
+                ("Forced at gauge 4 by its measured record, u = η √(g / (d + η)) read where the paddle's face has "
+                 "moved to (NTHMP benchmark 5's prescription; tsph.wavemaker.gauge_motion), absorbing after the pulse; "
+                 "G4 is the forcing, not a comparison. " if r.get("forcing") == "gauge" else
+                 "The whole flume from the paddle, which follows its measured trajectory. ") +
                 f"Gauges on the laboratory clock (run t = 0 at {r['clock_start_s']:g} s); first peak within "
                 f"±{100 * bm.TARGETS['peak_height']:.0f} % in height at {t['peak_heights']} and within "
                 f"±{bm.TARGETS['arrival_s']:g} s in arrival at {t['arrivals']} of G5-G10.", "",
                 "| gauge | measured peak [cm] | simulated [cm] | height error | measured arrival [s] | "
                 "arrival error [s] | NRMSE |", "|---|---|---|---|---|---|---|"]
         for g, m in r["gauges"].items():
-            out.append(f"| {g}{'' if m['judged'] else ' (incident)'} | {_num(100 * m['measured_peak_m'], '.2f')} | "
+            note = "" if m["judged"] else " (incident)"
+            note += f" (clipped at {100 * m['clipped_m']:.2f} cm: a lower bound, no height judged)" if m.get("clipped_m") else ""
+            out.append(f"| {g}{note} | {_num(100 * m['measured_peak_m'], '.2f')} | "
                        f"{_num(100 * m['peak_m'], '.2f')} | {_pct(m['peak_error'])} | {_num(m['measured_arrival_s'], '.2f')} | "
                        f"{_num(m['arrival_error_s'], '+.2f')} | {_num(m['nrmse'], '.3f')} |")
         g4 = r["gauges"].get("G4")
@@ -434,7 +440,9 @@ def _section(r: dict, plot: str | None) -> list[str]:
                 f"| simulated | {_num(r['runup_over_d'], '.4f')} | |",
                 f"| measured (Synolakis 1987) | {_num(r['measured_runup_over_d'], '.4f')} | {_pct(r['runup_error'])} |",
                 f"| analytical law | {_num(r['law_runup_over_d'], '.4f')} | {_pct(r['law_error'])} |", "",
-                f"H/dp = {r['H_over_dp']:.2f}: the benchmark's 5 % needs H/dp of several (d/dp 150-270).", ""]
+                f"The wave: {r.get('wave_from', 'initial wave')}, the profiles' t = 0 at the run's "
+                f"{r.get('profiles_t0_s', 0.0):.3g} s. H/dp = {r['H_over_dp']:.2f}: the benchmark's 5 % needs H/dp of "
+                "several (d/dp 150-270).", ""]
         if r["profiles"]:
             out += ["| t/T | surface RMS error over x/d = 0-20 [H] |", "|---|---|",
                     *(f"| {p['t_over_T']:g} | {p['rms_over_H']:.3f} |" for p in r["profiles"]), ""]
