@@ -158,9 +158,11 @@ def _study_command(sub) -> None:
 def _validate_command(sub) -> None:
     val = sub.add_parser("validate", help="the laboratory benchmarks against their measurements: one report")
     val.add_argument("names", nargs="*", metavar="NAME",
-                     help="benchmarks (default: dambreak composite_beach_B composite_beach_C; also composite_beach_A, "
-                          "synolakis_solitary, and propagation: a solitary wave along a flat bed at H/d = 0.1, 0.3 "
-                          "and 0.6, propagation_H0.3 alone)")
+                     help="benchmarks (default: dambreak composite_beach_B composite_beach_C, forced at gauge 4 as "
+                          "NTHMP benchmark 5 prescribes; also composite_beach_A, the whole flumes from the paddle "
+                          "composite_beach_A_flume ... _C_flume, synolakis_solitary (from its initial wave), and "
+                          "propagation: a solitary wave along a flat bed at H/d = 0.1, 0.3 and 0.6, "
+                          "propagation_H0.3 alone)")
     val.add_argument("--quick", action="store_true", help="the coarse resolution of each (what the test suite runs)")
     val.add_argument("--set", dest="overrides", action="append", default=[], metavar="KEY=VALUE",
                      help="override a field of every benchmark's case (repeatable)")

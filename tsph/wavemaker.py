@@ -219,12 +219,11 @@ class AbsorbingMotion(PistonMotion):
         return behind + self.limit, ahead + self.limit
 
 
-class TabulatedMotion(PistonMotion):
-    """A motion given as samples (t_i, x_i): the monotone cubic Hermite interpolant through them
-    (Fritsch & Carlson 1980, with the weighted harmonic mean slopes of Fritsch & Butland 1984),
-    so the paddle's velocity is the derivative of its position and continuous, and the paddle
-    never goes past the samples (a record that only pushes, only pushes; the stroke is the
-    samples'); at rest before the first sample and after the last."""
+class MonotoneCubic:
+    """The monotone cubic Hermite interpolant through samples (t_i, x_i) (Fritsch & Carlson 1980,
+    with the weighted harmonic mean slopes of Fritsch & Butland 1984): continuous with its
+    derivative, and never past the samples (an extremum stays at a sample); constant before the
+    first sample and after the last."""
 
     def __init__(self, t: np.ndarray, x: np.ndarray):
         self.t, self.x = np.asarray(t, float), np.asarray(x, float)
@@ -240,7 +239,7 @@ class TabulatedMotion(PistonMotion):
         dt = self.t[k + 1] - self.t[k]
         return k, (t - self.t[k]) / dt, dt
 
-    def position(self, t: float) -> float:
+    def __call__(self, t: float) -> float:
         seg = self._segment(t)
         if seg is None:
             return float(self.x[0] if t < self.t[0] else self.x[-1])
@@ -249,7 +248,7 @@ class TabulatedMotion(PistonMotion):
         return float((2 * s3 - 3 * s2 + 1) * self.x[k] + (s3 - 2 * s2 + s) * dt * self.u[k]
                      + (3 * s2 - 2 * s3) * self.x[k + 1] + (s3 - s2) * dt * self.u[k + 1])
 
-    def velocity(self, t: float) -> float:
+    def derivative(self, t: float) -> float:
         seg = self._segment(t)
         if seg is None:
             return 0.0
@@ -257,6 +256,23 @@ class TabulatedMotion(PistonMotion):
         s2 = s * s
         return float(6 * (s2 - s) * (self.x[k] - self.x[k + 1]) / dt + (3 * s2 - 4 * s + 1) * self.u[k]
                      + (3 * s2 - 2 * s) * self.u[k + 1])
+
+
+class TabulatedMotion(PistonMotion):
+    """A motion given as samples (t_i, x_i): their monotone cubic (MonotoneCubic), so the
+    paddle's velocity is the derivative of its position and continuous, and the paddle never goes
+    past the samples (a record that only pushes, only pushes; the stroke is the samples'); at rest
+    before the first sample and after the last."""
+
+    def __init__(self, t: np.ndarray, x: np.ndarray):
+        self.curve = MonotoneCubic(t, x)
+        self.t, self.x = self.curve.t, self.curve.x
+
+    def position(self, t: float) -> float:
+        return self.curve(t)
+
+    def velocity(self, t: float) -> float:
+        return self.curve.derivative(t)
 
     @property
     def stroke_range(self) -> tuple[float, float]:
@@ -374,12 +390,12 @@ def gauge_motion(t: np.ndarray, eta: np.ndarray, depth: float, g: float, pulse_e
     FORCING_STEP up to pulse_end, at rest after.  With `absorption` the paddle absorbs from
     pulse_end on (no target wave: all that comes back leaves), its correction held within
     CORRECTION_LIMIT of the forward stroke."""
-    curve = TabulatedMotion(t, eta)  # its position: eta's interpolant (monotone: no overshoot)
+    curve = MonotoneCubic(t, eta)  # no overshoot between the samples
     peak = float(np.max(np.abs(eta)))
     celerity = math.sqrt(g * (depth + float(np.max(eta))))
 
     def rate(tt: float, x: float) -> float:
-        level = curve.position(tt - x / celerity)
+        level = curve(tt - x / celerity)
         return level * math.sqrt(g / (depth + level))
 
     fine = np.arange(0.0, pulse_end + 0.5 * FORCING_STEP, FORCING_STEP)

@@ -2,7 +2,7 @@
 (tsph.analysis.benchmarks) and write one report: report.md (tables and plots), report.json and
 report.csv (the same numbers), beside the runs' own folders.
 
-    tsph validate                          # the dam break and composite beach B and C
+    tsph validate                          # the dam break and composite beach B and C (forced at G4)
     tsph validate composite_beach_C --quick
     tsph validate --reuse renders/composite_beach_B/20261221-190000   # compare a finished run again
 
@@ -78,6 +78,8 @@ def benchmark_of(run_dir: Path) -> str | None:
             name = min(PROPAGATION, key=lambda n: abs(PROPAGATION[n] - h_over_d))
         elif name == "regular_flat_bed":
             name = "propagation_regular"
+        elif name.startswith("composite_beach_") and case["wavemaker"]["kind"] == "csv" and not name.endswith("_flume"):
+            name += "_flume"  # a run from the paddle made before the prescribed (gauge-forced) case took the name
     except (OSError, ValueError, KeyError, IndexError, TypeError):
         return None
     return name if name in BENCHMARKS else None
@@ -334,7 +336,8 @@ def write_report(folder: Path, results: list[dict], failed: dict | None = None, 
     for n, why in (failed or {}).items():
         md += [f"## {n}: failed", "", why, ""]
     for m, f in PAPER_SETTINGS if paper_table else ():
-        md += _paper_section(paper[f"{m}_{f:g}"], m, f, paper_table)
+        if paper[f"{m}_{f:g}"]:  # a setting the table holds runs of
+            md += _paper_section(paper[f"{m}_{f:g}"], m, f, paper_table)
     (folder / "report.md").write_text("\n".join(md) + "\n")
     return folder / "report.md"
 
