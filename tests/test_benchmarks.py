@@ -200,3 +200,17 @@ def test_synolakis_starts_from_the_benchmarks_initial_wave_on_the_profiles_clock
     assert bm.synolakis_wave(raw)[2] == 0.0 and bm.synolakis_wave(raw)[3] == "initial wave"
     raw["initial_wave"]["crest"] = 0.3
     assert bm.synolakis_wave(raw)[2] == pytest.approx(0.3 / math.sqrt(9.81 * 0.30555))
+
+
+def test_a_composite_run_is_read_as_the_benchmark_its_forcing_makes_it(tmp_path):
+    """A gauge-forced run is the prescribed benchmark, a run from the paddle its _flume variant,
+    whichever name the run's case had (the runs from the paddle made before the rename)."""
+    from tsph.studies.validate import benchmark_of
+
+    for name, kind, benchmark in (("composite_beach_C", "gauge", "composite_beach_C"),
+                                  ("composite_beach_C", "csv", "composite_beach_C_flume"),
+                                  ("composite_beach_B_flume", "csv", "composite_beach_B_flume")):
+        folder = tmp_path / f"{name}_{kind}"
+        folder.mkdir()
+        (folder / "case.json").write_text(json.dumps({"name": name, "wavemaker": {"kind": kind}}))
+        assert benchmark_of(folder) == benchmark
