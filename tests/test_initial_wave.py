@@ -100,3 +100,15 @@ def test_the_wave_travels_at_its_celerity_and_the_benchmark_reads_it(tmp_path):
     assert "Propagation: a solitary wave H/d = 0.3" in report and "Keulegan" in report
     assert (tmp_path / "propagation_H0.3.png").is_file()
     assert "crest height / initial" in (tmp_path / "report.csv").read_text()
+
+
+def test_a_wave_below_half_a_particle_is_said_to_be_laid_as_its_velocities_alone():
+    """Synolakis' 5.6 mm wave at d/20 (dp = 15 mm): no node under its crest, so no raised particle;
+    the case says so before the run, and names the dp that lays its surface."""
+    from tsph.case.sections import ignored_fields
+
+    coarse = load_case("synolakis_solitary", ["numerics.dp=0.015"])
+    assert build_particles(coarse).wave.sum() == 0
+    assert any("no lattice node lies under its crest" in line and "numerics.dp < 0.0111" in line
+               for line in ignored_fields(coarse))
+    assert not any("no lattice node" in line for line in ignored_fields(load_case("synolakis_solitary")))

@@ -377,6 +377,10 @@ def resolution_warnings(case: Case) -> list[str]:
             lines.append(f"{field} / numerics.dp = {height / dp:.3g}: a wave fewer than {TRUSTED_PER_HEIGHT} "
                          f"particles high is not resolved, its run-up not to be trusted; "
                          f"numerics.dp <= {height / TRUSTED_PER_HEIGHT:.4g} m would resolve it")
+    if iw.kind != "none" and iw.height < 0.5 * dp:
+        lines.append(f"initial_wave.height = {iw.height:g} m is below dp / 2 = {0.5 * dp:g} m: no lattice node lies "
+                     f"under its crest, so the wave is laid as its velocities alone (half its energy, none of its "
+                     f"surface); numerics.dp < {2 * iw.height:.4g} m lays its surface")
     for i, probe in enumerate(case.output.probes):
         if probe.kind == "runup" and probe.method == "edge" and probe.wet_depth is not None and probe.wet_depth < dp:
             lines.append(f"output.probes[{i}].wet_depth = {probe.wet_depth:g} m is below dp = {dp:g} m: one particle "
