@@ -173,15 +173,15 @@ def test_a_solitary_wave_forced_from_its_record_arrives_one_metre_on_as_recorded
     wave H/d = 0.3 (d = 0.2 m, sampled every 0.05 s as the laboratory's) drives the paddle; a gauge
     1 m (5 d) into the flume reads its crest within 5 % of the record's and arriving within 0.05 s
     of the record's crest time plus 1 m / c, c = sqrt(g (d + H)); default numerics at d/20
-    (9 586 particles: measured -1.2 % and -0.002 s; with eta read at the gauge's own time instead of
-    where the face has moved to, -5.8 %)."""
+    (7 286 particles: measured -0.8 % and -0.005 s; with eta read at the gauge's own time instead of
+    where the face has moved to, -5.8 % in a 4 m flume)."""
     d, H = 0.2, 0.06
     wave = _solitary_record(tmp_path / "g.csv", H, d, 1.25, 4.0)
-    raw = {"name": "gauge_forced", "end_time": 2.4, "numerics": {"dp": d / 20},
+    raw = {"name": "gauge_forced", "end_time": 2.2, "numerics": {"dp": d / 20},
            "physics": {"boundary": "mdbc", "wall_viscosity": False},
            "wavemaker": {"kind": "gauge", "csv": str(tmp_path / "g.csv"), "height": 2 * d, "pulse_end": 3.5},
-           "geometry": {"walls": [{"name": "flume", "points": [[-0.4, 0.0], [4.0, 0.0], [4.0, 0.4]]}],
-                        "water": [{"box": [0.0, 0.0, 4.0, d]}]},
+           "geometry": {"walls": [{"name": "flume", "points": [[-0.4, 0.0], [3.0, 0.0], [3.0, 0.4]]}],
+                        "water": [{"box": [0.0, 0.0, 3.0, d]}]},
            "output": {"interval": 0.01, "probes": [{"kind": "wave_gauge", "name": "g1m", "x": 1.0}]}}
     sim = Simulation(case_from_dict(raw), threads=2, out_dir=False)
     assert sim.run().status == "ok"
