@@ -220,7 +220,7 @@ def solitary_clock(height: float, depth: float, crest_x: float, paddle_x: float,
 
 
 SYNOLAKIS_CREST = 0.6  # [m] where the crest stands at the profiles' t = 0: L = d arccosh(sqrt 20) / gamma before
-                       # the toe (x = 6.148 m), NTHMP benchmark 4's X1 (2 d from the paddle of the _paddle cases)
+                       # the toe (x = 6.148 m), NTHMP benchmark 4's X1 (2 d from a Goring paddle at x = 0)
 
 
 def synolakis_profiles(run_dir: Path, depth: float, height: float, t0: float, g: float = 9.81) -> list[dict]:

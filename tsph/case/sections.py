@@ -143,7 +143,9 @@ class Wavemaker:
                                       "2000): a wave coming back leaves the flume instead of reflecting; the "
                                       "paddle may then travel up to 2.25 times its half stroke each way (regular) "
                                       "or 1.25 times its forward stroke back (gauge, after pulse_end)")
-    depth: Optional[float] = option(None, lo=0.0, lo_open=True, doc="still depth for the transfer function [m]; default: the case depth")
+    depth: Optional[float] = option(None, lo=0.0, lo_open=True, doc="still depth at the paddle [m] for the transfer "
+                                                                 "function (regular), Goring's path (solitary) or "
+                                                                 "the long-wave velocity (gauge); default: the case depth")
     csv: str = option("", doc="csv: path of a 't, x' time series (relative to the case file): the face's "
                             "displacement from x0 [m], positive down the flume; gauge: a 't, eta' surface "
                             "record [s, m] the paddle makes at its face")
