@@ -358,16 +358,21 @@ def solitary_motion(height: float, depth: float, duration: float, g: float = 9.8
         return c * eta / (depth + eta)
 
     t = np.linspace(0.0, duration, samples)
+    return TabulatedMotion(t, integrate_path(rate, t))  # from the rest position forward: the water never sees a gap open
+
+
+def integrate_path(rate, t: np.ndarray) -> np.ndarray:
+    """x(t_i) of dx/dt = rate(t, x), x(t_0) = 0, by RK4 from sample to sample."""
     x = np.empty_like(t)
     x[0] = 0.0
-    for i in range(1, samples):
+    for i in range(1, len(t)):
         h, ti, xi = t[i] - t[i - 1], t[i - 1], x[i - 1]
         k1 = rate(ti, xi)
         k2 = rate(ti + h / 2, xi + h / 2 * k1)
         k3 = rate(ti + h / 2, xi + h / 2 * k2)
         k4 = rate(ti + h, xi + h * k3)
         x[i] = xi + h / 6 * (k1 + 2 * k2 + 2 * k3 + k4)
-    return TabulatedMotion(t, x)  # from the rest position forward: the water never sees a gap open
+    return x
 
 
 FORCING_STEP = 1e-3  # [s] a gauge record's velocity is integrated to the paddle's path at this step
@@ -399,16 +404,7 @@ def gauge_motion(t: np.ndarray, eta: np.ndarray, depth: float, g: float, pulse_e
         return level * math.sqrt(g / (depth + level))
 
     fine = np.arange(0.0, pulse_end + 0.5 * FORCING_STEP, FORCING_STEP)
-    x = np.zeros_like(fine)
-    h = FORCING_STEP
-    for i in range(1, len(fine)):
-        ti, xi = fine[i - 1], x[i - 1]
-        k1 = rate(ti, xi)
-        k2 = rate(ti + h / 2, xi + h / 2 * k1)
-        k3 = rate(ti + h / 2, xi + h / 2 * k2)
-        k4 = rate(ti + h, xi + h * k3)
-        x[i] = xi + h / 6 * (k1 + 2 * k2 + 2 * k3 + k4)
-    base = TabulatedMotion(fine, x)
+    base = TabulatedMotion(fine, integrate_path(rate, fine))
     if not absorption:
         return base
     rising = np.nonzero(np.abs(eta) > REST_FRACTION * peak)[0]

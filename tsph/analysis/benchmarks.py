@@ -122,17 +122,12 @@ def _case_json(run_dir: Path) -> dict:
     return json.loads((Path(run_dir) / "case.json").read_text())
 
 
-def composite_case(run_dir: Path) -> str:
-    """Which composite-beach case (A, B or C) a run folder's case reproduces (its [validation] reference)."""
-    return _case_json(run_dir)["validation"]["reference"].rsplit("_", 1)[-1]
-
-
 def composite_beach(run_dir: Path) -> dict:
     """A composite-beach run (forced at G4 or from the paddle) against the measurements of its
     case (A, B or C): the wall run-up, and the gauges on the laboratory clock (the run's t +
     wavemaker.start)."""
     case = _case_json(run_dir)
-    which = composite_case(run_dir)
+    which = case["validation"]["reference"].rsplit("_", 1)[-1]  # composite_beach_bp5_C -> C
     wm = case["wavemaker"]
     start = 0.0 if wm.get("start") is None else float(wm["start"])
     measured = composite_gauges(which)
@@ -152,9 +147,10 @@ def composite_beach(run_dir: Path) -> dict:
         rest = t < moves
         zero = float(np.nanmean(rec[rest, 1])) if rest.any() else 0.0
         eta = rec[:, 1] - zero
+        clipped = COMPOSITE_CLIPPED.get((which, name))
         gauges[name] = {**compare_record(t, eta, *measured[name]), "zero_m": zero,
-                        "judged": name in COMPOSITE_JUDGED, "clipped_m": COMPOSITE_CLIPPED.get((which, name)),
-                        "t": t, "eta": eta}
+                        "judged": name in COMPOSITE_JUDGED, "clipped_m": clipped,
+                        "height_judged": name in COMPOSITE_JUDGED and clipped is None, "t": t, "eta": eta}
     runup = read_probe(run_dir, "runup")
     r = zeroed_runup(runup[:, 1])
     k = int(np.nanargmax(r)) if np.any(np.isfinite(r)) else None
@@ -181,7 +177,7 @@ def composite_targets(result: dict) -> dict:
     first peak at G5-G10 within 10 % in height (where the measured record is not clipped) and
     0.1 s in arrival."""
     judged = [g for name, g in result["gauges"].items() if g["judged"]]
-    heights = [abs(g["peak_error"]) <= TARGETS["peak_height"] for g in judged if not g["clipped_m"]]
+    heights = [abs(g["peak_error"]) <= TARGETS["peak_height"] for g in judged if g["height_judged"]]
     arrivals = [abs(g["arrival_error_s"]) <= TARGETS["arrival_s"] for g in judged]
     return {"runup": abs(result["runup_error"]) <= TARGETS["runup"],
             "peak_heights": f"{sum(heights)}/{len(heights)}", "arrivals": f"{sum(arrivals)}/{len(arrivals)}",

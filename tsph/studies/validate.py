@@ -257,7 +257,7 @@ def report_rows(results: list[dict]) -> list[dict]:
             rows.append({**base, "metric": "maximum run-up [m]", "where": "wall", "measured": r["measured_runup_m"],
                          "simulated": r["runup_m"], "error": r["runup_error"], "target": bm.TARGETS["runup"]})
             for g, m in r["gauges"].items():
-                target_h = bm.TARGETS["peak_height"] if m["judged"] and not m.get("clipped_m") else ""
+                target_h = bm.TARGETS["peak_height"] if m["height_judged"] else ""
                 target_t = bm.TARGETS["arrival_s"] if m["judged"] else ""
                 rows.append({**base, "metric": "first-peak height [m]", "where": g, "measured": m["measured_peak_m"],
                              "simulated": m["peak_m"], "error": m["peak_error"], "target": target_h})
@@ -355,7 +355,7 @@ def _resolution_section(runs: list[dict]) -> list[str]:
            "| dp [m] | particles | wall time [s] | maximum run-up [m] | error | mean absolute first-peak error G5-G10 (unclipped) |",
            "|---|---|---|---|---|---|"]
     for r in runs:
-        peaks = [abs(g["peak_error"]) for g in r.get("gauges", {}).values() if g["judged"] and not g.get("clipped_m")]
+        peaks = [abs(g["peak_error"]) for g in r.get("gauges", {}).values() if g["height_judged"]]
         peak = f"{100 * float(np.mean(peaks)):.1f} %" if peaks else "n/a"
         out.append(f"| {r['dp']:.5g} | {r['particles']:,} | {r['wall_time_s']:.0f} | {_num(r.get(key), '.4f')} | "
                    f"{_pct(r.get('runup_error'))} | {peak} |")
@@ -412,7 +412,7 @@ def _section(r: dict, plot: str | None) -> list[str]:
                 "arrival error [s] | NRMSE |", "|---|---|---|---|---|---|---|"]
         for g, m in r["gauges"].items():
             note = "" if m["judged"] else " (incident)"
-            note += f" (clipped at {100 * m['clipped_m']:.2f} cm: a lower bound, no height judged)" if m.get("clipped_m") else ""
+            note += f" (clipped at {100 * m['clipped_m']:.2f} cm: a lower bound, no height judged)" if m["clipped_m"] else ""
             out.append(f"| {g}{note} | {_num(100 * m['measured_peak_m'], '.2f')} | "
                        f"{_num(100 * m['peak_m'], '.2f')} | {_pct(m['peak_error'])} | {_num(m['measured_arrival_s'], '.2f')} | "
                        f"{_num(m['arrival_error_s'], '+.2f')} | {_num(m['nrmse'], '.3f')} |")
