@@ -93,6 +93,9 @@ def host_real():
     return np.float64 if ti.lang.impl.get_runtime().default_fp == ti.f64 else np.float32
 
 
+CPU_ARCHS = ("x64", "arm64")  # what `current_arch` reads on a CPU
+
+
 def current_arch() -> str:
     return str(ti.lang.impl.current_cfg().arch).split(".")[-1]
 

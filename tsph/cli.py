@@ -196,6 +196,10 @@ def _bench_command(sub) -> None:
                        help="simulated seconds to run before timing, so the state is a developed flow "
                             "(with --report: the arch comparison's); default 0, the starting lattice")
     bench.add_argument("--json", type=Path, default=None, help="also write the result as JSON")
+    bench.add_argument("--against", default=None, metavar="REV",
+                       help="time this checkout and git revision REV in turn, --repeats rounds of one repeat "
+                            "each in fresh processes, and print the speed ratio round by round and its median "
+                            "(tsph.studies.bench_against)")
     bench.add_argument("--out", type=Path, default=None, metavar="DIR",
                        help="--report: the folder to write into, new or empty (default renders/bench/<time>/)")
     bench.add_argument("--report", action="store_true",
@@ -333,6 +337,9 @@ def _cmd_bench(args) -> int:
     if args.report:
         from .studies.report import SCALING, run_report
 
+        if args.against:
+            raise CaseError("--against: compares the plain bench's rates, not --report's")
+
         counts = [n for n in SCALING if n <= args.max_particles] or [args.max_particles]
         if args.scheduler and not args.accuracy:
             raise CaseError("--scheduler: goes with --report --accuracy (the benchmarks themselves run here)")
@@ -349,6 +356,8 @@ def _cmd_bench(args) -> int:
             raise CaseError(f"{flag}: times the {scene} scene, which --only {args.only} leaves out")
     if args.json and args.json.exists():  # checked before the benchmark runs: no result is written over
         raise CaseError(f"--json {args.json}: exists already; choose another file")
+    if args.against:
+        return _bench_against(args, particles, flume_spinup)
     common = dict(arch=args.arch, threads=args.threads, allow_fallback=args.allow_fallback, overrides=tuple(args.overrides))
     results = {}
     if args.only in (None, "dambreak"):
@@ -363,6 +372,26 @@ def _cmd_bench(args) -> int:
     if args.json:
         args.json.parent.mkdir(parents=True, exist_ok=True)
         args.json.write_text(json.dumps(results, indent=2) + "\n")
+    return 0
+
+
+def _bench_against(args, particles: int, flume_spinup: float) -> int:
+    """`tsph bench --against REV`: the same bench flags for this checkout and for REV, in turn."""
+    from .studies.bench_against import format_against, run_against
+
+    flags = ["--steps", str(args.steps), "--h-over-dp", repr(args.h_over_dp), "--arch", args.arch]
+    flags += [f"--set={o}" for o in args.overrides]
+    flags += ["--only", args.only] if args.only else []
+    flags += ["--particles", str(particles)] if args.particles is not None else []
+    flags += ["--spinup", repr(args.spinup)] if args.spinup > 0 else []
+    flags += ["--flume-spinup", repr(flume_spinup)] if args.flume_spinup is not None else []
+    flags += ["--threads", str(args.threads)] if args.threads is not None else []
+    flags += ["--allow-fallback"] if args.allow_fallback else []
+    result = run_against(args.against, flags, args.repeats)
+    print(format_against(result))
+    if args.json:
+        args.json.parent.mkdir(parents=True, exist_ok=True)
+        args.json.write_text(json.dumps(result, indent=2) + "\n")
     return 0
 
 

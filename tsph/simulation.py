@@ -18,7 +18,7 @@ from pathlib import Path
 import numpy as np
 
 from .version import __version__
-from .arch import cpu_threads, current_arch, init_taichi
+from .arch import CPU_ARCHS, cpu_threads, current_arch, init_taichi
 from .case.sections import Case, case_from_dict, case_to_dict, resolution_warnings
 from .errors import CaseError
 from .case.schema import parse_override
@@ -90,7 +90,7 @@ class Simulation:
         self.arch = current_arch() if arch is None else init_taichi(arch, threads, case.numerics.precision, allow_fallback)
         self.out_dir = None if out_dir is False else writable_dir(Path(out_dir) if out_dir else None, case.name,
                                                                   overwrite, reuse=_checkpoint is not None)
-        self.threads = cpu_threads() if self.arch in ("x64", "arm64") else None
+        self.threads = cpu_threads() if self.arch in CPU_ARCHS else None
         self.solver = Solver(case, self.particles, self.motion)
         self.settled = None  # settling (numerics.settle) is the first `advance`'s work, not the constructor's
         self._settle_due = _checkpoint is None and case.numerics.settle > 0

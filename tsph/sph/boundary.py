@@ -36,6 +36,7 @@ from .particles import EXCLUDED, FLUID, PISTON, WALL
 from . import equations as eq
 from .kernel import wendland_f, wendland_w
 from .terms import Continuity
+from .work import each_particle
 from .state import REAL, VEC, PerParticle, allocate
 
 # mDBC's fallbacks to the Shepard density (DualSPHysics' MdbcThreshold and determinant limit):
@@ -175,6 +176,7 @@ class ModifiedDynamicBoundary(DynamicBoundary):
         self._slots = allocate(self, solver.n, [PerParticle(
             "ghost", VEC, "ghost node - position; constant per particle, but held in the particles' current order")])
         self.ghost.from_numpy(ghost)
+        self.paddle_acc = ti.field(float, ())  # this pass's paddle acceleration, for `_ghost_density_of`
 
     def slots(self) -> list:
         return self._slots
@@ -216,11 +218,15 @@ class ModifiedDynamicBoundary(DynamicBoundary):
         (sum V W < MDBC_THIN_SUPPORT: then at least rho0) or A is near-singular or ill-conditioned
         (|det A| < MDBC_DETERMINANT_LIMIT, or dp^2 |A|_inf |A^-1|_inf > MDBC_CONDITION_LIMIT); with
         no fluid around g, P_i = 0."""
+        self.paddle_acc[None] = paddle_acc
+        each_particle(self.s.queue, self.s.n, self._ghost_density_of)  # the CPU: from the work queue
+
+    @ti.func
+    def _ghost_density_of(self, i):
+        """`_ghost_density` of particle i (a wall particle; nothing for fluid and excluded ones)."""
         s = self.s
         pf = self.s.fields
-        for i in range(s.n):
-            if pf.kind[i] == FLUID or pf.kind[i] == EXCLUDED:
-                continue
+        if pf.kind[i] != FLUID and pf.kind[i] != EXCLUDED:
             g = pf.pos[i] + self.ghost[i]
             a = ti.Matrix.zero(float, 3, 3)
             b = ti.Vector.zero(float, 3)
@@ -251,7 +257,7 @@ class ModifiedDynamicBoundary(DynamicBoundary):
                 g_rel = s.gravity  # g - a_wall
                 if ti.static(s.use_piston):
                     if pf.kind[i] == PISTON:
-                        g_rel -= ti.Vector([paddle_acc, 0.0])
+                        g_rel -= ti.Vector([self.paddle_acc[None], 0.0])
                 p = eq.tait_pressure(rho_g - s.rho0, s.rho0, s.b_coef, s.gamma) - \
                     s.rho0 * g_rel.dot(self.ghost[i])  # + rho0 (g - a).(r_i - g)
                 d = self.drho_of_pressure(p)

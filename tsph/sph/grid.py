@@ -28,6 +28,7 @@ import math
 import taichi as ti
 
 from .particles import EXCLUDED, FLUID, list_capacity
+from .work import each_particle
 
 SCAN_BLOCK = 512
 
@@ -46,6 +47,7 @@ class NeighbourGrid:
         self.ncells = self.ncx * self.ncy
         self.nbuckets = self.ncells + 1  # the cells, then the excluded particles
         self.nblocks = (self.nbuckets + SCAN_BLOCK - 1) // SCAN_BLOCK
+        self.nstrips = (self.ncx + reach - 1) // reach  # `strip_of`
         self.pos, self.pid, self.kind = pos, pid, kind
         self.count = ti.field(ti.i32, self.nbuckets)
         self.cell_start = ti.field(ti.i32, self.nbuckets + 1)
@@ -72,6 +74,22 @@ class NeighbourGrid:
         base = row * self.ncx
         return (self.cell_start[base + ti.max(cx - self.reach, 0)],
                 self.cell_start[base + ti.min(cx + self.reach, self.ncx - 1) + 1])
+
+    @ti.func
+    def cells_start(self, row, cx):
+        """The first index of grid row `row`'s cells from cx on (cx clamped to the row)."""
+        return self.cell_start[row * self.ncx + ti.min(ti.max(cx, 0), self.ncx)]
+
+    @ti.func
+    def strip_of(self, cc):
+        """The strip of cell cc: strips are `reach` cell columns wide (the search radius R), so a
+        particle's neighbours within R at the build lie in its own strip or the two beside it."""
+        return cc[0] // self.reach
+
+    @ti.func
+    def strip_row_range(self, strip, row):
+        """Index range [begin, end) of grid row `row`'s cells in `strip`."""
+        return self.cells_start(row, strip * self.reach), self.cells_start(row, (strip + 1) * self.reach)
 
     @ti.func
     def columns_range(self, row, x_lo, x_hi):
@@ -172,7 +190,12 @@ class NeighbourList:
     * "fluid": as "particles", but walls list none (mDBC walls take their density from their
       ghost nodes);
     * "ghosts": a wall particle the fluid within R of its ghost node, pos + `offset` (the
-      ghost moves with its particle, so the rebuild rule holds for it too): mDBC's ghost walk.
+      ghost moves with its particle, so the rebuild rule holds for it too): mDBC's ghost walk;
+    * "pairs": each pair in reach with a fluid particle in it once, in the list of its owner:
+      of the two, the one in the lower strip (`NeighbourGrid.strip_of`), in one strip the one of
+      the lower index (the pair-once force pass, `tsph.sph.forces`).  Of i's own grid row it
+      lists the candidates after i, of the rows below those from the next strip on, of the rows
+      above those from its own strip on: about half the candidates, no test of its own.
 
     An excluded particle lists none.  The order is the row ranges' (rows bottom up, each in
     cell order), so the sums are the same for any thread count and run.  A row holds twice the
@@ -188,8 +211,8 @@ class NeighbourList:
     sums stay the same."""
 
     def __init__(self, grid: NeighbourGrid, n: int, radius: float, dp: float, who: str = "particles",
-                 offset=None, rows: int | None = None):
-        self.grid, self.n, self.who, self.offset = grid, n, who, offset
+                 offset=None, rows: int | None = None, queue=None):
+        self.grid, self.n, self.who, self.offset, self.queue = grid, n, who, offset, queue
         self.radius2 = float(radius) ** 2
         columns = list_capacity(radius, dp)
         self.capacity = columns - 1  # the last column is `build`'s spare
@@ -213,44 +236,57 @@ class NeighbourList:
     @ti.kernel
     def build(self) -> ti.i32:
         """Fill every particle's list from the grid's row ranges; returns the largest count
-        beyond the capacity (0: all fitted)."""
-        g = self.grid
+        beyond the capacity (0: all fitted).  On a CPU the particles come in chunks from the
+        solver's work queue (`tsph.sph.work`): walls list little or nothing, and they sit
+        together in the cell order."""
         self.largest[None] = 0
         if ti.static(self.compact):
             self.next_row[None] = 0
-        for i in range(self.n):
-            fluid_i = g.kind[i] == FLUID
-            walks = fluid_i
-            centre = g.pos[i]
-            if ti.static(self.who == "particles"):
-                walks = g.kind[i] != EXCLUDED
-            if ti.static(self.who == "ghosts"):
-                walks = not fluid_i and g.kind[i] != EXCLUDED
-                centre += self.offset[i]
-            found = 0
-            if walks:
-                if ti.static(self.compact):  # a row of its own: walls never change, so rows suffice
-                    self.row_of[i] = ti.min(ti.atomic_add(self.next_row[None], 1), self.rows - 1)
-                cc = g.cell_coords(centre)
-                for dy in ti.static(range(-g.reach, g.reach + 1)):
-                    row = cc[1] + dy
-                    if 0 <= row < g.ncy:
-                        begin, end = g.row_range(cc[0], row)
-                        for j in range(begin, end):
-                            # branch-free: j is written at the next free slot whether it is in
-                            # reach or not, and the count moves on only if it is (a slot is
-                            # overwritten by the next candidate; the spare column past the
-                            # capacity takes what overflows), so no branch mispredicts on the
-                            # distance test, true for about half the candidates
-                            r = centre - g.pos[j]
-                            listed = r.dot(r) < self.radius2 and (fluid_i or g.kind[j] == FLUID)
-                            slot = ti.min(found, self.capacity)
-                            if ti.static(self.compact):
-                                self.index[self.row_of[i], slot] = j
-                            else:
-                                self.index[i, slot] = j
-                            found += ti.cast(listed, ti.i32)
-            self.count[i] = ti.min(found, self.capacity)
-            if found > self.capacity:
-                ti.atomic_max(self.largest[None], found)
+        each_particle(self.queue, self.n, self._list)
         return self.largest[None]
+
+    @ti.func
+    def _list(self, i):
+        """Particle i's list."""
+        g = self.grid
+        fluid_i = g.kind[i] == FLUID
+        walks = fluid_i
+        centre = g.pos[i]
+        if ti.static(self.who in ("particles", "pairs")):
+            walks = g.kind[i] != EXCLUDED
+        if ti.static(self.who == "ghosts"):
+            walks = not fluid_i and g.kind[i] != EXCLUDED
+            centre += self.offset[i]
+        found = 0
+        if walks:
+            if ti.static(self.compact):  # a row of its own: walls never change, so rows suffice
+                self.row_of[i] = ti.min(ti.atomic_add(self.next_row[None], 1), self.rows - 1)
+            cc = g.cell_coords(centre)
+            for dy in ti.static(range(-g.reach, g.reach + 1)):
+                row = cc[1] + dy
+                if 0 <= row < g.ncy:
+                    begin, end = g.row_range(cc[0], row)
+                    if ti.static(self.who == "pairs"):  # the pairs i owns (the class's rule)
+                        first = i + 1
+                        if ti.static(dy < 0):
+                            first = g.cells_start(row, (g.strip_of(cc) + 1) * g.reach)
+                        elif ti.static(dy > 0):
+                            first = g.cells_start(row, g.strip_of(cc) * g.reach)
+                        begin = ti.max(begin, first)
+                    for j in range(begin, end):
+                        # branch-free: j is written at the next free slot whether it is in
+                        # reach or not, and the count moves on only if it is (a slot is
+                        # overwritten by the next candidate; the spare column past the
+                        # capacity takes what overflows), so no branch mispredicts on the
+                        # distance test, true for about half the candidates
+                        r = centre - g.pos[j]
+                        listed = r.dot(r) < self.radius2 and (fluid_i or g.kind[j] == FLUID)
+                        slot = ti.min(found, self.capacity)
+                        if ti.static(self.compact):
+                            self.index[self.row_of[i], slot] = j
+                        else:
+                            self.index[i, slot] = j
+                        found += ti.cast(listed, ti.i32)
+        self.count[i] = ti.min(found, self.capacity)
+        if found > self.capacity:
+            ti.atomic_max(self.largest[None], found)

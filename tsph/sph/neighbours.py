@@ -11,7 +11,7 @@ field of the particle state into cell order and derives P/rho^2 and 1/rho.
 """
 import taichi as ti
 
-from ..arch import current_arch
+from ..arch import CPU_ARCHS, current_arch
 from ..errors import BlowUp
 from .particles import EXCLUDED
 from .grid import NeighbourGrid, NeighbourList
@@ -28,10 +28,11 @@ REBUILD_AT = 0.45  # grid reuse: rebuild once a particle moved this fraction of 
 @ti.data_oriented
 class Neighbours:
     def __init__(self, fields, particles, reach: float, skin: float, dp: float, cells_per_support: int,
-                 use_list: bool, boundary, moved: list, derive):
+                 use_list: bool, pair_once: bool, boundary, moved: list, derive, queue=None):
         """`fields`: the particles' ParticleFields; `particles`: the host particles (domain,
         fluid count); `moved`: the state's fields the reorder gathers; `derive(i)`: the solver's
-        P/rho^2 and 1/rho of particle i."""
+        P/rho^2 and 1/rho of particle i; `queue`: the CPU's work queue for the list builds
+        (`tsph.sph.work`; None on a GPU)."""
         self.fields, self.n, self.skin = fields, particles.n, skin
         self.derive = derive
         self._moved = moved
@@ -39,14 +40,16 @@ class Neighbours:
         self.grid = NeighbourGrid(self.n, particles.domain_lo, particles.domain_hi, reach, cells_per_support,
                                   fields.pos_built, fields.pid, fields.kind)
         self.use_list = use_list
+        # each pair once (`tsph.sph.forces`): on the CPU, whose few threads each take a strip
+        self.pair_once = use_list and pair_once and current_arch() in CPU_ARCHS
         self.neighbour_list = self.ghost_list = None
         if use_list:
-            self.neighbour_list = NeighbourList(self.grid, self.n, reach, dp,
-                                                "particles" if boundary.walks_walls else "fluid")
+            self.neighbour_list = NeighbourList(self.grid, self.n, reach, dp, "pairs" if self.pair_once else
+                                                "particles" if boundary.walks_walls else "fluid", queue=queue)
             if boundary.ghost_nodes:
                 self.ghost_list = NeighbourList(self.grid, self.n, reach, dp, "ghosts", boundary.ghost,
-                                                rows=self.n - particles.n_fluid)  # a row per wall particle
-        self.row_pad = ROW_PAD if current_arch() in ("x64", "arm64") else 1
+                                                rows=self.n - particles.n_fluid, queue=queue)  # a row per wall particle
+        self.row_pad = ROW_PAD if current_arch() in CPU_ARCHS else 1
         self.rebuild_limit2 = (REBUILD_AT * skin) ** 2
         self.moved2, self.n_excluded = ti.field(float, ()), ti.field(ti.i32, ())
         self.rebuilds = 0

@@ -20,7 +20,7 @@ import time
 import numpy as np
 import taichi as ti
 
-from ..arch import host_real
+from ..arch import CPU_ARCHS, cpu_threads, current_arch, host_real
 from .eos import pressure as tait_pressure, tait_b
 from .particles import EXCLUDED, FLUID, PISTON, Particles
 from . import equations as eq
@@ -30,6 +30,7 @@ from .friction import FrictionBeds, FrictionField, no_friction
 from .integrators import integrator_for
 from .shifting import Shifting
 from .neighbours import Neighbours
+from .work import WorkQueue
 from .kernel import alpha_d
 from .state import ParticleFields, ParticleState
 from .limits import NO_WATER, TIME_EPS, TINY_ACCELERATION
@@ -89,6 +90,9 @@ class Solver:
         # maxima for the time step: |a|^2 over fluid, |mu_ab| over pairs
         self.max_acc2, self.max_mu = ti.field(float, ()), ti.field(float, ())
         self.real_bits = ti.i64 if host_real() == np.float64 else ti.i32  # the float's bits, for bit_cast
+        # the CPU's uneven loops take their work from a queue (tsph.sph.work); a GPU schedules its own
+        self.use_queue = current_arch() in CPU_ARCHS
+        self.queue = WorkQueue(cpu_threads()) if self.use_queue else None
 
         # bed friction (compiled in only when some wall has a friction method)
         beds = FrictionBeds.from_case(case)
@@ -106,8 +110,8 @@ class Solver:
         self.domain_lo = ti.Vector([float(v) for v in particles.domain_lo])
         self.domain_hi = ti.Vector([float(v) for v in particles.domain_hi])
         self.neighbours = Neighbours(self.fields, particles, 2.0 * self.h + self.skin, self.skin, self.dp,
-                                     numerics.cells_per_support, numerics.neighbour_list, self.boundary, self.state_decl.moved,
-                                     self.derive)  # stage I
+                                     numerics.cells_per_support, numerics.neighbour_list, numerics.pair_once,
+                                     self.boundary, self.state_decl.moved, self.derive, self.queue)  # stage I
 
         self.fields.pos.from_numpy(particles.pos.astype(host_real()))
         self.fields.drho.from_numpy(particles.drho.astype(host_real()))

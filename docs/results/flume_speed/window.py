@@ -6,13 +6,15 @@ versions of the code can be timed side by side on the same developed swash.
     python docs/results/flume_speed/window.py time STATE.npz 1500 2 numerics.neighbour_skin=0.3   # a case field set
 
 It times the steps itself rather than through `tsph.studies.bench.time_steps`, so that it times
-the code before this round's changes too (its `time_steps` returned less).  `profile` prints Taichi's kernel profile of such a window, `lists` the time of each neighbour
+the code before this round's changes too (its `time_steps` returned less).  `versus` steps two variants in turn in one process (their ratio as the machine drifts under both),
+`profile` prints Taichi's kernel profile of such a window, `lists` the time of each neighbour
 list's build (100 builds on the saved state), `threads` each thread's CPU use over 4 x 100
 back-to-back force passes.
 
     python docs/results/flume_speed/window.py profile STATE.npz 2000 2
     python docs/results/flume_speed/window.py lists STATE.npz 2
     python docs/results/flume_speed/window.py threads STATE.npz 2
+    python docs/results/flume_speed/window.py versus STATE.npz 1000 2 "numerics.pair_once=false" ""
 
 `time` prints one line: wall, particle-steps/s, process CPU use, rebuilds per step, the host's
 steal time over the window (from /proc/stat) and the stage split per step.  The state holds only
@@ -57,8 +59,8 @@ def _cpu_ticks() -> tuple[int, int]:
     return sum(fields), fields[7]
 
 
-def save(path: str, until: float, threads: int = 2) -> None:
-    sim = _simulation(threads)
+def save(path: str, until: float, threads: int = 2, overrides: list[str] = ()) -> None:
+    sim = _simulation(threads, overrides)
     sim.advance(until)
     np.savez(path, **sim.solver.state())
     print(f"saved t = {sim.t:.3f} s after {sim.solver.steps} steps to {path}")
@@ -126,14 +128,49 @@ def threads_busy(path: str, threads: int) -> None:
         print(f"forces {1e3 * wall / 100:.2f} ms/call, busiest threads " + " ".join(f"{100 * b:.0f} %" for b in busy[:3]))
 
 
+def versus(path: str, steps: int, threads: int, a: list[str], b: list[str]) -> None:
+    """Two variants of the case (override lists a and b) restored from one state in one process
+    and stepped in turn, a step of A then one of B, so that the machine's drift falls on both:
+    each one's wall per step and stage split, and the ratio B / A of their medians over blocks
+    of 50 steps."""
+    s_a = _restored(path, threads, a)
+    s_b = Simulation(load_case(CASE, b), arch=None, out_dir=False, render=False).solver  # the same runtime
+    s_b.load_state(dict(np.load(path)))
+    for _ in range(WARMUP):
+        s_b.step()
+    walls = {"A": [], "B": []}
+    stages = {k: dict(s.stage_time) for k, s in (("A", s_a), ("B", s_b))}
+    block = {"A": 0.0, "B": 0.0}
+    for k in range(steps):
+        for name, s in (("A", s_a), ("B", s_b)):
+            w0 = time.perf_counter()
+            s.step()
+            block[name] += time.perf_counter() - w0
+        if (k + 1) % 50 == 0:
+            for name in block:
+                walls[name].append(block[name] / 50)
+                block[name] = 0.0
+    import statistics
+
+    for name, s, over in (("A", s_a, a), ("B", s_b, b)):
+        split = " ".join(f"{key} {1e3 * (s.stage_time[key] - stages[name][key]) / steps:.3f} ms" for key in s.stage_time)
+        print(f"{name} {' '.join(over) or '(as bundled)'}: {1e3 * statistics.median(walls[name]):.3f} ms/step "
+              f"(median of {len(walls[name])} blocks of 50), {split}")
+    ratios = [wb / wa for wa, wb in zip(walls["A"], walls["B"])]
+    print(f"B / A wall per step: median {statistics.median(ratios):.3f} (min {min(ratios):.3f}, max {max(ratios):.3f}) "
+          f"over {len(ratios)} blocks, t = {s_a.time:.2f} s, {threads} threads")
+
+
 if __name__ == "__main__":
     what, path, *rest = sys.argv[1:]
     if what == "save":
-        save(path, float(rest[0]), *(int(v) for v in rest[1:]))
+        save(path, float(rest[0]), int(rest[1]) if len(rest) > 1 else 2, rest[2:])
     elif what == "profile":
         profile(path, int(rest[0]), int(rest[1]))
     elif what == "lists":
         lists(path, int(rest[0]))
+    elif what == "versus":  # versus STATE STEPS THREADS "A overrides" "B overrides"
+        versus(path, int(rest[0]), int(rest[1]), rest[2].split(), rest[3].split())
     elif what == "threads":
         threads_busy(path, int(rest[0]))
     else:
