@@ -15,10 +15,10 @@ from tsph.sph.kernel import alpha_d
 from conftest import tank_case
 
 
-def disordered_state(physics, numerics=None):
+def disordered_state(physics):
     """A tank with its water displaced by up to 0.3 dp, moving at up to 0.5 m/s, densities
     perturbed by up to 2 kg/m^3; the solver's grid built on it."""
-    raw = tank_case(width=0.2, depth=0.1, dp=0.01, physics={"alpha": 0.1, **physics}, numerics=numerics or {})
+    raw = tank_case(width=0.2, depth=0.1, dp=0.01, physics={"alpha": 0.1, **physics})
     sim = Simulation(case_from_dict(raw), threads=2, out_dir=False)
     s = sim.solver
     rng = np.random.default_rng(7)
@@ -72,13 +72,10 @@ def reference(s):
     return ddt, acc, max_mu, wall_drho
 
 
-@pytest.mark.parametrize("pair_once", [True, False], ids=["pair-once", "gather"])
 @pytest.mark.parametrize("physics", [{}, {"wall_viscosity": False}, {"boundary": "adami"}],
                          ids=["dbc", "dbc-no-wall-viscosity", "adami"])
-def test_force_pass_matches_brute_force_pairs(physics, pair_once):
-    """Both passes, each pair once and each particle its own side (numerics.pair_once)."""
-    s = disordered_state(physics, {"pair_once": pair_once})
-    assert s.neighbours.pair_once == pair_once
+def test_force_pass_matches_brute_force_pairs(physics):
+    s = disordered_state(physics)
     s.force_pass.forces(0)
     ddt, acc, max_mu, wall_drho = reference(s)
     fluid = s.fields.kind.to_numpy() == FLUID

@@ -75,9 +75,6 @@ class Numerics:
     neighbour_list: bool = option(True, doc="the force pass reads each particle's neighbours within 2h + skin from a "
                                           "list built with the grid (false: every candidate of the cells around it, "
                                           "padded row ranges; docs/results/neighbour_list)")
-    pair_once: bool = option(True, doc="with the neighbour list on a CPU, the force pass evaluates each pair of "
-                                     "neighbours once and gives both particles their share (tsph.sph.forces); "
-                                     "false, or on a GPU: each particle sums its side of its pairs itself")
     shifting: str = option("none", choices=("none", "fickian", "fickian_surface"),
                          doc="particle shifting: each fluid particle moved down its concentration gradient every "
                              "step so the particles stay evenly spread (Lind et al. 2012; tsph.sph.shifting); "

@@ -47,7 +47,6 @@ class NeighbourGrid:
         self.ncells = self.ncx * self.ncy
         self.nbuckets = self.ncells + 1  # the cells, then the excluded particles
         self.nblocks = (self.nbuckets + SCAN_BLOCK - 1) // SCAN_BLOCK
-        self.nstrips = (self.ncx + reach - 1) // reach  # `strip_of`
         self.pos, self.pid, self.kind = pos, pid, kind
         self.count = ti.field(ti.i32, self.nbuckets)
         self.cell_start = ti.field(ti.i32, self.nbuckets + 1)
@@ -74,22 +73,6 @@ class NeighbourGrid:
         base = row * self.ncx
         return (self.cell_start[base + ti.max(cx - self.reach, 0)],
                 self.cell_start[base + ti.min(cx + self.reach, self.ncx - 1) + 1])
-
-    @ti.func
-    def cells_start(self, row, cx):
-        """The first index of grid row `row`'s cells from cx on (cx clamped to the row)."""
-        return self.cell_start[row * self.ncx + ti.min(ti.max(cx, 0), self.ncx)]
-
-    @ti.func
-    def strip_of(self, cc):
-        """The strip of cell cc: strips are `reach` cell columns wide (the search radius R), so a
-        particle's neighbours within R at the build lie in its own strip or the two beside it."""
-        return cc[0] // self.reach
-
-    @ti.func
-    def strip_row_range(self, strip, row):
-        """Index range [begin, end) of grid row `row`'s cells in `strip`."""
-        return self.cells_start(row, strip * self.reach), self.cells_start(row, (strip + 1) * self.reach)
 
     @ti.func
     def columns_range(self, row, x_lo, x_hi):
@@ -190,12 +173,7 @@ class NeighbourList:
     * "fluid": as "particles", but walls list none (mDBC walls take their density from their
       ghost nodes);
     * "ghosts": a wall particle the fluid within R of its ghost node, pos + `offset` (the
-      ghost moves with its particle, so the rebuild rule holds for it too): mDBC's ghost walk;
-    * "pairs": each pair in reach with a fluid particle in it once, in the list of its owner:
-      of the two, the one in the lower strip (`NeighbourGrid.strip_of`), in one strip the one of
-      the lower index (the pair-once force pass, `tsph.sph.forces`).  Of i's own grid row it
-      lists the candidates after i, of the rows below those from the next strip on, of the rows
-      above those from its own strip on: about half the candidates, no test of its own.
+      ghost moves with its particle, so the rebuild rule holds for it too): mDBC's ghost walk.
 
     An excluded particle lists none.  The order is the row ranges' (rows bottom up, each in
     cell order), so the sums are the same for any thread count and run.  A row holds twice the
@@ -252,7 +230,7 @@ class NeighbourList:
         fluid_i = g.kind[i] == FLUID
         walks = fluid_i
         centre = g.pos[i]
-        if ti.static(self.who in ("particles", "pairs")):
+        if ti.static(self.who == "particles"):
             walks = g.kind[i] != EXCLUDED
         if ti.static(self.who == "ghosts"):
             walks = not fluid_i and g.kind[i] != EXCLUDED
@@ -266,13 +244,6 @@ class NeighbourList:
                 row = cc[1] + dy
                 if 0 <= row < g.ncy:
                     begin, end = g.row_range(cc[0], row)
-                    if ti.static(self.who == "pairs"):  # the pairs i owns (the class's rule)
-                        first = i + 1
-                        if ti.static(dy < 0):
-                            first = g.cells_start(row, (g.strip_of(cc) + 1) * g.reach)
-                        elif ti.static(dy > 0):
-                            first = g.cells_start(row, g.strip_of(cc) * g.reach)
-                        begin = ti.max(begin, first)
                     for j in range(begin, end):
                         # branch-free: j is written at the next free slot whether it is in
                         # reach or not, and the count moves on only if it is (a slot is

@@ -28,7 +28,7 @@ REBUILD_AT = 0.45  # grid reuse: rebuild once a particle moved this fraction of 
 @ti.data_oriented
 class Neighbours:
     def __init__(self, fields, particles, reach: float, skin: float, dp: float, cells_per_support: int,
-                 use_list: bool, pair_once: bool, boundary, moved: list, derive, queue=None):
+                 use_list: bool, boundary, moved: list, derive, queue=None):
         """`fields`: the particles' ParticleFields; `particles`: the host particles (domain,
         fluid count); `moved`: the state's fields the reorder gathers; `derive(i)`: the solver's
         P/rho^2 and 1/rho of particle i; `queue`: the CPU's work queue for the list builds
@@ -40,11 +40,9 @@ class Neighbours:
         self.grid = NeighbourGrid(self.n, particles.domain_lo, particles.domain_hi, reach, cells_per_support,
                                   fields.pos_built, fields.pid, fields.kind)
         self.use_list = use_list
-        # each pair once (`tsph.sph.forces`): on the CPU, whose few threads each take a strip
-        self.pair_once = use_list and pair_once and current_arch() in CPU_ARCHS
         self.neighbour_list = self.ghost_list = None
         if use_list:
-            self.neighbour_list = NeighbourList(self.grid, self.n, reach, dp, "pairs" if self.pair_once else
+            self.neighbour_list = NeighbourList(self.grid, self.n, reach, dp,
                                                 "particles" if boundary.walks_walls else "fluid", queue=queue)
             if boundary.ghost_nodes:
                 self.ghost_list = NeighbourList(self.grid, self.n, reach, dp, "ghosts", boundary.ghost,

@@ -110,8 +110,8 @@ class Solver:
         self.domain_lo = ti.Vector([float(v) for v in particles.domain_lo])
         self.domain_hi = ti.Vector([float(v) for v in particles.domain_hi])
         self.neighbours = Neighbours(self.fields, particles, 2.0 * self.h + self.skin, self.skin, self.dp,
-                                     numerics.cells_per_support, numerics.neighbour_list, numerics.pair_once,
-                                     self.boundary, self.state_decl.moved, self.derive, self.queue)  # stage I
+                                     numerics.cells_per_support, numerics.neighbour_list, self.boundary,
+                                     self.state_decl.moved, self.derive, self.queue)  # stage I
 
         self.fields.pos.from_numpy(particles.pos.astype(host_real()))
         self.fields.drho.from_numpy(particles.drho.astype(host_real()))

@@ -45,23 +45,11 @@ class PairGeometry:
 
     @ti.func
     def of(self, own, j):
-        """The pair of i (`own`) with candidate j."""
-        return self.between(own, j, self.fields.pos[j], self.fields.vel[j], self.fields.kind[j] == FLUID)
-
-    @ti.func
-    def between(self, own, j, p_j, v_j, fluid_j):
-        """The pair of i (`own`) with j at p_j moving at v_j."""
-        r_ij = own.p - p_j
+        r_ij = own.p - self.fields.pos[j]
         r2 = r_ij.dot(r_ij)
         q = ti.sqrt(r2) * self.inv_h
-        return self.Pair(j=j, r=r_ij, r2=r2, q=q, f=wendland_f(q, self.kernel_fac), v=own.v - v_j,
-                         fluid=ti.cast(fluid_j, ti.i32))
-
-    @ti.func
-    def mirror(self, pair, i, fluid_i):
-        """The same pair seen from j (its partner i): r_ji = -r_ij and v_ji = -v_ij exactly, the
-        same r^2, q and F, so each term gives bit for bit what j's own walk would."""
-        return self.Pair(j=i, r=-pair.r, r2=pair.r2, q=pair.q, f=pair.f, v=-pair.v, fluid=ti.cast(fluid_i, ti.i32))
+        return self.Pair(j=j, r=r_ij, r2=r2, q=q, f=wendland_f(q, self.kernel_fac), v=own.v - self.fields.vel[j],
+                         fluid=ti.cast(self.fields.kind[j] == FLUID, ti.i32))
 
 
 @ti.data_oriented
