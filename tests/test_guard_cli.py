@@ -143,6 +143,9 @@ def test_cases_lists_the_dam_break(capsys):
     (["bench", "--spinup", "-1"], "tsph: error: --spinup -1: must be >= 0"),
     (["bench", "--only", "flume", "--spinup", "1"],
      "tsph: error: --spinup: times the dambreak scene, which --only flume leaves out"),
+    (["bench", "--against", "no-such-revision"], "tsph: error: --against no-such-revision: not a revision of"),
+    (["bench", "--report", "--against", "HEAD"],
+     "tsph: error: --against: compares the plain bench's rates, not --report's"),
 ])
 def test_bad_input_exits_2_with_one_line(argv, expected, capsys):
     assert main(argv) == 2
@@ -184,6 +187,20 @@ def test_bench_times_the_runup_flume_with_its_rebuilds(tmp_path, capsys):
     text = capsys.readouterr().out
     assert r["case"] == "runup_case2" and r["from_time_s"] >= 0.5 and 0.0 <= r["rebuilds_per_step"] <= 1.0
     assert "tsph bench: runup_case2" in text and "neighbour rebuilds" in text and r["cpu_use_median"] > 0.0
+
+
+@pytest.mark.slow
+def test_bench_against_a_revision_times_both_in_turn(tmp_path, capsys):
+    """This checkout against its own HEAD, one round: both sides timed in processes of their
+    own, from the code each imports (the bench asserts which), and their ratio printed."""
+    out = tmp_path / "against.json"
+    assert main(["bench", "--only", "dambreak", "--particles", "1500", "--steps", "10", "--repeats", "1",
+                 "--threads", "2", "--against", "HEAD", "--json", str(out)]) == 0
+    r = json.loads(out.read_text())
+    row = r["scenes"]["dambreak"]
+    assert r["rounds"] == 1 and len(r["commit"]) == 40
+    assert row["ratio"][0] == pytest.approx(row["this"][0] / row["rev"][0]) and row["rev"][0] > 0
+    assert "speed ratio median" in capsys.readouterr().out
 
 
 def test_a_run_can_be_continued_and_keeps_writing_its_csv(tmp_path):

@@ -1,18 +1,16 @@
 """Dynamic scheduling for the CPU's parallel loops whose work is uneven along their index.
 
-Taichi 1.7.4 splits a CPU range-for into contiguous chunks of at least 512 items, about one a
-thread, whatever `ti.loop_config` asks (measured, docs/results/flume_speed: a loop of 300 equal
-items ran on one thread of two; the even strips of the flume's 406, work in strips 50-240, ran as
-strips 0-201 on one thread and 202-405 on the other, 122 % CPU).  Each thread then takes the
-same number of items, not the same work: the force pass of the run-up flume, whose wall particles
-(little or nothing to do) sit together in the cell order's bottom rows, kept one of two threads
-waiting about a third of the time.
+Taichi 1.7.4 cuts a CPU range-for into chunks of at least 512 items, whatever `ti.loop_config`
+asks, and shares them out by count, not by work (docs/results/flume_speed/chunks.py, on two
+threads: a loop of 406 items ran on one thread, 100 % CPU, 1.9x slower than from the queue; one
+of 23 221 items with no work in the first 4 022, as the flume's wall particles sit together in
+the cell order's bottom rows, 160-164 % against the queue's 197 %, 1.2x slower).
 
 A `WorkQueue` loop runs `workers` items (one 512-item chunk a thread), each taking the next unit
-of work - a chunk of particles, a strip - from a shared counter until none is left, so a thread
+of work (a chunk of particles) from a shared counter until none is left, so a thread
 that finishes early takes more.  Which thread does which unit changes from run to run; what each
-unit computes, and the order in which it sums, does not, so the results stay bitwise the same for
-any thread count.
+unit computes, and the order in which it sums, does not, so which thread took a unit leaves no
+trace in the results (bitwise the same as the plain loop's).
 
     queue.reset()
     for _ in range(queue.workers):
@@ -20,7 +18,7 @@ any thread count.
             u = queue.claim(units)
             if u < 0:
                 break
-            ...  # unit u: a strip, or the particles particle_range(u, n)
+            ...  # unit u: the particles particle_range(u, n)
 
 `reset` before the loop (a serial statement of the kernel), `claim` in it; a maximum reduced over
 the loop is best kept per item and reduced once an item (Taichi makes a thread-local reduction of

@@ -48,8 +48,9 @@ def _bench_once(source: Path, flags: list[str], out: Path) -> dict:
     code = ("import sys, tsph; from pathlib import Path; "
             f"assert Path(tsph.__file__).resolve().is_relative_to({str(source.resolve())!r}), tsph.__file__; "
             "from tsph.cli import main; sys.exit(main(sys.argv[1:]))")
+    # run from `source`: `python -c` puts the working folder first on the path, before PYTHONPATH
     done = subprocess.run([sys.executable, "-c", code, "bench", *flags, "--repeats", "1", "--json", str(out)],
-                          env=env, capture_output=True, text=True)
+                          env=env, cwd=source, capture_output=True, text=True)
     if done.returncode != 0:
         last = (done.stderr.strip().splitlines() or ["(no output)"])[-1]
         raise CaseError(f"--against: the bench of {source} failed: {last}")

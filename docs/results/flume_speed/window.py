@@ -6,15 +6,16 @@ versions of the code can be timed side by side on the same developed swash.
     python docs/results/flume_speed/window.py time STATE.npz 1500 2 numerics.neighbour_skin=0.3   # a case field set
 
 It times the steps itself rather than through `tsph.studies.bench.time_steps`, so that it times
-the code before this round's changes too (its `time_steps` returned less).  `versus` steps two variants in turn in one process (their ratio as the machine drifts under both),
-`profile` prints Taichi's kernel profile of such a window, `lists` the time of each neighbour
-list's build (100 builds on the saved state), `threads` each thread's CPU use over 4 x 100
-back-to-back force passes.
+older code too (its `time_steps` returned less).  `profile` prints Taichi's kernel profile of
+such a window, `lists` the time of each neighbour list's build (100 builds on the saved state),
+`threads` each thread's CPU use over 4 x 100 back-to-back force passes, `versus` two variants
+stepped in turn in one process (the machine's drift falls on both; "no-queue": without the
+CPU's work queue).
 
     python docs/results/flume_speed/window.py profile STATE.npz 2000 2
     python docs/results/flume_speed/window.py lists STATE.npz 2
     python docs/results/flume_speed/window.py threads STATE.npz 2
-    python docs/results/flume_speed/window.py versus STATE.npz 1000 2 "numerics.pair_once=false" ""
+    python docs/results/flume_speed/window.py versus STATE.npz 1000 2 "" "no-queue"
 
 `time` prints one line: wall, particle-steps/s, process CPU use, rebuilds per step, the host's
 steal time over the window (from /proc/stat) and the stage split per step.  The state holds only
@@ -128,16 +129,33 @@ def threads_busy(path: str, threads: int) -> None:
         print(f"forces {1e3 * wall / 100:.2f} ms/call, busiest threads " + " ".join(f"{100 * b:.0f} %" for b in busy[:3]))
 
 
-def versus(path: str, steps: int, threads: int, a: list[str], b: list[str]) -> None:
-    """Two variants of the case (override lists a and b) restored from one state in one process
-    and stepped in turn, a step of A then one of B, so that the machine's drift falls on both:
-    each one's wall per step and stage split, and the ratio B / A of their medians over blocks
-    of 50 steps."""
-    s_a = _restored(path, threads, a)
-    s_b = Simulation(load_case(CASE, b), arch=None, out_dir=False, render=False).solver  # the same runtime
-    s_b.load_state(dict(np.load(path)))
+def _variant(path: str, overrides: list[str]):
+    """A solver of the case with `overrides` in the runtime already started, at the saved state
+    after WARMUP steps; the override "no-queue" builds it without the CPU's work queue
+    (tsph.sph.work), as the code before it ran."""
+    from tsph.sph import solver as solver_module
+
+    queue, overrides = "no-queue" not in overrides, [o for o in overrides if o != "no-queue"]
+    archs = solver_module.CPU_ARCHS
+    solver_module.CPU_ARCHS = archs if queue else ()  # read once, by the Solver's constructor
+    try:
+        s = Simulation(load_case(CASE, overrides), arch=None, out_dir=False, render=False).solver
+    finally:
+        solver_module.CPU_ARCHS = archs
+    assert s.use_queue == queue
+    s.load_state(dict(np.load(path)))
     for _ in range(WARMUP):
-        s_b.step()
+        s.step()
+    return s
+
+
+def versus(path: str, steps: int, threads: int, a: list[str], b: list[str]) -> None:
+    """Two variants of the case (override lists a and b, `_variant`) restored from one state in
+    one process and stepped in turn, a step of A then one of B, so that the machine's drift
+    falls on both: each one's wall per step and stage split, and the ratio B / A of their
+    medians over blocks of 50 steps."""
+    _simulation(threads)  # the runtime both share
+    s_a, s_b = _variant(path, a), _variant(path, b)
     walls = {"A": [], "B": []}
     stages = {k: dict(s.stage_time) for k, s in (("A", s_a), ("B", s_b))}
     block = {"A": 0.0, "B": 0.0}
