@@ -2,9 +2,9 @@
 
 Taichi 1.7.4 cuts a CPU range-for into chunks of at least 512 items, whatever `ti.loop_config`
 asks, and shares them out by count, not by work (docs/results/flume_speed/chunks.py, on two
-threads: a loop of 406 items ran on one thread, 100 % CPU, 1.9x slower than from the queue; one
-of 23 221 items with no work in the first 4 022, as the flume's wall particles sit together in
-the cell order's bottom rows, 160-164 % against the queue's 197 %, 1.2x slower).
+threads: a loop of 406 items ran on one thread, 100 % CPU, 1.6-1.7x slower than from the queue;
+one of 23 221 items with no work in the first 4 022, as the flume's wall particles sit together
+in the cell order's bottom rows, 162-165 % against the queue's 196-198 %, 1.2x slower).
 
 A `WorkQueue` loop runs `workers` items (one 512-item chunk a thread), each taking the next unit
 of work (a chunk of particles) from a shared counter until none is left, so a thread
