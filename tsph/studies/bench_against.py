@@ -22,10 +22,12 @@ from ..errors import CaseError
 
 
 def repository_root() -> Path:
-    """The git checkout this `tsph` is imported from."""
-    root = Path(__file__).resolve().parents[2]
-    if subprocess.run(["git", "-C", str(root), "rev-parse", "--git-dir"], capture_output=True).returncode != 0:
-        raise CaseError(f"--against: tsph is imported from {root}, which is not a git checkout "
+    """The git checkout this `tsph` is imported from (its package folder the checkout's `tsph/`)."""
+    package = Path(__file__).resolve().parents[1]
+    top = subprocess.run(["git", "-C", str(package), "rev-parse", "--show-toplevel"], capture_output=True, text=True)
+    root = Path(top.stdout.strip()).resolve() if top.returncode == 0 else None
+    if root is None or root / "tsph" != package:
+        raise CaseError(f"--against: tsph is imported from {package}, not from a git checkout's tsph/ "
                         "(install it from a clone: pip install -e .)")
     return root
 
