@@ -33,6 +33,8 @@ PARTICLE_CHUNK = 64  # particles a unit of a particle loop (23 219 particles: 36
 
 @ti.data_oriented
 class WorkQueue:
+    """A shared counter of work units for a loop of `workers` items (the module's pattern)."""
+
     def __init__(self, threads: int):
         self.workers = TAICHI_CHUNK * max(int(threads), 1)
         self.cursor = ti.field(ti.i32, ())
