@@ -91,8 +91,8 @@ class Solver:
         self.max_acc2, self.max_mu = ti.field(float, ()), ti.field(float, ())
         self.real_bits = ti.i64 if host_real() == np.float64 else ti.i32  # the float's bits, for bit_cast
         # the CPU's uneven loops take their work from a queue (tsph.sph.work); a GPU schedules its own
-        self.use_queue = current_arch() in CPU_ARCHS
-        self.queue = WorkQueue(cpu_threads()) if self.use_queue else None
+        self.queue = WorkQueue(cpu_threads()) if current_arch() in CPU_ARCHS else None
+        self.use_queue = self.queue is not None  # for ti.static (Taichi's scope has no `is`)
 
         # bed friction (compiled in only when some wall has a friction method)
         beds = FrictionBeds.from_case(case)
