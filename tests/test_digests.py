@@ -2,7 +2,7 @@
 and of a run-up case (paddle, absorption, packing, mDBC, friction), must give the same results
 as when they were recorded, checked two ways:
 
-* bitwise: a digest of the final state and the probe records.  Floating-point bits depend on the
+* bitwise: a digest of the final state and the probe records (less their diagnostic columns).  Floating-point bits depend on the
   instruction set, the CPU generation LLVM compiles for and the Taichi version, so digests are
   kept per platform key (Taichi version, OS, CPU model name, family and model number, SIMD
   flags: two AMD EPYC of one name and the same flags, a Zen 1 and a Zen 3, gave other bits) and
@@ -75,9 +75,10 @@ def digest(sim) -> str:
     for key, value in sorted(sim.solver.state().items()):
         h.update(key.encode())
         h.update(np.ascontiguousarray(value).tobytes())
-    for probe in sim.probes:
-        h.update(probe.name.encode())
-        h.update(np.ascontiguousarray(probe.table()).tobytes())
+    for probe in sim.probes:  # its diagnostic columns (a run-up gauge's sheet) are functions of the same
+        h.update(probe.name.encode())  # particles as its reading: the observables check them
+        kept = [k for k, column in enumerate(probe.columns) if column not in probe.diagnostics]
+        h.update(np.ascontiguousarray(probe.table()[:, kept]).tobytes())
     return h.hexdigest()
 
 

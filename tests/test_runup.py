@@ -34,13 +34,15 @@ def test_wave_height_of_a_sampled_sine():
     assert wave_height(t, eta, t_from=8.0) == pytest.approx(0.5, rel=1e-3)
 
 
+def _beach_case(dp):
+    return {"name": "beach", "end_time": 1.0, "numerics": {"dp": dp},
+            "geometry": {"walls": [{"name": "beach", "points": [[0.0, 0.0], [10.0, 2.0]]}],
+                         "water": [{"box": [0.0, 0.0, 5.0, 1.0], "clip": True}]}}
+
+
 def _beach_gauge(method, dp=0.02):
-    case = case_from_dict({
-        "name": "beach", "end_time": 1.0, "numerics": {"dp": dp},
-        "geometry": {"walls": [{"name": "beach", "points": [[0.0, 0.0], [10.0, 2.0]]}],
-                     "water": [{"box": [0.0, 0.0, 5.0, 1.0], "clip": True}]},
-        "output": {"probes": [{"kind": "runup", "wall": "beach", "layer": 2.0, "method": method, "wet_depth": 2 * dp}]},
-    })
+    case = case_from_dict({**_beach_case(dp), "output": {"probes": [
+        {"kind": "runup", "wall": "beach", "layer": 2.0, "method": method, "wet_depth": 2 * dp}]}})
     return RunupGauge(case.output.probes[0], case, None)
 
 
@@ -93,6 +95,34 @@ def test_edge_gauge_ignores_the_backwash_sheet_the_top_particle_gauge_reads():
         pos = np.array(pos)
         r = _beach_gauge("edge", dp).measure({"pos": pos, "kind": np.zeros(len(pos), int)})[0]
         assert r == pytest.approx(0.2 * 6.5 + 3 * dp - 1.0, abs=2 * dp)
+
+
+def test_edge_gauge_measures_the_sheet_beyond_the_edge():
+    """Still water up to the still level (shoreline x = 5) and a sheet one particle thick on to
+    x = 6.5, as in the test above: the wire at 2 dp reads R ~ 0 and reports the sheet beyond it,
+    its tip at the sheet's end (y = 1.3), long from where still water is 2 dp deep, one row thick
+    (~dp), and its mass rho0 x length x thickness; a wire at dp / 2 reads the sheet's end and
+    no sheet beyond it.  Columns: t, runup, tip, sheet_length, sheet_thickness, sheet_mass."""
+    dp = 0.02
+    body = [(x, y) for x in np.arange(0.5 * dp, 5.0, dp) for y in np.arange(0.5 * dp, 1.0, dp) if y > 0.2 * x + dp]
+    pos = np.array(body + _on_slope(4.9, 6.5, 1, dp))  # on from where the body's lowest row ends
+    snap = {"pos": pos, "kind": np.zeros(len(pos), int)}
+    gauge = _beach_gauge("edge", dp)
+    assert gauge.columns == ("t", "runup", "tip", "sheet_length", "sheet_thickness", "sheet_mass")
+    runup, tip, length, thickness, mass = gauge.measure(snap)
+    assert runup == pytest.approx(0.0, abs=3 * dp)
+    assert tip == pytest.approx(0.3, abs=2 * dp)
+    x_edge = (1.0 - 2 * dp * np.hypot(1.0, 0.2)) / 0.2  # still water 2 dp deep ends there
+    assert length == pytest.approx((6.5 - x_edge) * np.hypot(1.0, 0.2), abs=3 * dp)
+    assert thickness == pytest.approx(dp, rel=0.25)
+    assert mass == pytest.approx(1000.0 * length * thickness, rel=1e-9)
+    thin = case_from_dict({**_beach_case(dp), "output": {"probes": [
+        {"kind": "runup", "wall": "beach", "method": "edge", "wet_depth": 0.5 * dp}]}})
+    runup, tip, length, thickness, mass = RunupGauge(thin.output.probes[0], thin, None).measure(snap)
+    assert runup == pytest.approx(0.3, abs=2 * dp) and tip == pytest.approx(0.3, abs=2 * dp)
+    assert length < 2 * dp and mass < 1000.0 * 2 * dp * dp
+    # no water on the slope: NaN run-up, no sheet
+    assert np.isnan(gauge.measure({"pos": np.array([[1.0, 5.0]]), "kind": np.zeros(1, int)})[0])
 
 
 @pytest.mark.parametrize("n, T, s, H, d", PAPER_CASES)

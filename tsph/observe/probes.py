@@ -16,7 +16,8 @@ import numpy as np
 
 from ..errors import CaseError
 from ..sph.particles import FLUID
-from ..layout.walls import polyline_distance, polyline_point, polyline_projection
+from ..layout.walls import polyline_distance, polyline_point
+from .swash import read_swash, slope_water
 
 
 def coherent_max(values: np.ndarray, gap: float) -> float:
@@ -33,6 +34,7 @@ def coherent_max(values: np.ndarray, gap: float) -> float:
 class Probe:
     columns: tuple[str, ...] = ()
     units: tuple[str, ...] = ()  # one per column
+    diagnostics: tuple[str, ...] = ()  # the columns that qualify the reading (a run-up gauge's sheet)
     what = ""  # what the record is, for the CSV's first line
 
     def __init__(self, spec, case, out_dir: Path | None):
@@ -195,37 +197,27 @@ class WaveGauge(WaterHeight):
         return (super().measure(snap)[0] - self.still_level,)
 
 
-TOUCH = 2.5  # [dp] water touches the slope within this (DBC keeps fluid ~1-2 dp off the surface)
-
-
 class RunupGauge(Probe):
     """Run-up on a slope: the elevation above the still level of the water's edge on the named
     wall (NaN while there is none).  Two definitions (`method`):
 
+    * `edge`: the laboratory's run-up, a run-up wire `wet_depth` metres above the bed: the
+      up-slope end of the water at least that deep normal to the slope (`tsph.observe.swash`,
+      the same physical depth at every dp and h/dp).  R is the bed's elevation there +
+      wet_depth / cos(beta), minus the still level: where still water of depth wet_depth would
+      stand, so still water reads 0 whatever wet_depth (a tongue that thins along the slope ends
+      higher: R errs low by up to wet_depth).  Splashed drops, a jet in flight and the sheet that
+      backwash leaves do not count, so the record falls in the rundown and each wave's maximum
+      is its own; nor does the part of a swash tongue thinner than wet_depth, which the record's
+      diagnostic columns measure: the sheet beyond the edge, the elevation of its tip (the bed
+      where it ends, on the run-up's datum: a wire at depth 0), its length along the slope, its
+      mean thickness and its mass (rho0 x its area, per metre of flume width; 0 and NaN without
+      a sheet).  A depth below dp cannot be told from one particle row: choose wet_depth of at
+      least the coarsest dp compared.
     * `top_particle` (default): the highest fluid particle within `layer` dp of the slope with at
       least `min_neighbours` fluid particles within 2h (y + dp/2 minus the still level): as far
-      as the paper says, the definition it read.  It ignores drops but reads the backwash
-      sheet: its record cannot fall below the sheet's top.
-    * `edge`: the up-slope end of the water body at least `wet_depth` metres deep, as a lab's
-      run-up wire at a fixed height above the bed reads it: a physical threshold, the same at
-      every dp (in units of dp it measured a different depth at each resolution).  The fluid
-      whose nearest wall point lies on the slope is binned along the slope in bins of 2 dp; a
-      bin's depth normal to the slope is its particles' area (n dp^2) per bin length, and it is
-      wet at `wet_depth` or more with a particle within 2.5 dp of the surface.  From the first
-      wet bin at the slope's foot the gauge walks up while bins hold `wet_depth` of water (wet,
-      or over a void on the slope: a cavity a breaker traps; one shallower bin is bridged) to
-      the edge (the last wet bin's highest foot point + dp/2): a jet in flight over the slope
-      is passed but is not the edge, and the record has no spikes down to where a cavity
-      reached the bed.  R is the bed's
-      elevation there + wet_depth / cos(beta), minus the still level: where still water of
-      depth wet_depth would stand, so still water reads 0 whatever wet_depth (a tongue that
-      thins along the slope ends higher: R errs low by up to wet_depth).  The sheet that
-      backwash leaves on the slope and splashed drops do not count, so the record falls in the
-      rundown and each wave's maximum is its own; but neither does a swash tongue thinner than
-      wet_depth.  A depth below dp cannot be told from one particle row: choose wet_depth of
-      at least the coarsest dp compared."""
-    columns = ("t", "runup")
-    units = ("s", "m")
+      as the paper says, the definition it read.  It ignores drops but follows the thinnest
+      sheet and reads the backwash sheet: its record cannot fall below the sheet's top."""
     what = "run-up: the water's edge on the slope, elevation above the still level (NaN: none)"
 
     def where(self):
@@ -240,6 +232,7 @@ class RunupGauge(Probe):
                             f"(walls: {', '.join(walls)})")
         self.points = walls[spec.wall].points
         self.radius = 2.0 * case.h
+        self.rho0 = case.physics.rho0
         self.wet_depth = spec.wet_depth
         self.zero = 0.0  # the reading at rest (`calibrate`)
         if self.wet_depth is None and spec.method == "edge":
@@ -247,6 +240,11 @@ class RunupGauge(Probe):
                 raise CaseError(f"output.probes: runup probe {self.name!r}: method = 'edge' needs wet_depth [m] "
                                 "(its default, 5 % of the wave height, needs a regular or solitary wave maker)")
             self.wet_depth = 0.05 * case.wavemaker.wave_height
+        if spec.method == "edge":
+            self.diagnostics = ("tip", "sheet_length", "sheet_thickness", "sheet_mass")
+            self.columns, self.units = ("t", "runup", *self.diagnostics), ("s", "m", "m", "m", "m", "kg/m")
+        else:
+            self.columns, self.units = ("t", "runup"), ("s", "m")
         if out_dir:
             self.open(out_dir)
 
@@ -255,7 +253,7 @@ class RunupGauge(Probe):
         level; off it by the lattice's and the bins' discretisation, up to a few dp along a gentle
         slope), unless the probe sets `still_level`."""
         if self.spec.still_level is None:
-            zero = self._read(rest["pos"][rest["kind"] == FLUID])
+            zero = self._read(rest["pos"][rest["kind"] == FLUID])[0]
             self.zero = zero if math.isfinite(zero) else 0.0
 
     def zero_reading(self) -> float:
@@ -270,41 +268,31 @@ class RunupGauge(Probe):
 
     def highest(self) -> float:
         """The largest run-up read so far (NaN before any reading with water on the slope)."""
-        values = [r for _, r in self.rows if math.isfinite(r)]
+        values = [row[1] for row in self.rows if math.isfinite(row[1])]
         return max(values) if values else float("nan")
 
-    def _read(self, pos: np.ndarray) -> float:
-        return self._edge(pos) if self.spec.method == "edge" else self._top_particle(pos)
+    def _read(self, pos: np.ndarray) -> tuple[float, ...]:
+        """The run-up before its zero is taken off, and the diagnostic columns."""
+        return self._edge(pos) if self.spec.method == "edge" else (self._top_particle(pos),)
 
     def measure(self, snap):
-        return (self._read(snap["pos"][snap["kind"] == FLUID]) - self.zero,)
+        runup, *diagnostics = self._read(snap["pos"][snap["kind"] == FLUID])
+        if diagnostics:  # the tip on the run-up's datum
+            diagnostics[0] -= self.zero
+        return (runup - self.zero, *diagnostics)
 
-    def _edge(self, pos: np.ndarray) -> float:
-        dist, side, beyond, arc = polyline_projection(self.points, pos)
-        on = (side < 0) & ~beyond
-        if not np.any(on):
-            return float("nan")
-        arc, dist = arc[on], dist[on]
-        width = 2.0 * self.dp
-        bins = np.floor(arc / width).astype(int)
-        depth = np.bincount(bins) * self.dp**2 / width
-        # water on the slope touches it: a jet flying over a bin is no water there, nor is the
-        # water over a void on the slope (a cavity a breaker traps), but the walk passes both
-        touching = np.bincount(bins, weights=dist < TOUCH * self.dp) > 0
-        deep = depth >= self.wet_depth
-        wet = deep & touching
-        if not np.any(wet):
-            return float("nan")
-        k = last = int(np.argmax(wet))  # the foot of the wet slope
-        while k + 1 < len(wet) and (deep[k + 1] or (k + 2 < len(wet) and deep[k + 2])):
-            k += 1
-            last = k if wet[k] else last
-        edge = float(arc[bins == last].max()) + 0.5 * self.dp
-        (x0, y0), (x1, y1) = polyline_point(self.points, edge - self.dp), polyline_point(self.points, edge + self.dp)
+    def _edge(self, pos: np.ndarray) -> tuple[float, float, float, float, float]:
+        swash = read_swash(slope_water(self.points, pos, self.dp), self.wet_depth)
+        if swash is None:
+            return (math.nan, math.nan, 0.0, math.nan, 0.0)
+        (x0, y0), (x1, y1) = (polyline_point(self.points, swash.edge - self.dp),
+                              polyline_point(self.points, swash.edge + self.dp))
         cos_beta = abs(x1 - x0) / max(math.hypot(x1 - x0, y1 - y0), 1e-30)
         # still water of depth D normal to the slope stands D / cos(beta) above the bed
-        surface = float(polyline_point(self.points, edge)[1]) + self.wet_depth / max(cos_beta, 1e-6)
-        return surface - self.still_level
+        surface = float(polyline_point(self.points, swash.edge)[1]) + self.wet_depth / max(cos_beta, 1e-6)
+        tip = float(polyline_point(self.points, swash.tip)[1])  # a wire at depth 0: the bed where the sheet ends
+        return (surface - self.still_level, tip - self.still_level, swash.length, swash.thickness,
+                self.rho0 * swash.area)
 
     def _top_particle(self, pos: np.ndarray) -> float:
         dist, side, beyond = polyline_distance(self.points, pos)
