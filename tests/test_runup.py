@@ -329,7 +329,7 @@ def test_run_up_is_also_given_above_the_mean_level_at_the_toe_gauge():
     gauges = [p for p in case.output.probes if p.kind == "wave_gauge"]
 
     def probe(spec, values, points=None):
-        return SimpleNamespace(spec=spec, name=spec.name, points=points,
+        return SimpleNamespace(spec=spec, name=spec.name, points=points, diagnostics=(),
                                table=lambda: np.column_stack([t, values]))
 
     probes = [probe(p, -0.12 + 0.5 * np.cos(omega * t - 0.18 * p.x)) for p in gauges]

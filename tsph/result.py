@@ -149,6 +149,14 @@ class Runup(References):
     error_first_on_target: Number = None  # ... against the reference on the target height (the paper's Figs 6-8)
     t_max: Number = None
     max_at_end: bool = False  # one wave: its maximum is the record's last sample (perhaps still rising)
+    wire_depth: Number = None  # an `edge` gauge's wet_depth: the run-up wire's height above the bed
+    # an `edge` gauge: the sheet beyond the wire at each developed wave's maximum (one wave: at t_max),
+    # tsph.observe.swash: its tip's elevation, length along the slope, mean thickness and mass per metre
+    sheet_tip: list[float] | None = None
+    sheet_length: list[float] | None = None
+    sheet_thickness: list[float] | None = None
+    sheet_mass: list[float] | None = None
+    dp: Number = None  # the run's particle spacing: a sheet dp thick is one particle row
     _nested: ClassVar[dict] = {"on_target": References}
 
 

@@ -17,6 +17,13 @@ from ..wavemaker import motion_for
 from .validation import validate
 
 
+def at_rest(case) -> dict:
+    """The case's still water as its run laid it (`pos`, `kind`; an initial wave's water over the
+    still level left out, `Particles.at_rest`): what its gauges take their zero on, as the run's did."""
+    motion = motion_for(case)
+    return build_particles(case, motion.stroke_range if motion else (0.0, 0.0)).at_rest()
+
+
 def reanalyse(folder: Path, overrides: list[str] = (), out_dir: Path | None = None, draw=None) -> Reanalysis:
     """Run the probes of the run in `folder` (its case.json, with `overrides` applied) over its
     snapshots; returns the summary written to `out_dir` (default folder/reanalysis/, or
@@ -34,9 +41,7 @@ def reanalyse(folder: Path, overrides: list[str] = (), out_dir: Path | None = No
         raise CaseError(f"reanalyse {folder}: no snapshots (run with output.snapshot_interval > 0)")
     out_dir = free_folder(Path(out_dir), given=True) if out_dir else free_folder(folder / "reanalysis")
     (out_dir / "case.json").write_text(json.dumps(case_to_dict(case), indent=2) + "\n")  # as measured, overrides in
-    motion = motion_for(case)
-    laid = build_particles(case, motion.stroke_range if motion else (0.0, 0.0))  # the water at rest, as the run laid it
-    probes = make_probes(case, out_dir, rest={"pos": laid.pos, "kind": laid.kind})
+    probes = make_probes(case, out_dir, rest=at_rest(case))
     for path in files:
         t, snap = load_snapshot(path)
         for probe in probes:

@@ -85,7 +85,7 @@ def _runup_validation(case, probes) -> dict:
     fully developed waves can be there: the ramp-in and the travel from the paddle at the group
     velocity, and one more period, for the first full wave to pass it whole."""
     wm, out = case.wavemaker, {}
-    if wm.kind in ("solitary", "csv"):
+    if wm.kind in ("solitary", "csv") or case.initial_wave.kind == "solitary":
         return _single_wave_validation(case, probes)
     if wm.kind != "regular":
         return out
@@ -126,7 +126,8 @@ def _runup_validation(case, probes) -> dict:
             on_target = references(wm.wave_height, wm.period, depth, slope, g)
             first = run["ramp_waves"][0] if run["ramp_waves"] else None
             out.setdefault("runup", {})[probe.name] = {
-                **run, "height_from": "incident (measured)" if height != wm.wave_height else "target",
+                **run, **_sheet_at(probe, tab, run.get("wave_times") or []),
+                "height_from": "incident (measured)" if height != wm.wave_height else "target",
                 "on_target": on_target,
                 "error_on_target": run["R"] / on_target["R_reference"] - 1.0 if run["R"] is not None else None,
                 "R_first": first,  # the first wave: on a dry beach, free of reflections
@@ -149,11 +150,12 @@ def _mean_level(t: np.ndarray, eta: np.ndarray, t_from: float, period: float) ->
 
 
 def _single_wave_validation(case, probes) -> dict:
-    """A solitary wave (or any motion from a time series): each gauge's measured height (a
-    solitary wave's is its crest above the still level; a series' its largest crest to its
-    deepest trough) and the largest run-up, R/H on the solitary wave's target height."""
-    wm, out = case.wavemaker, {}
-    target = wm.wave_height if wm.kind == "solitary" else None
+    """A solitary wave (a paddle's or laid at t = 0) or any motion from a time series: each gauge's
+    measured height (a solitary wave's is its crest above the still level; a series' its largest
+    crest to its deepest trough) and the largest run-up, R/H on the solitary wave's target height."""
+    wm, iw, out = case.wavemaker, case.initial_wave, {}
+    target = wm.wave_height if wm.kind == "solitary" else iw.height if iw.kind == "solitary" else None
+    depth = case.initial_wave_depth if iw.kind == "solitary" else case.depth
     for probe in probes:
         tab = probe.table()
         if not len(tab):
@@ -173,13 +175,25 @@ def _single_wave_validation(case, probes) -> dict:
                    "max_at_end": bool(r_max is not None and int(np.nanargmax(v)) >= np.flatnonzero(good)[-1])}
             slope = wall_slope(probe.points)
             if target and slope > 0:  # a solitary wave on a plane beach: Synolakis' law where it holds
-                law, holds = solitary_runup(target, case.depth, slope)
-                run.update(d=case.depth, slope=slope, R_synolakis=law)
+                law, holds = solitary_runup(target, depth, slope)
+                run.update(d=depth, slope=slope, R_synolakis=law)
                 if holds:
                     run.update(reference="synolakis", R_reference=law,
                                error_reference=r_max / law - 1.0 if r_max is not None else None)
-            out.setdefault("runup", {})[probe.name] = run
+            out.setdefault("runup", {})[probe.name] = {**run, **_sheet_at(probe, tab, [run["t_max"]] if r_max is not None else [])}
     return out
+
+
+def _sheet_at(probe, tab: np.ndarray, times: list[float]) -> dict:
+    """An `edge` gauge's wire depth and its diagnostic columns (the sheet beyond the wire) at the
+    samples of `times` (its waves' maxima); nothing for a gauge without them."""
+    if not probe.diagnostics:
+        return {}
+    rows = [tab[int(np.argmin(np.abs(tab[:, 0] - t)))] for t in times]
+    column = {name: k for k, name in enumerate(probe.columns)}
+    pick = lambda name: [float(v) if math.isfinite(v := row[column[name]]) else None for row in rows]  # noqa: E731
+    return {"wire_depth": probe.wet_depth, "dp": probe.dp, "sheet_tip": pick("tip"), "sheet_length": pick("sheet_length"),
+            "sheet_thickness": pick("sheet_thickness"), "sheet_mass": pick("sheet_mass")}
 
 
 def _bed_under(case, x: float) -> float:

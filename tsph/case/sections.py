@@ -206,7 +206,7 @@ class Probe:
     wet_depth: Optional[float] = option(None, lo=0.0, lo_open=True, hi=1e3,
                                       doc="runup edge: water shallower than this [m], normal to the slope, is "
                                           "not counted (a run-up wire's height above the bed); default: 5 % of "
-                                          "the wave maker's wave height")
+                                          "the wave maker's wave height (or the [initial_wave]'s)")
     min_neighbours: int = option(3, lo=0, hi=100, doc="runup top_particle: fluid neighbours within 2h a particle needs")
 
 

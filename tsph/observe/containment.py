@@ -7,7 +7,10 @@ first row of a wall (further than PAST dp behind its line, on the solid side of 
 `tsph.layout.walls.behind_walls`, where a bed and the beach it meets are one line, so the water
 under a toe is behind it) or taken out, and keeps the first of them with the wall vertex nearest
 the place, the corner it most likely passed.  Between the line and the first row (pressed onto a
-wall by a swash one particle thick) a particle is still held by it.
+wall by a swash one particle thick) a particle is still held by it.  A particle taken out after it
+was seen past an open end of a chain above the still water (beyond the end along its end
+segment: a swash that ran over the top of a beach) went over the wall, not through it: it is
+told apart as such.
 """
 from __future__ import annotations
 
@@ -19,6 +22,21 @@ from ..layout.walls import behind_walls, case_chains, nearest_vertex, polyline_d
 from ..sph.particles import EXCLUDED, FLUID
 
 PAST = 0.5  # [dp] behind a wall's line: past its first row's centres
+OVER_END = "over a wall's open end"
+
+
+def past_open_ends(chains, xy: np.ndarray, above: float) -> np.ndarray:
+    """Which points of xy (N, 2) lie past an open end of a chain that stands above the level
+    `above` (the still water: an end only a run-up reaches): beyond the end point along its end
+    segment.  A closed chain (first point = last) has none."""
+    past = np.zeros(len(xy), dtype=bool)
+    for points in chains:
+        if len(points) < 2 or np.allclose(points[0], points[-1]):
+            continue
+        for end, inner in ((points[-1], points[-2]), (points[0], points[1])):
+            if end[1] > above:
+                past |= (xy - end) @ ((end - inner) / np.linalg.norm(end - inner)) > 0.0
+    return past
 
 
 @dataclass(frozen=True)
@@ -28,7 +46,7 @@ class Escape:
     x: float
     y: float
     vertex: tuple[float, float]
-    how: str  # "behind a wall" (past its first row) or "taken out" (left the domain or the density band)
+    how: str  # "behind a wall" (past its first row), "over a wall's open end" (then taken out) or "taken out"
     past: float = float("nan")  # [dp] how far behind the nearest wall line
 
     def line(self) -> str:
@@ -45,8 +63,14 @@ class Containment:
         self.dp = case.numerics.dp
         self.depth = PAST * self.dp
         self.chains = case_chains(case)
+        self.still_level = case.still_level
         self.escapes: list[Escape] = []
         self._seen: set[int] = set()
+        self._past_end: set[int] = set()  # fluid seen past an open end of a chain
+
+    def through(self) -> list[Escape]:
+        """The escapes through a wall: behind it, or taken out without passing an open end first."""
+        return [e for e in self.escapes if e.how != OVER_END]
 
     def __call__(self, t: float, snap: dict) -> None:
         if not self.chains:
@@ -54,7 +78,11 @@ class Containment:
         pos, kind = snap["pos"], snap["kind"]
         fluid = np.flatnonzero(kind == FLUID)
         behind = fluid[behind_walls(self.chains, pos[fluid], depth=self.depth)]
-        for ids, how in ((behind, "behind a wall"), (np.flatnonzero(kind == EXCLUDED), "taken out")):
+        self._past_end.update(int(i) for i in fluid[past_open_ends(self.chains, pos[fluid], self.still_level)])
+        excluded = np.flatnonzero(kind == EXCLUDED)
+        over = np.array([i for i in excluded if int(i) in self._past_end], dtype=int)
+        out = np.array([i for i in excluded if int(i) not in self._past_end], dtype=int)
+        for ids, how in ((behind, "behind a wall"), (over, OVER_END), (out, "taken out")):
             new = [int(i) for i in ids if int(i) not in self._seen]
             if not new:
                 continue

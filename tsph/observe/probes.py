@@ -236,10 +236,14 @@ class RunupGauge(Probe):
         self.wet_depth = spec.wet_depth
         self.zero = 0.0  # the reading at rest (`calibrate`)
         if self.wet_depth is None and spec.method == "edge":
-            if case.wavemaker.kind not in ("regular", "solitary"):
+            if case.wavemaker.kind in ("regular", "solitary"):
+                self.wet_depth = 0.05 * case.wavemaker.wave_height
+            elif case.initial_wave.kind == "solitary":
+                self.wet_depth = 0.05 * case.initial_wave.height
+            else:
                 raise CaseError(f"output.probes: runup probe {self.name!r}: method = 'edge' needs wet_depth [m] "
-                                "(its default, 5 % of the wave height, needs a regular or solitary wave maker)")
-            self.wet_depth = 0.05 * case.wavemaker.wave_height
+                                "(its default, 5 % of the wave height, needs a regular or solitary wave maker "
+                                "or a solitary [initial_wave])")
         if spec.method == "edge":
             self.diagnostics = ("tip", "sheet_length", "sheet_thickness", "sheet_mass")
             self.columns, self.units = ("t", "runup", *self.diagnostics), ("s", "m", "m", "m", "m", "kg/m")

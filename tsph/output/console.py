@@ -86,12 +86,35 @@ def print_validation(v: Validation) -> None:
             end = (" -- the maximum at the end of the record: the run-up may still be rising; run longer"
                    if r.max_at_end else "")
             print(f"tsph: run-up {name}: R = {r.R:.3f} m at t = {r.t_max:.2f} s{ratio}{law}{end}")
+            if k == 0:
+                _sheet_line(name, r)
             continue
         valid = {"hunt": "Hunt on H0", "nonbreaking": "the non-breaking limit"}[r.reference]
         print(f"tsph: run-up {name}: R = {r.R:.3f} m (R/H = {r.R_over_H:.2f}, {r.waves} wave{'s' if r.waves != 1 else ''}, "
               f"xi0 = {r.xi0:.2f}); Hunt on H0 = {r.H0:.3f} m: {r.R_hunt:.3f} m ({100 * r.error_hunt:+.1f} %), "
               f"non-breaking limit {r.R_nonbreaking:.3f} m, SPM {r.R_spm:.3f} m ({100 * r.error_spm:+.1f} %); "
               f"valid here: {valid} ({100 * r.error_reference:+.1f} %)")
+        if k == 0:
+            _sheet_line(name, r)
         if r.R_above_mean_level is not None:
             print(f"tsph: run-up {name} above the mean level at the toe gauge ({r.mean_level_toe:+.3f} m): "
                   f"R = {r.R_above_mean_level:.3f} m ({100 * r.error_reference_above_mean_level:+.1f} % against {valid})")
+
+
+def _sheet_line(name: str, r) -> None:
+    """An `edge` gauge's sheet beyond its wire at the waves' maxima (tsph.observe.swash): how much
+    of the swash tongue its R leaves out, and how many particle rows thick that is."""
+    if r.sheet_length is None:
+        return
+    span = lambda values, f: (f(min(values)) if min(values) == max(values)  # noqa: E731
+                              else f"{f(min(values))}-{f(max(values))}")
+    at = "the maximum" if len(r.sheet_length) == 1 else f"the {len(r.sheet_length)} waves' maxima"
+    thick = [t for t in r.sheet_thickness if t is not None]
+    if not thick:
+        print(f"tsph: run-up {name}: at {at} no sheet ran on beyond the {r.wire_depth:g} m wire")
+        return
+    rows = f" ({span([t / r.dp for t in thick], lambda x: f'{x:.2g}')} particle rows)" if r.dp else ""
+    print(f"tsph: run-up {name}: beyond the {r.wire_depth:g} m wire at {at} the swash ran on as a sheet "
+          f"{span(r.sheet_length, lambda x: f'{x:.2f}')} m long, {span(thick, lambda x: f'{x:.3f}')} m thick{rows}, "
+          f"{span(r.sheet_mass, lambda x: f'{x:.0f}')} kg per metre of flume; its tip up to "
+          f"{max(r.sheet_tip):.3f} m above the still water (the diagnostic gauges read that sheet)")

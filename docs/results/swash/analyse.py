@@ -20,6 +20,7 @@ from pathlib import Path
 
 import numpy as np
 
+from tsph.analysis.reanalysis import at_rest
 from tsph.analysis.runup import wave_maxima
 from tsph.case.sections import case_from_dict
 from tsph.observe.probes import make_probes
@@ -45,7 +46,7 @@ def measure(run: Path) -> list[dict]:
     raw, height = gauges_of(json.loads((run / "case.json").read_text()))
     summary = json.loads((run / "summary.json").read_text())
     case = case_from_dict(raw)
-    gauges = [p for p in make_probes(case, None) if p.spec.kind == "runup"]
+    gauges = [p for p in make_probes(case, None, rest=at_rest(case)) if p.spec.kind == "runup"]
     for path in snapshot_files(run):
         t, snap = load_snapshot(path)
         for g in gauges:
