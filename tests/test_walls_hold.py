@@ -1,8 +1,9 @@
 """Walls that hold the water at every resolution a case accepts: every bundled case at 6 to 14
 particle rows over its depth and kernel supports h/dp 1.7 (the default) and 2.0 lays no water behind a wall
 and no hole in a wall's rows at any corner (concave, convex, a beach's toe, the paddle's foot, the
-composite beach's three slope changes and its wall corner), and a few of them, run at rest and
-under their first wave, keep every fluid particle inside.  A particle found behind a wall fails
+composite beach's three slope changes and its wall corner), a few of them, run at rest and
+under their first wave, keep every fluid particle inside, and the swash of case 2 at 20 rows goes
+through no slope.  A particle found behind a wall fails
 with its position and the wall vertex nearest it.  The whole matrix run in time:
 docs/results/walls_hold (python -m tsph.studies.walls_hold)."""
 import numpy as np
@@ -68,6 +69,20 @@ def test_the_walls_hold_the_water_at_rest_and_under_the_first_wave(name, rows, h
     held = hold(name, rows, h_over_dp, threads=1)
     assert held.status == "ok"
     assert not held.escapes, "; ".join(e.line() for e in held.escapes[:3])
+
+
+SWASH = [("runup_case2", 20, 1.7, 32.0)]  # the ramp wave's swash, its backwash and the first developed wave's
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("name,rows,h_over_dp,end", SWASH)
+def test_no_water_passes_through_the_slope_under_the_swash(name, rows, h_over_dp, end):
+    """Under a swash one particle thick and its backwash nothing goes through the beach: no fluid
+    particle more than 1 dp behind a wall's line (a swash pressed in past the first row's centres
+    and pushed back out is allowed) and none taken out but over the beach's top end."""
+    held = hold(name, rows, h_over_dp, end=end, threads=1)
+    assert held.status == "ok"
+    assert not held.through, "; ".join(e.line() for e in held.through[:3])
 
 
 @pytest.mark.parametrize("sets,says", [

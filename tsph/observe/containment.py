@@ -7,10 +7,10 @@ first row of a wall (further than PAST dp behind its line, on the solid side of 
 `tsph.layout.walls.behind_walls`, where a bed and the beach it meets are one line, so the water
 under a toe is behind it) or taken out, and keeps the first of them with the wall vertex nearest
 the place, the corner it most likely passed.  Between the line and the first row (pressed onto a
-wall by a swash one particle thick) a particle is still held by it.  A particle taken out after it
-was seen past an open end of a chain above the still water (beyond the end along its end
-segment: a swash that ran over the top of a beach) went over the wall, not through it: it is
-told apart as such.
+wall by a swash one particle thick) a particle is still held by it.  A particle found behind a
+wall or taken out after it was seen past an open end of a chain above the still water (beyond
+the end along its end segment: a swash that ran over the top of a beach, then fell behind it or
+out of the domain) went over the wall, not through it: it is told apart as such.
 """
 from __future__ import annotations
 
@@ -46,7 +46,7 @@ class Escape:
     x: float
     y: float
     vertex: tuple[float, float]
-    how: str  # "behind a wall" (past its first row), "over a wall's open end" (then taken out) or "taken out"
+    how: str  # "behind a wall" (past its first row), "over a wall's open end" (then behind it or taken out), "taken out"
     past: float = float("nan")  # [dp] how far behind the nearest wall line
 
     def line(self) -> str:
@@ -67,10 +67,15 @@ class Containment:
         self.escapes: list[Escape] = []
         self._seen: set[int] = set()
         self._past_end: set[int] = set()  # fluid seen past an open end of a chain
+        self.deepest: dict[int, float] = {}  # [dp] how far behind a wall's line each escape got, at the outputs
 
-    def through(self) -> list[Escape]:
-        """The escapes through a wall: behind it, or taken out without passing an open end first."""
-        return [e for e in self.escapes if e.how != OVER_END]
+    def through(self, beyond: float = PAST) -> list[Escape]:
+        """The escapes through a wall: taken out without passing an open end first, or found more
+        than `beyond` dp behind a wall's line (by default past its first row's centres; a swash
+        pressed into the wall between its first two rows that the wall pushes back out is not
+        through it at `beyond` = 1)."""
+        return [e for e in self.escapes if e.how == "taken out"
+                or (e.how == "behind a wall" and self.deepest[e.particle] > beyond)]
 
     def __call__(self, t: float, snap: dict) -> None:
         if not self.chains:
@@ -80,15 +85,23 @@ class Containment:
         behind = fluid[behind_walls(self.chains, pos[fluid], depth=self.depth)]
         self._past_end.update(int(i) for i in fluid[past_open_ends(self.chains, pos[fluid], self.still_level)])
         excluded = np.flatnonzero(kind == EXCLUDED)
-        over = np.array([i for i in excluded if int(i) in self._past_end], dtype=int)
+        over = np.array([i for i in np.concatenate([behind, excluded]) if int(i) in self._past_end], dtype=int)
+        behind = np.array([i for i in behind if int(i) not in self._past_end], dtype=int)
         out = np.array([i for i in excluded if int(i) not in self._past_end], dtype=int)
+        for i, d in zip(behind, self._past(pos[behind])):  # how deep each one behind a wall gets
+            self.deepest[int(i)] = max(self.deepest.get(int(i), 0.0), float(d))
         for ids, how in ((behind, "behind a wall"), (over, OVER_END), (out, "taken out")):
             new = [int(i) for i in ids if int(i) not in self._seen]
             if not new:
                 continue
             vertices = nearest_vertex(self.chains, pos[new])
-            past = np.min([polyline_distance(c, pos[new])[0] for c in self.chains], axis=0) / self.dp
-            for i, v, d in zip(new, vertices, past):
+            for i, v, d in zip(new, vertices, self._past(pos[new])):
                 self._seen.add(i)
                 self.escapes.append(Escape(i, t, float(pos[i, 0]), float(pos[i, 1]), (float(v[0]), float(v[1])), how,
                                            float(d)))
+
+    def _past(self, xy: np.ndarray) -> np.ndarray:
+        """[dp] each point's distance to the nearest wall line."""
+        if not len(xy):
+            return np.zeros(0)
+        return np.min([polyline_distance(c, xy)[0] for c in self.chains], axis=0) / self.dp

@@ -286,7 +286,7 @@ class RunupGauge(Probe):
         return (runup - self.zero, *diagnostics)
 
     def _edge(self, pos: np.ndarray) -> tuple[float, float, float, float, float]:
-        swash = read_swash(slope_water(self.points, pos, self.dp), self.wet_depth)
+        swash = read_swash(slope_water(self.points, pos, self.dp), self.wet_depth, self.radius)
         if swash is None:
             return (math.nan, math.nan, 0.0, math.nan, 0.0)
         (x0, y0), (x1, y1) = (polyline_point(self.points, swash.edge - self.dp),

@@ -38,7 +38,7 @@ class SlopeWater:
     depth: np.ndarray  # [m] per bin: water area per bin length, normal to the slope
     touching: np.ndarray  # per bin: a particle within TOUCH dp of the slope
     reach: np.ndarray  # [m] per bin: the largest arc of its particles + dp/2 (NaN: empty)
-    touch_reach: np.ndarray  # [m] per bin: the same over the particles touching the slope
+    touch_arcs: np.ndarray  # [m] the arcs of the particles touching the slope, sorted
 
 
 def slope_water(points, pos: np.ndarray, dp: float) -> SlopeWater | None:
@@ -55,19 +55,17 @@ def slope_water(points, pos: np.ndarray, dp: float) -> SlopeWater | None:
     touch = dist < TOUCH * dp
     reach = np.full(n, -np.inf)
     np.maximum.at(reach, bins, arc)
-    touch_reach = np.full(n, -np.inf)
-    np.maximum.at(touch_reach, bins[touch], arc[touch])
-    finish = lambda a: np.where(np.isfinite(a), a + 0.5 * dp, np.nan)
     return SlopeWater(dp=dp, width=width, depth=np.bincount(bins, minlength=n) * dp**2 / width,
                       touching=np.bincount(bins[touch], minlength=n) > 0,
-                      reach=finish(reach), touch_reach=finish(touch_reach))
+                      reach=np.where(np.isfinite(reach), reach + 0.5 * dp, np.nan),
+                      touch_arcs=np.sort(arc[touch]))
 
 
 @dataclass(frozen=True)
 class Swash:
     """The water's edge at a depth, and the sheet beyond it (arc lengths along the slope)."""
     edge: float  # [m] the edge: the up-slope end of the water at least the depth deep
-    tip: float  # [m] the sheet's end: the last water touching the slope, bridged as the edge is
+    tip: float  # [m] the sheet's end: the last water touching the slope within a gap of the rest
     area: float  # [m^2] the sheet's water (per metre of flume width)
 
     @property
@@ -81,13 +79,15 @@ class Swash:
         return self.area / self.length if self.length > 0 else math.nan
 
 
-def read_swash(water: SlopeWater | None, depth: float) -> Swash | None:
-    """Where water `depth` deep ends on the slope (None: nowhere).  From the first wet bin at the
-    slope's foot (at least `depth` deep, touching the slope) the walk goes up while bins hold that
-    depth: wet, or over a void on the slope (a cavity a breaker traps; one shallower bin is
-    bridged) to the edge, the last wet bin's reach: a jet in flight over the slope is passed but
-    is not the edge.  The sheet runs on from there through bins of water touching the slope (one
-    empty bin bridged) to its tip."""
+def read_swash(water: SlopeWater | None, depth: float, gap: float) -> Swash | None:
+    """Where water `depth` deep ends on the slope (None: nowhere), and the sheet beyond.  From the
+    first wet bin at the slope's foot (at least `depth` deep, touching the slope) the walk goes up
+    while bins hold that depth: wet, or over a void on the slope (a cavity a breaker traps; one
+    shallower bin is bridged) to the edge, the last wet bin's reach: a jet in flight over the
+    slope is passed but is not the edge.  The sheet runs on from there through the particles
+    touching the slope, each within `gap` of the one before (the kernel's support 2h: further
+    apart, two particles do not interact), to its tip (the last one + dp/2); its water is theirs.
+    A jet in flight over the sheet is no part of it."""
     if water is None:
         return None
     deep = water.depth >= depth
@@ -100,11 +100,9 @@ def read_swash(water: SlopeWater | None, depth: float) -> Swash | None:
         k += 1
         last = k if wet[k] else last
     edge = float(water.reach[last])
-    end = j = last
-    while j + 1 < n and (water.touching[j + 1] or (j + 2 < n and water.touching[j + 2])):
-        j += 1
-        end = j if water.touching[j] else end
-    if end == last:
+    on = water.touch_arcs[water.touch_arcs > edge - 0.5 * water.dp]
+    breaks = np.flatnonzero(np.diff(np.concatenate([[edge - 0.5 * water.dp], on])) > gap)
+    ahead = on[: breaks[0]] if len(breaks) else on
+    if not len(ahead):
         return Swash(edge=edge, tip=edge, area=0.0)
-    tip = max(float(water.touch_reach[end]), edge)
-    return Swash(edge=edge, tip=tip, area=float(np.sum(water.depth[last + 1:end + 1])) * water.width)
+    return Swash(edge=edge, tip=max(float(ahead[-1]) + 0.5 * water.dp, edge), area=len(ahead) * water.dp**2)

@@ -1,7 +1,8 @@
 """Do the walls hold the water?  Each bundled case at a few resolutions (rows of particles over
 its depth) and kernel supports, run at rest and under its first wave, watched by
 `tsph.observe.containment.Containment`: every fluid particle found behind a wall or taken out is
-an escape, reported with its position and the wall vertex nearest it.
+an escape, reported with its position and the wall vertex nearest it; those more than THROUGH dp
+behind a wall's line, or taken out without running over a beach's top end, went through it.
 
     python -m tsph.studies.walls_hold [--rows 6,8,10,14] [--h-over-dp 1.7,2.0] [--csv FILE]
 """
@@ -21,6 +22,8 @@ from ..simulation import Simulation
 
 ROWS = (6, 8, 10, 14)  # particles over the depth: the preview's floor up to a coarse run
 H_OVER_DP = (1.7, 2.0)  # the default kernel support and the largest one recommended for waves
+THROUGH = 1.0  # [dp] behind a wall's line: through its first row (a swash pressed in that far and pushed
+               # back out is in `escapes`, not in `through`)
 
 
 def first_wave_end(case) -> float:
@@ -50,6 +53,7 @@ class Held:
     wall_s: float
     status: str
     escapes: tuple[Escape, ...]
+    through: tuple[Escape, ...] = ()  # those more than THROUGH dp behind a wall's line, or taken out elsewhere
 
 
 def hold(case_name: str, rows: int, h_over_dp: float, end: float | None = None, arch: str | None = "cpu",
@@ -62,7 +66,7 @@ def hold(case_name: str, rows: int, h_over_dp: float, end: float | None = None, 
     start = time.perf_counter()
     result = sim.run(end_time=end)
     return Held(case_name, rows, h_over_dp, end, sim.particles.n, time.perf_counter() - start, result.status,
-                tuple(watch.escapes))
+                tuple(watch.escapes), tuple(watch.through(THROUGH)))
 
 
 def main(argv=None) -> int:

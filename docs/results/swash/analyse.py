@@ -5,12 +5,14 @@ swash sheet beyond the edge, from the runs' snapshots.
 
 Each run folder (written by `tsph run ... --set output.snapshot_interval=S`) is measured again on
 its snapshots (tsph.observe.snapshots): the `edge` gauge (tsph.observe.swash) at the wire depths
-DEPTHS (fractions of the wave height H), and `top_particle`.  A wave's run-up is a maximum of the
-record: `tsph.analysis.runup.wave_maxima` for regular waves (wave 0 the paddle's ramp wave), the
-record's largest value for a solitary wave.  At each maximum of a wire the row gives the sheet
-beyond its edge (length along the slope, mean thickness, mass per metre of flume width) and the
-tip's elevation (the bed's elevation at the sheet's end on the gauge's datum: a wire at depth 0);
-the "tip" rows are the maxima of the 0.05 H wire's tip record.
+DEPTHS (fractions of the wave height H), and `top_particle`, and the 0.05 H wire's tip record (the
+bed's elevation where the water touching the slope ends, on the gauge's datum: a wire at depth
+0; the "tip" rows).  Each record's waves are its own maxima, as a run's validation finds them
+(`tsph.analysis.runup.wave_maxima`; wave 0 the paddle's ramp wave), a solitary wave's its
+largest value.  At a wire's maximum the row gives the sheet beyond its edge: length along the slope, mean thickness, mass per metre of flume width, the tip.  The walls
+are watched on the same snapshots (tsph.observe.containment): fluid particles lost, those that ran
+over the beach's top end, those found past a wall's first row (`into_a_wall`, and how deep the
+deepest got) and those more than THROUGH dp behind a wall's line or taken out elsewhere.
 """
 import csv
 import json
@@ -23,11 +25,13 @@ import numpy as np
 from tsph.analysis.reanalysis import at_rest
 from tsph.analysis.runup import wave_maxima
 from tsph.case.sections import case_from_dict
+from tsph.observe.containment import OVER_END, Containment
 from tsph.observe.probes import make_probes
 from tsph.observe.snapshots import load_snapshot, snapshot_files
 
 DEPTHS = (0.025, 0.05, 0.10, 0.15)  # wire depths [H]
-TIP_OF = 0.05  # the tip's own record ("tip" rows) from this wire's sheet
+TIP_OF = 0.05  # the waves are found on this wire's tip record
+THROUGH = 1.0  # [dp] behind a wall's line: through it (its first row's centres are at 0.5 dp)
 
 
 def gauges_of(raw: dict) -> tuple[dict, str]:
@@ -44,39 +48,42 @@ def gauges_of(raw: dict) -> tuple[dict, str]:
 
 def measure(run: Path) -> list[dict]:
     raw, height = gauges_of(json.loads((run / "case.json").read_text()))
-    summary = json.loads((run / "summary.json").read_text())
+    done = run / "summary.json"  # a run still going has none yet: its snapshots so far
+    summary = json.loads(done.read_text()) if done.exists() else {}
     case = case_from_dict(raw)
     gauges = [p for p in make_probes(case, None, rest=at_rest(case)) if p.spec.kind == "runup"]
+    walls = Containment(case)
     for path in snapshot_files(run):
         t, snap = load_snapshot(path)
         for g in gauges:
             g.record(t, snap)
+        walls(t, snap)
     regular = case.wavemaker.kind == "regular"
     excluded = summary.get("excluded", {})
     base = {"run": run.name, "case": case.name, "dp": case.numerics.dp, "h_over_dp": round(case.numerics.h_over_dp, 3),
             "d_over_dp": round(case.depth / case.numerics.dp, 1), "H": height,
-            "particles": summary["particles"]["total"], "wall_s": round(summary["wall_time_s"]),
-            "lost": excluded.get("count", 0)}
+            "particles": summary.get("particles", {}).get("total", ""), "wall_s": round(summary.get("wall_time_s", 0)),
+            "lost": excluded.get("count", 0), "over_the_top": sum(e.how == OVER_END for e in walls.escapes),
+            "into_a_wall": len(walls.through()), "deepest_dp": round(max(walls.deepest.values(), default=0.0), 2),
+            "through_a_wall": len(walls.through(THROUGH))}
     rows = []
-    records = [(g, g.table()) for g in gauges]
     wire = next(g for g in gauges if g.name == f"wire_{TIP_OF:g}H")
-    records.append((None, wire.table()[:, [0, 2]]))  # its tip's record: a wire at depth 0
-    for g, tab in records:
-        if regular:
-            peaks = wave_maxima(tab[:, 0], tab[:, 1], case.wavemaker.period)
+    tip = wire.table()[:, [0, 2]]  # its tip's record: a wire at depth 0
+    for g, tab in [(g, g.table()) for g in gauges] + [(None, tip)]:
+        if regular:  # each record's own maxima, as the run's validation finds them (wave 0: the ramp wave)
+            peaks = [t for t, _ in wave_maxima(tab[:, 0], tab[:, 1], case.wavemaker.period)]
         else:
-            i = int(np.nanargmax(tab[:, 1]))
-            peaks = [(float(tab[i, 0]), float(tab[i, 1]))]
-        for k, (t_peak, r) in enumerate(peaks):
+            peaks = [float(tab[int(np.nanargmax(tab[:, 1])), 0])]
+        for k, t_peak in enumerate(peaks):
+            at = tab[int(np.argmin(np.abs(tab[:, 0] - t_peak)))]
             row = {**base, "gauge": g.name if g else "tip", "wire_depth": g.wet_depth if g and g.spec.method == "edge" else "",
-                   "wave": k, "t_peak": round(t_peak, 3), "R": round(r, 5)}
+                   "wave": k, "t_peak": round(at[0], 3), "R": round(at[1], 5)}
             if g and g.spec.method == "edge":
-                at = tab[int(np.argmin(np.abs(tab[:, 0] - t_peak)))]
-                tip, length, thickness, mass = at[2:6]
+                tip_z, length, thickness, mass = at[2:6]
                 row.update(sheet_length=round(length, 4),
                            sheet_thickness=round(thickness, 5) if math.isfinite(thickness) else "",
                            sheet_thickness_dp=round(thickness / case.numerics.dp, 2) if math.isfinite(thickness) else "",
-                           sheet_mass=round(mass, 2), tip=round(tip, 5))
+                           sheet_mass=round(mass, 2), tip=round(tip_z, 5))
             rows.append(row)
     return rows
 
