@@ -8,8 +8,11 @@ its snapshots (tsph.observe.snapshots): the `edge` gauge (tsph.observe.swash) at
 DEPTHS (fractions of the wave height H), and `top_particle`, and the 0.05 H wire's tip record (the
 bed's elevation where the water touching the slope ends, on the gauge's datum: a wire at depth
 0; the "tip" rows).  Each record's waves are its own maxima, as a run's validation finds them
-(`tsph.analysis.runup.wave_maxima`; wave 0 the paddle's ramp wave), a solitary wave's its
-largest value.  At a wire's maximum the row gives the sheet beyond its edge: length along the slope, mean thickness, mass per metre of flume width, the tip.  The walls
+(`tsph.analysis.runup.wave_maxima`; wave 0 the paddle's ramp wave): a wave that meets a larger
+one's backwash may be counted in one run and not in another.  A solitary wave's: its largest
+value.  At a wire's maximum the row gives the sheet beyond its edge: length along the slope, mean thickness, mass per metre of flume width, the tip; at the top
+particle's, the same of the film it stands on: every particle touching the slope between the
+0.05 H wire's edge and the bed under the top particle.  The walls
 are watched on the same snapshots (tsph.observe.containment): fluid particles lost, those that ran
 over the beach's top end, those found past a wall's first row (`into_a_wall`, and how deep the
 deepest got) and those more than THROUGH dp behind a wall's line or taken out elsewhere.
@@ -28,6 +31,9 @@ from tsph.case.sections import case_from_dict
 from tsph.observe.containment import OVER_END, Containment
 from tsph.observe.probes import make_probes
 from tsph.observe.snapshots import load_snapshot, snapshot_files
+from tsph.layout.walls import polyline_projection
+from tsph.observe.swash import read_swash, slope_water
+from tsph.sph.particles import FLUID
 
 DEPTHS = (0.025, 0.05, 0.10, 0.15)  # wire depths [H]
 TIP_OF = 0.05  # the waves are found on this wire's tip record
@@ -53,11 +59,15 @@ def measure(run: Path) -> list[dict]:
     case = case_from_dict(raw)
     gauges = [p for p in make_probes(case, None, rest=at_rest(case)) if p.spec.kind == "runup"]
     walls = Containment(case)
+    wire = next(g for g in gauges if g.name == f"wire_{TIP_OF:g}H")
+    top = next(g for g in gauges if g.name == "top")
+    film = {}  # t -> (particles, length [m]) touching the slope between the wire's edge and the top particle
     for path in snapshot_files(run):
         t, snap = load_snapshot(path)
         for g in gauges:
             g.record(t, snap)
         walls(t, snap)
+        film[t] = _film(wire, top, snap)
     regular = case.wavemaker.kind == "regular"
     excluded = summary.get("excluded", {})
     base = {"run": run.name, "case": case.name, "dp": case.numerics.dp, "h_over_dp": round(case.numerics.h_over_dp, 3),
@@ -67,25 +77,54 @@ def measure(run: Path) -> list[dict]:
             "into_a_wall": len(walls.through()), "deepest_dp": round(max(walls.deepest.values(), default=0.0), 2),
             "through_a_wall": len(walls.through(THROUGH))}
     rows = []
-    wire = next(g for g in gauges if g.name == f"wire_{TIP_OF:g}H")
     tip = wire.table()[:, [0, 2]]  # its tip's record: a wire at depth 0
     for g, tab in [(g, g.table()) for g in gauges] + [(None, tip)]:
         if regular:  # each record's own maxima, as the run's validation finds them (wave 0: the ramp wave)
             peaks = [t for t, _ in wave_maxima(tab[:, 0], tab[:, 1], case.wavemaker.period)]
         else:
             peaks = [float(tab[int(np.nanargmax(tab[:, 1])), 0])]
-        for k, t_peak in enumerate(peaks):
-            at = tab[int(np.argmin(np.abs(tab[:, 0] - t_peak)))]
-            row = {**base, "gauge": g.name if g else "tip", "wire_depth": g.wet_depth if g and g.spec.method == "edge" else "",
-                   "wave": k, "t_peak": round(at[0], 3), "R": round(at[1], 5)}
-            if g and g.spec.method == "edge":
-                tip_z, length, thickness, mass = at[2:6]
-                row.update(sheet_length=round(length, 4),
-                           sheet_thickness=round(thickness, 5) if math.isfinite(thickness) else "",
-                           sheet_thickness_dp=round(thickness / case.numerics.dp, 2) if math.isfinite(thickness) else "",
-                           sheet_mass=round(mass, 2), tip=round(tip_z, 5))
-            rows.append(row)
+        rows += [_row(base, case, g, top, film, tab, k, t_peak) for k, t_peak in enumerate(peaks)]
     return rows
+
+
+def _row(base: dict, case, gauge, top, film: dict, tab: np.ndarray, k: int, t_peak: float) -> dict:
+    """One wave's run-up read by one gauge (None: the tip record), with the sheet beyond a wire's
+    edge or the film under the top particle at that moment."""
+    at = tab[int(np.argmin(np.abs(tab[:, 0] - t_peak)))]
+    edge = gauge is not None and gauge.spec.method == "edge"
+    row = {**base, "gauge": gauge.name if gauge else "tip", "wire_depth": gauge.wet_depth if edge else "",
+           "wave": k, "t_peak": round(at[0], 3), "R": round(at[1], 5)}
+    dp = case.numerics.dp
+    if edge:
+        tip_z, length, thickness, mass = at[2:6]
+        row.update(sheet_length=round(length, 4), sheet_thickness=round(thickness, 5) if math.isfinite(thickness) else "",
+                   sheet_thickness_dp=round(thickness / dp, 2) if math.isfinite(thickness) else "",
+                   sheet_mass=round(mass, 2), tip=round(tip_z, 5))
+    if gauge is top:
+        n, length = film[at[0]]
+        row.update(sheet_length=round(length, 4), sheet_mass=round(case.physics.rho0 * n * dp**2, 2),
+                   sheet_thickness=round(n * dp**2 / length, 5) if length > 0 else "",
+                   sheet_thickness_dp=round(n * dp / length, 2) if length > 0 else "")
+    return row
+
+
+def _film(wire, top, snap) -> tuple[int, float]:
+    """The water touching the slope between the wire's edge and the top particle (found again by
+    its elevation): how many particles, over how long a stretch (0, 0 where the top is not above
+    the edge)."""
+    pos = snap["pos"][snap["kind"] == FLUID]
+    water = slope_water(wire.points, pos, wire.dp)
+    swash = read_swash(water, wire.wet_depth, wire.radius)
+    r_top = top.rows[-1][1]
+    if swash is None or not math.isfinite(r_top):
+        return 0, 0.0
+    y_top = top.still_level + top.zero + r_top - 0.5 * top.dp  # the top particle's centre
+    dist, _, _, arc = polyline_projection(top.points, pos[np.abs(pos[:, 1] - y_top) < 1e-6 * max(1.0, abs(y_top))])
+    if not len(arc):
+        return 0, 0.0
+    arc_top = float(arc[np.argmin(dist)]) + 0.5 * top.dp
+    on = water.touch_arcs[(water.touch_arcs > swash.edge - 0.5 * wire.dp) & (water.touch_arcs < arc_top)]
+    return len(on), max(arc_top - swash.edge, 0.0)
 
 
 def main(folders: list[str]) -> None:

@@ -5,7 +5,8 @@ the 0.05 H wire (swash.csv, analyse.py).
     python docs/results/swash/profiles.py swash.csv WAVE OUT.png RUN_DIR...
 
 Each run's snapshot nearest its own peak time of wave WAVE is binned along the slope
-(tsph.observe.swash.slope_water, bins of 2 dp); the dotted line is the wire's depth.
+(tsph.observe.swash.slope_water, bins of 2 dp), from a quarter of the depth below the still water
+up; the dotted line is the wire's depth.
 """
 import csv
 import json
@@ -44,12 +45,13 @@ def main(table: str, wave: int, out: str, runs: list[str]) -> None:
         water = slope_water(points, snap["pos"][snap["kind"] == FLUID], case.numerics.dp)
         arcs = (np.arange(len(water.depth)) + 0.5) * water.width
         bed = np.array([polyline_point(points, a)[1] for a in arcs]) - case.still_level
-        keep = bed > -0.6 * case.depth
+        keep = bed > -0.25 * case.depth  # the upper swash
         label = f"dp {case.numerics.dp:g} m (d/{case.depth / case.numerics.dp:.0f}), h/dp {case.numerics.h_over_dp:.3g}, t {t:.2f} s"
         ax.step(bed[keep], water.depth[keep], where="mid", lw=1.0, label=label)
         depth = float(peak["wire_depth"])
     if depth is not None:
         ax.axhline(depth, color="k", ls=":", lw=0.8, label=f"the wire's depth, {depth:g} m")
+        ax.set_ylim(0.0, 8 * depth)
     ax.set_xlabel("bed elevation above the still water [m]")
     ax.set_ylabel("water depth normal to the slope [m]")
     ax.set_title(f"The swash tongue at the run-up maximum of wave {wave} ({WIRE})")

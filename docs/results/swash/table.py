@@ -1,7 +1,8 @@
 """The swash study's tables from swash.csv (analyse.py): each gauge's run-up per run, the
 developed waves' mean and how many (regular waves: waves 1 and on, as the run's validation counts
-them) and the paddle's ramp wave (wave 0); a solitary wave: its one maximum; and the sheet beyond
-the wire at the maxima.
+them) and the paddle's ramp wave (wave 0); a solitary wave: its one maximum; the sheet beyond
+the 0.05 H wire at its maxima and the film under the top particle at its maxima, each as length
+[m], mean thickness [particle rows], mass [kg per metre of flume].
 
     python docs/results/swash/table.py docs/results/swash/swash.csv > docs/results/swash/table.md
 """
@@ -24,8 +25,8 @@ def main(path: str) -> None:
         regular = any(int(r["wave"]) > 0 for r in rows if r["case"] == case)
         print(f"\n### {case}: {'the developed waves mean (how many); the ramp wave' if regular else 'the maximum'} [m]\n")
         print("| run | d/dp | h/dp | particles | wall [s] | lost (over the top) | into a wall (deepest [dp]) | "
-              "through | " + " | ".join(gauges) + " | sheet at the 0.05 H wire: length [m], thickness [dp], mass [kg/m] |")
-        print("|---" * (9 + len(gauges)) + "|")
+              "through | " + " | ".join(gauges) + " | sheet beyond the 0.05 H wire | film under the top particle |")
+        print("|---" * (10 + len(gauges)) + "|")
         for _, h, _, run in mine:
             cells, first = [], None
             for g in gauges:
@@ -34,14 +35,19 @@ def main(path: str) -> None:
                 cells.append((f"{np.mean([float(r['R']) for r in waves]):.3f}" + (f" ({len(waves)})" if regular else "")
                               if waves else "") + (f"; {float(first_wave[0]['R']):.3f}" if regular and first_wave else ""))
                 first = first or (by[(run, g)][0] if by[(run, g)] else None)
-            wire = [r for r in by[(run, "wire_0.05H")] if (int(r["wave"]) >= 1) == regular]
-            thick = [float(r["sheet_thickness_dp"]) for r in wire if r["sheet_thickness_dp"]]
-            sheet = (f"{np.mean([float(r['sheet_length']) for r in wire]):.2f}, "
-                     f"{np.mean(thick):.2f}" if thick else "0, -") + \
-                    f", {np.mean([float(r['sheet_mass']) for r in wire]):.0f}" if wire else ""
+            sheets = [_sheet([r for r in by[(run, g)] if (int(r["wave"]) >= 1) == regular]) for g in ("wire_0.05H", "top")]
             print(f"| {run} | {float(first['d_over_dp']):g} | {h:g} | {first['particles']} | {first['wall_s']} | "
                   f"{first['lost']} ({first['over_the_top']}) | {first['into_a_wall']} ({first['deepest_dp']}) | "
-                  f"{first['through_a_wall']} | " + " | ".join(cells) + f" | {sheet} |")
+                  f"{first['through_a_wall']} | " + " | ".join(cells) + f" | {sheets[0]} | {sheets[1]} |")
+
+
+def _sheet(rows: list[dict]) -> str:
+    """The waves' mean sheet: length [m], thickness [particle rows], mass [kg/m]."""
+    if not rows:
+        return ""
+    thick = [float(r["sheet_thickness_dp"]) for r in rows if r["sheet_thickness_dp"]]
+    return (f"{np.mean([float(r['sheet_length']) for r in rows]):.2f}, " + (f"{np.mean(thick):.2f}" if thick else "-")
+            + f", {np.mean([float(r['sheet_mass']) for r in rows]):.0f}")
 
 
 if __name__ == "__main__":
