@@ -22,6 +22,8 @@ from ..layout.walls import behind_walls, case_chains, nearest_vertex, polyline_d
 from ..sph.particles import EXCLUDED, FLUID
 
 PAST = 0.5  # [dp] behind a wall's line: past its first row's centres
+THROUGH = 1.0  # [dp] behind a wall's line: through its first row (a swash pressed in past PAST and
+               # pushed back out is an escape, but not through the wall)
 OVER_END = "over a wall's open end"
 
 
@@ -73,7 +75,7 @@ class Containment:
         """The escapes through a wall: taken out without passing an open end first, or found more
         than `beyond` dp behind a wall's line (by default past its first row's centres; a swash
         pressed into the wall between its first two rows that the wall pushes back out is not
-        through it at `beyond` = 1)."""
+        through it at `beyond` = THROUGH)."""
         return [e for e in self.escapes if e.how == "taken out"
                 or (e.how == "behind a wall" and self.deepest[e.particle] > beyond)]
 

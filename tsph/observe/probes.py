@@ -298,14 +298,19 @@ class RunupGauge(Probe):
         return (surface - self.still_level, tip - self.still_level, swash.length, swash.thickness,
                 self.rho0 * swash.area)
 
-    def _top_particle(self, pos: np.ndarray) -> float:
+    def top_particle_index(self, pos: np.ndarray) -> int | None:
+        """Which of the fluid particles at `pos` the `top_particle` definition reads (None: none)."""
         dist, side, beyond = polyline_distance(self.points, pos)
         near = np.nonzero((dist < self.spec.layer * self.dp) & ~beyond)[0]
         for i in near[np.argsort(-pos[near, 1])]:  # from the top down: the first attached one
             close = np.sum(np.sum((pos - pos[i]) ** 2, axis=1) < self.radius**2) - 1
             if close >= self.spec.min_neighbours:
-                return float(pos[i, 1]) + 0.5 * self.dp - self.still_level
-        return float("nan")
+                return int(i)
+        return None
+
+    def _top_particle(self, pos: np.ndarray) -> float:
+        i = self.top_particle_index(pos)
+        return float("nan") if i is None else float(pos[i, 1]) + 0.5 * self.dp - self.still_level
 
 
 PROBES = {"surge_front": SurgeFront, "water_height": WaterHeight, "velocity_profile": VelocityProfile,

@@ -2,7 +2,7 @@
 its depth) and kernel supports, run at rest and under its first wave, watched by
 `tsph.observe.containment.Containment`: every fluid particle found behind a wall or taken out is
 an escape, reported with its position and the wall vertex nearest it; those more than THROUGH dp
-behind a wall's line, or taken out without running over a beach's top end, went through it.
+(tsph.observe.containment) behind a wall's line, or taken out without running over a beach's top end, went through it.
 
     python -m tsph.studies.walls_hold [--rows 6,8,10,14] [--h-over-dp 1.7,2.0] [--csv FILE]
 """
@@ -17,13 +17,11 @@ from dataclasses import dataclass
 
 from ..case.sections import bundled_cases, load_case
 from ..estimate import estimate_run
-from ..observe.containment import Containment, Escape
+from ..observe.containment import THROUGH, Containment, Escape
 from ..simulation import Simulation
 
 ROWS = (6, 8, 10, 14)  # particles over the depth: the preview's floor up to a coarse run
 H_OVER_DP = (1.7, 2.0)  # the default kernel support and the largest one recommended for waves
-THROUGH = 1.0  # [dp] behind a wall's line: through its first row (a swash pressed in that far and pushed
-               # back out is in `escapes`, not in `through`)
 
 
 def first_wave_end(case) -> float:

@@ -28,7 +28,7 @@ import numpy as np
 from tsph.analysis.reanalysis import at_rest
 from tsph.analysis.runup import wave_maxima
 from tsph.case.sections import case_from_dict
-from tsph.observe.containment import OVER_END, Containment
+from tsph.observe.containment import OVER_END, THROUGH, Containment
 from tsph.observe.probes import make_probes
 from tsph.observe.snapshots import load_snapshot, snapshot_files
 from tsph.layout.walls import polyline_projection
@@ -37,7 +37,6 @@ from tsph.sph.particles import FLUID
 
 DEPTHS = (0.025, 0.05, 0.10, 0.15)  # wire depths [H]
 TIP_OF = 0.05  # the waves are found on this wire's tip record
-THROUGH = 1.0  # [dp] behind a wall's line: through it (its first row's centres are at 0.5 dp)
 
 
 def gauges_of(raw: dict) -> tuple[dict, str]:
@@ -74,7 +73,7 @@ def measure(run: Path) -> list[dict]:
             "d_over_dp": round(case.depth / case.numerics.dp, 1), "H": height,
             "particles": summary.get("particles", {}).get("total", ""), "wall_s": round(summary.get("wall_time_s", 0)),
             "lost": excluded.get("count", 0), "over_the_top": sum(e.how == OVER_END for e in walls.escapes),
-            "into_a_wall": len(walls.through()), "deepest_dp": round(max(walls.deepest.values(), default=0.0), 2),
+            "into_a_wall": sum(e.how == "behind a wall" for e in walls.escapes), "deepest_dp": round(max(walls.deepest.values(), default=0.0), 2),
             "through_a_wall": len(walls.through(THROUGH))}
     rows = []
     tip = wire.table()[:, [0, 2]]  # its tip's record: a wire at depth 0
@@ -109,20 +108,16 @@ def _row(base: dict, case, gauge, top, film: dict, tab: np.ndarray, k: int, t_pe
 
 
 def _film(wire, top, snap) -> tuple[int, float]:
-    """The water touching the slope between the wire's edge and the top particle (found again by
-    its elevation): how many particles, over how long a stretch (0, 0 where the top is not above
+    """The water touching the slope between the wire's edge and the top particle the gauge read:
+    how many particles, over how long a stretch (0, 0 where the top is not above
     the edge)."""
     pos = snap["pos"][snap["kind"] == FLUID]
     water = slope_water(wire.points, pos, wire.dp)
     swash = read_swash(water, wire.wet_depth, wire.radius)
-    r_top = top.rows[-1][1]
-    if swash is None or not math.isfinite(r_top):
+    if swash is None or not math.isfinite(top.rows[-1][1]):
         return 0, 0.0
-    y_top = top.still_level + top.zero + r_top - 0.5 * top.dp  # the top particle's centre
-    dist, _, _, arc = polyline_projection(top.points, pos[np.abs(pos[:, 1] - y_top) < 1e-6 * max(1.0, abs(y_top))])
-    if not len(arc):
-        return 0, 0.0
-    arc_top = float(arc[np.argmin(dist)]) + 0.5 * top.dp
+    i = top.top_particle_index(pos)
+    arc_top = float(polyline_projection(top.points, pos[i:i + 1])[3][0]) + 0.5 * top.dp
     on = water.touch_arcs[(water.touch_arcs > swash.edge - 0.5 * wire.dp) & (water.touch_arcs < arc_top)]
     return len(on), max(arc_top - swash.edge, 0.0)
 
